@@ -1,0 +1,80 @@
+//! The spec file's TOML schema (DESIGN.md §3), deserialised with spans so that
+//! every later error can point at its line and column.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SpecFile {
+    pub plant: Spanned<PlantTable>,
+    #[serde(default)]
+    pub constants: BTreeMap<Spanned<String>, Spanned<f64>>,
+    pub observer: Spanned<ObserverTable>,
+    pub adaptation: Spanned<AdaptationTable>,
+    pub step: Spanned<Vec<Spanned<StepTable>>>,
+    #[serde(default)]
+    pub controller: Option<Spanned<ControllerTable>>,
+}
+
+/// `[plant]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PlantTable {
+    pub n: Spanned<usize>,
+    pub m: Spanned<usize>,
+    pub d: Spanned<Vec<f64>>,
+    #[serde(default)]
+    pub basis: Option<Spanned<Vec<Spanned<String>>>>,
+}
+
+/// One observer pole: a real number or `[re, im]`.
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(untagged)]
+pub(crate) enum PoleEntry {
+    Real(f64),
+    Complex([f64; 2]),
+}
+
+/// `[observer]`: exactly one of `poles` and `k`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ObserverTable {
+    pub poles: Option<Spanned<Vec<PoleEntry>>>,
+    pub k: Option<Spanned<Vec<f64>>>,
+}
+
+/// `[adaptation]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct AdaptationTable {
+    pub theta_min: Spanned<Vec<f64>>,
+    pub theta_max: Spanned<Vec<f64>>,
+    pub theta_init: Spanned<Vec<f64>>,
+    pub gamma: Spanned<Vec<f64>>,
+}
+
+/// One `[[step]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct StepTable {
+    pub g: Spanned<f64>,
+    pub eps1: Spanned<f64>,
+    pub eps2: Spanned<f64>,
+    pub c_phi: Spanned<Vec<f64>>,
+    #[serde(default)]
+    pub c_theta: Option<Spanned<Vec<f64>>>,
+}
+
+/// `[controller]` (optional): sampled-loop settings.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ControllerTable {
+    /// Sample time T_s in seconds.
+    pub sample_time: Option<Spanned<f64>>,
+    /// Actuator limit |u| ≤ u_max.
+    pub u_max: Option<Spanned<f64>>,
+}

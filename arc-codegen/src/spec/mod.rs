@@ -1,0 +1,278 @@
+//! Spec files (DESIGN.md §3): read, validate, and turn into a [`Design`] and a
+//! basis.
+//!
+//! Every rule is checked once, by [`arc_core::Design::new`] (plant class,
+//! observer, θ lists, steps) and by the expression parser (basis); this module
+//! adds the TOML location of the field each error names. Where several
+//! independent problems exist (bad basis expressions, bad constant names) they
+//! are reported together.
+
+mod error;
+mod file;
+
+pub use error::{SpecError, SpecErrors};
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::Path;
+
+use arc_core::{Basis, Complex, Design, DesignError, DesignSpec, Field, ObserverSpec, Scalar, StepSpec};
+
+use crate::expr::{self, Expr};
+use error::at;
+use file::{PoleEntry, SpecFile};
+
+/// The basis functions of a spec: parsed expressions in `y`, `t` and constants.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BasisExprs {
+    /// The expressions, in spec order (`q_1` first).
+    pub exprs: Vec<Expr>,
+}
+
+impl Basis for BasisExprs {
+    fn len(&self) -> usize {
+        self.exprs.len()
+    }
+    fn eval<S: Scalar>(&self, y: S, t: S, out: &mut [S]) {
+        for (o, e) in out.iter_mut().zip(&self.exprs) {
+            *o = e.eval(y, t);
+        }
+    }
+}
+
+/// How the observer was given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ObserverGiven {
+    /// As poles.
+    Poles(Vec<Complex>),
+    /// As `k`.
+    Gains(Vec<f64>),
+}
+
+/// A validated spec.
+#[derive(Clone, Debug)]
+pub struct Spec {
+    /// The validated design.
+    pub design: Design,
+    /// The basis `q(y, t)`.
+    pub basis: BasisExprs,
+    /// The basis source strings, as written.
+    pub basis_src: Vec<String>,
+    /// Named constants.
+    pub constants: BTreeMap<String, f64>,
+    /// The observer as written.
+    pub observer: ObserverGiven,
+    /// `[controller] sample_time`, if given (s).
+    pub sample_time: Option<f64>,
+    /// `[controller] u_max`, if given.
+    pub u_max: Option<f64>,
+}
+
+impl Spec {
+    /// Read and validate a spec file.
+    pub fn from_path(path: &Path) -> Result<Spec, SpecErrors> {
+        let file = Some(path.display().to_string());
+        let src = std::fs::read_to_string(path).map_err(|e| SpecErrors {
+            file: file.clone(),
+            errors: vec![SpecError { field: String::new(), line: 0, column: 0, message: format!("cannot read: {e}") }],
+        })?;
+        Spec::parse(&src).map_err(|mut e| {
+            e.file = file;
+            e
+        })
+    }
+
+    /// Parse and validate spec text.
+    pub fn parse(src: &str) -> Result<Spec, SpecErrors> {
+        let errs = |errors| SpecErrors { file: None, errors };
+        let file: SpecFile = toml::from_str(src).map_err(|e| {
+            let span = e.span().unwrap_or(0..0);
+            errs(vec![at(src, span, "", e.message().trim_end().to_string())])
+        })?;
+        let mut errors = Vec::new();
+
+        // Constants: identifiers, not reserved, finite.
+        let mut constants = BTreeMap::new();
+        for (name, value) in &file.constants {
+            let n = name.get_ref();
+            if !is_identifier(n) || expr::is_reserved_name(n) {
+                errors.push(at(
+                    src,
+                    name.span(),
+                    format!("constants.{n}"),
+                    format!("constants.{n}: `{n}` cannot name a constant: use a letter followed by letters, digits or `_`, other than y, t, pi and the function names"),
+                ));
+            } else if !value.get_ref().is_finite() {
+                errors.push(at(src, value.span(), format!("constants.{n}"), format!("constants.{n}: must be finite")));
+            } else {
+                constants.insert(n.clone(), *value.get_ref());
+            }
+        }
+
+        // Basis expressions, each error at its exact column in the file.
+        let plant = file.plant.get_ref();
+        let mut exprs = Vec::new();
+        let mut basis_src = Vec::new();
+        if let Some(list) = &plant.basis {
+            for (j, s) in list.get_ref().iter().enumerate() {
+                basis_src.push(s.get_ref().clone());
+                match expr::parse(s.get_ref(), &constants) {
+                    Ok(e) => exprs.push(e),
+                    Err(e) => {
+                        let field = format!("plant.basis[{j}]");
+                        let offset = string_offset(src, s.span(), s.get_ref(), e.offset());
+                        let msg = format!("{field}: {e}\n    {}", e.render(s.get_ref()).replace('\n', "\n    "));
+                        errors.push(at(src, offset..offset, field, msg));
+                    }
+                }
+            }
+        }
+
+        let observer = file.observer.get_ref();
+        let (observer_given, poles) = match (&observer.poles, &observer.k) {
+            (Some(_), Some(k)) => {
+                errors.push(at(src, k.span(), "observer", "observer: give either `poles` or `k`, not both"));
+                (ObserverGiven::Gains(k.get_ref().clone()), Vec::new())
+            }
+            (None, Some(k)) => (ObserverGiven::Gains(k.get_ref().clone()), Vec::new()),
+            (Some(p), None) => {
+                let poles: Vec<Complex> = p
+                    .get_ref()
+                    .iter()
+                    .map(|e| match *e {
+                        PoleEntry::Real(re) => Complex::real(re),
+                        PoleEntry::Complex([re, im]) => Complex { re, im },
+                    })
+                    .collect();
+                (ObserverGiven::Poles(poles.clone()), poles)
+            }
+            (None, None) => {
+                errors.push(at(
+                    src,
+                    file.observer.span(),
+                    "observer",
+                    "observer: give `poles = [...]` (real numbers or [re, im] pairs) or `k = [k1, …, kn]`",
+                ));
+                (ObserverGiven::Gains(Vec::new()), Vec::new())
+            }
+        };
+        if !errors.is_empty() {
+            return Err(errs(errors));
+        }
+
+        let steps: Vec<StepSpec<'_>> = file
+            .step
+            .get_ref()
+            .iter()
+            .map(|s| {
+                let s = s.get_ref();
+                StepSpec {
+                    g: *s.g.get_ref(),
+                    eps1: *s.eps1.get_ref(),
+                    eps2: *s.eps2.get_ref(),
+                    c_phi: s.c_phi.get_ref(),
+                    c_theta: s.c_theta.as_ref().map_or(&[][..], |c| c.get_ref()),
+                }
+            })
+            .collect();
+        let ad = file.adaptation.get_ref();
+        let observer_spec = match &observer_given {
+            ObserverGiven::Poles(_) => ObserverSpec::Poles(&poles),
+            ObserverGiven::Gains(k) => ObserverSpec::Gains(k),
+        };
+        let spec = DesignSpec {
+            n: *plant.n.get_ref(),
+            m: *plant.m.get_ref(),
+            d: plant.d.get_ref(),
+            p: exprs.len(),
+            observer: observer_spec,
+            theta_min: ad.theta_min.get_ref(),
+            theta_max: ad.theta_max.get_ref(),
+            theta_init: ad.theta_init.get_ref(),
+            gamma: ad.gamma.get_ref(),
+            steps: &steps,
+        };
+        let design = Design::new(&spec).map_err(|e| errs(vec![design_error(src, &file, &e)]))?;
+
+        let controller = file.controller.as_ref().map(|c| c.get_ref());
+        let sample_time = controller.and_then(|c| c.sample_time.as_ref());
+        let u_max = controller.and_then(|c| c.u_max.as_ref());
+        if let Some(ts) = sample_time {
+            let v = *ts.get_ref();
+            if !(v.is_finite() && v > 0.0) {
+                return Err(errs(vec![at(src, ts.span(), "controller.sample_time", DesignError::SampleTime { value: v }.to_string())]));
+            }
+        }
+        if let Some(um) = u_max {
+            let v = *um.get_ref();
+            if !(v.is_finite() && v > 0.0) {
+                return Err(errs(vec![at(src, um.span(), "controller.u_max", DesignError::UMax { value: v }.to_string())]));
+            }
+        }
+        Ok(Spec {
+            design,
+            basis: BasisExprs { exprs },
+            basis_src,
+            constants,
+            observer: observer_given,
+            sample_time: sample_time.map(|s| *s.get_ref()),
+            u_max: u_max.map(|s| *s.get_ref()),
+        })
+    }
+}
+
+fn is_identifier(s: &str) -> bool {
+    let mut chars = s.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// Byte offset in the file of byte `offset` inside the TOML string at `span`
+/// whose value is `value`: exact when the literal has no escapes, else the
+/// string's start.
+fn string_offset(src: &str, span: Range<usize>, value: &str, offset: usize) -> usize {
+    let lit = src.get(span.clone()).unwrap_or("");
+    if lit.len() == value.len() + 2 && &lit[1..lit.len() - 1] == value {
+        span.start + 1 + offset
+    } else {
+        span.start
+    }
+}
+
+/// Attach the TOML location to a design error.
+fn design_error(src: &str, file: &SpecFile, e: &DesignError) -> SpecError {
+    let (field, index) = e.location();
+    let plant = file.plant.get_ref();
+    let ad = file.adaptation.get_ref();
+    let steps = file.step.get_ref();
+    let observer = file.observer.get_ref();
+    let step_span = |i: usize, f: &dyn Fn(&file::StepTable) -> Range<usize>| {
+        steps.get(i.wrapping_sub(1)).map_or(file.step.span(), |s| f(s.get_ref()))
+    };
+    let span = match field {
+        Field::N => plant.n.span(),
+        Field::M => plant.m.span(),
+        Field::D => plant.d.span(),
+        Field::Basis => plant.basis.as_ref().map_or(file.plant.span(), |b| b.span()),
+        Field::Poles => observer.poles.as_ref().map_or(file.observer.span(), |p| p.span()),
+        Field::K => observer.k.as_ref().map_or(file.observer.span(), |k| k.span()),
+        Field::ThetaMin => ad.theta_min.span(),
+        Field::ThetaMax => ad.theta_max.span(),
+        Field::ThetaInit => ad.theta_init.span(),
+        Field::Gamma => ad.gamma.span(),
+        Field::G(i) => step_span(i, &|s| s.g.span()),
+        Field::Eps1(i) => step_span(i, &|s| s.eps1.span()),
+        Field::Eps2(i) => step_span(i, &|s| s.eps2.span()),
+        Field::CPhi(i) => step_span(i, &|s| s.c_phi.span()),
+        Field::CTheta(i) => step_span(i, &|s| {
+            // A missing c_theta points at the step table itself.
+            s.c_theta.as_ref().map_or(s.g.span(), |c| c.span())
+        }),
+        _ => file.step.span(),
+    };
+    let name = match index {
+        Some(i) => format!("{field}[{i}]"),
+        None => field.to_string(),
+    };
+    at(src, span, name, e.to_string())
+}

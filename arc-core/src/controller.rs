@@ -1,0 +1,160 @@
+//! The runtime controller: the sampled loop of DESIGN.md §4.
+//!
+//! Per sample `k`, given `y_k` and `y_r..y_r^(ρ)` at `t_k`:
+//! 1. compute `u_k` from the filter states and θ̂ ([`crate::law::evaluate`]);
+//! 2. saturate it to `±u_max` if a limit is set;
+//! 3. `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`;
+//! 4. advance η (input `y_k`), λ (input the *applied* `u_k`) and ψ_j (input
+//!    `q_j(y_k, t_k)`) exactly over `[t_k, t_k + T_s]` ([`Zoh`]).
+//!
+//! The caller applies the returned `u` through a zero-order hold. Nothing is
+//! allocated after construction.
+
+use crate::error::{DesignError, Field, StateError};
+use crate::filter::Zoh;
+use crate::law::{evaluate, LawOutput};
+use crate::limits::{MAX_N, MAX_P, MAX_PSI, MAX_THETA};
+use crate::stage::StageInput;
+use crate::theta::advance_clamped;
+use crate::{Basis, Design};
+
+/// One control sample.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    /// The control to apply (after the actuator limit).
+    pub u: f64,
+    /// The control the law asked for.
+    pub u_law: f64,
+    /// Whether the limit was active.
+    pub saturated: bool,
+    /// The law's outputs at this sample (before the update).
+    pub law: LawOutput,
+}
+
+/// The output-feedback ARC controller with its filter and estimate states.
+#[derive(Clone, Debug)]
+pub struct Controller<B> {
+    design: Design,
+    basis: B,
+    zoh: Zoh,
+    u_max: Option<f64>,
+    eta: [f64; MAX_N],
+    lambda: [f64; MAX_N],
+    psi: [f64; MAX_PSI],
+    theta_hat: [f64; MAX_THETA],
+}
+
+impl<B: Basis> Controller<B> {
+    /// A controller for `design` with basis `basis` (`basis.len()` must equal
+    /// the design's `p`), sample time `sample_time` (s) and optional actuator
+    /// limit `|u| ≤ u_max`. Filters start at zero, θ̂ at `θ_init`.
+    pub fn new(design: Design, basis: B, sample_time: f64, u_max: Option<f64>) -> Result<Self, DesignError> {
+        if basis.len() != design.p() {
+            return Err(DesignError::ListLength {
+                field: Field::Basis,
+                expected: design.p(),
+                found: basis.len(),
+                why: "the design's p",
+            });
+        }
+        if !(sample_time.is_finite() && sample_time > 0.0) {
+            return Err(DesignError::SampleTime { value: sample_time });
+        }
+        if let Some(value) = u_max {
+            if !(value > 0.0) || value.is_nan() {
+                return Err(DesignError::UMax { value });
+            }
+        }
+        let mut theta_hat = [0.0; MAX_THETA];
+        theta_hat[..design.dim_theta()].copy_from_slice(design.theta_init());
+        Ok(Self {
+            zoh: Zoh::new(&design, sample_time),
+            design,
+            basis,
+            u_max,
+            eta: [0.0; MAX_N],
+            lambda: [0.0; MAX_N],
+            psi: [0.0; MAX_PSI],
+            theta_hat,
+        })
+    }
+
+    /// The design.
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+    /// The basis.
+    pub fn basis(&self) -> &B {
+        &self.basis
+    }
+    /// The exact filter discretisation in use.
+    pub fn zoh(&self) -> &Zoh {
+        &self.zoh
+    }
+    /// The current estimate θ̂.
+    pub fn theta_hat(&self) -> &[f64] {
+        &self.theta_hat[..self.design.dim_theta()]
+    }
+    /// η.
+    pub fn eta(&self) -> &[f64] {
+        &self.eta[..self.design.n()]
+    }
+    /// λ.
+    pub fn lambda(&self) -> &[f64] {
+        &self.lambda[..self.design.n()]
+    }
+    /// ψ, row by row (ψ_j is `psi()[j*n..(j+1)*n]`).
+    pub fn psi(&self) -> &[f64] {
+        &self.psi[..self.design.n() * self.design.p()]
+    }
+
+    /// The stage input at `(t, y, yr)` from the current states.
+    pub fn stage_input(&self, t: f64, y: f64, yr: &[f64]) -> Result<StageInput<f64>, StateError> {
+        let rho = self.design.rho();
+        if yr.len() != rho + 1 {
+            return Err(StateError::Length { field: "yr", expected: rho + 1, found: yr.len() });
+        }
+        let mut x = StageInput::zeros();
+        x.t = t;
+        x.y = y;
+        x.eta = self.eta;
+        x.lambda = self.lambda;
+        x.psi = self.psi;
+        x.theta = self.theta_hat;
+        x.yr[..=rho].copy_from_slice(yr);
+        Ok(x)
+    }
+
+    /// The law at `(t, y, yr)` without advancing anything.
+    pub fn law(&self, t: f64, y: f64, yr: &[f64]) -> Result<LawOutput, StateError> {
+        evaluate(&self.design, &self.basis, &self.stage_input(t, y, yr)?)
+    }
+
+    /// One sample of the loop (see the module docs). On error nothing changes;
+    /// the caller should then hold the previous control or apply a safe value.
+    pub fn step(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<Sample, StateError> {
+        let law = self.law(t, y, yr)?;
+        let (u, saturated) = match self.u_max {
+            Some(max) if law.u > max => (max, true),
+            Some(max) if law.u < -max => (-max, true),
+            _ => (law.u, false),
+        };
+        let d = &self.design;
+        let (n, p, h) = (d.n(), d.p(), self.zoh.sample_time());
+        let mut q = [0.0; MAX_P];
+        self.basis.eval(y, t, &mut q[..p]);
+        if q[..p].iter().any(|v| !v.is_finite()) {
+            return Err(StateError::NonFiniteLaw { what: "basis q(y, t)" });
+        }
+        for j in 0..d.dim_theta() {
+            self.theta_hat[j] =
+                advance_clamped(self.theta_hat[j], law.theta_hat_dot[j], h, d.theta_min[j], d.theta_max[j]);
+        }
+        self.zoh.advance_en(&mut self.eta[..n], y);
+        self.zoh.advance_en(&mut self.lambda[..n], u);
+        for j in 0..p {
+            self.zoh.advance_d(&mut self.psi[j * n..(j + 1) * n], q[j]);
+        }
+        Ok(Sample { u, u_law: law.u, saturated, law })
+    }
+}

@@ -1,0 +1,330 @@
+//! Errors of design validation and of the control step.
+//!
+//! Every variant names the field it is about (with [`Field`], whose `Display`
+//! is the spec-file path, e.g. `adaptation.theta_min`) and says what would be
+//! valid, so a front end can point at the offending TOML location.
+
+use core::fmt;
+
+/// A field of a design, named as in the spec file (DESIGN.md §3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Field {
+    /// `plant.n`
+    N,
+    /// `plant.m`
+    M,
+    /// `plant.d` (D(s) coefficients, highest power first)
+    D,
+    /// `plant.basis`
+    Basis,
+    /// `observer.poles`
+    Poles,
+    /// `observer.k`
+    K,
+    /// `adaptation.theta_min`
+    ThetaMin,
+    /// `adaptation.theta_max`
+    ThetaMax,
+    /// `adaptation.theta_init`
+    ThetaInit,
+    /// `adaptation.gamma`
+    Gamma,
+    /// `step` (the list of step tables)
+    Steps,
+    /// `step[i].g` (1-based step)
+    G(usize),
+    /// `step[i].eps1`
+    Eps1(usize),
+    /// `step[i].eps2`
+    Eps2(usize),
+    /// `step[i].c_phi`
+    CPhi(usize),
+    /// `step[i].c_theta`
+    CTheta(usize),
+    /// `controller.sample_time`
+    SampleTime,
+    /// `controller.u_max`
+    UMax,
+}
+
+impl fmt::Display for Field {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Field::N => f.write_str("plant.n"),
+            Field::M => f.write_str("plant.m"),
+            Field::D => f.write_str("plant.d"),
+            Field::Basis => f.write_str("plant.basis"),
+            Field::Poles => f.write_str("observer.poles"),
+            Field::K => f.write_str("observer.k"),
+            Field::ThetaMin => f.write_str("adaptation.theta_min"),
+            Field::ThetaMax => f.write_str("adaptation.theta_max"),
+            Field::ThetaInit => f.write_str("adaptation.theta_init"),
+            Field::Gamma => f.write_str("adaptation.gamma"),
+            Field::Steps => f.write_str("step"),
+            Field::G(i) => write!(f, "step[{i}].g"),
+            Field::Eps1(i) => write!(f, "step[{i}].eps1"),
+            Field::Eps2(i) => write!(f, "step[{i}].eps2"),
+            Field::CPhi(i) => write!(f, "step[{i}].c_phi"),
+            Field::CTheta(i) => write!(f, "step[{i}].c_theta"),
+            Field::SampleTime => f.write_str("controller.sample_time"),
+            Field::UMax => f.write_str("controller.u_max"),
+        }
+    }
+}
+
+/// Why a design was rejected. Indices are 0-based positions in θ (or in a list).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DesignError {
+    /// n < 2.
+    #[error("{}: the plant order n = {n} is too small: the class needs n ≥ 2", Field::N)]
+    PlantOrder {
+        /// The given order.
+        n: usize,
+    },
+    /// m > n − 2 (relative degree below 2).
+    #[error("{}: m = {m} with n = {n} gives relative degree ρ = n − m < 2; the class needs 0 ≤ m ≤ n − 2", Field::M)]
+    NumeratorDegree {
+        /// Plant order.
+        n: usize,
+        /// Numerator degree.
+        m: usize,
+    },
+    /// l outside m ≤ l ≤ n − 2.
+    #[error("{}: D(s) has degree l = {l} (len − 1), but the class needs m ≤ l ≤ n − 2, here {m} ≤ l ≤ {}", Field::D, n.saturating_sub(2))]
+    DisturbanceDegree {
+        /// Plant order.
+        n: usize,
+        /// Numerator degree.
+        m: usize,
+        /// Degree of D(s).
+        l: usize,
+    },
+    /// d_l = 0.
+    #[error("{}: the leading coefficient d_l (first entry) must be non-zero", Field::D)]
+    LeadingDisturbanceCoefficient,
+    /// A dimension is beyond the runtime controller's fixed capacity.
+    #[error("{field}: {what} = {value} exceeds this build's capacity of {max}")]
+    Capacity {
+        /// Which field.
+        field: Field,
+        /// What is counted.
+        what: &'static str,
+        /// The value given.
+        value: usize,
+        /// The largest accepted.
+        max: usize,
+    },
+    /// A list has the wrong number of entries.
+    #[error("{field}: expected {expected} entries ({why}), found {found}")]
+    ListLength {
+        /// Which list.
+        field: Field,
+        /// The length it must have.
+        expected: usize,
+        /// The length given.
+        found: usize,
+        /// Where the expected length comes from.
+        why: &'static str,
+    },
+    /// A number is NaN or infinite.
+    #[error("{field}[{index}]: must be a finite number")]
+    NonFinite {
+        /// Which field.
+        field: Field,
+        /// Position in the list (0 for a scalar field).
+        index: usize,
+    },
+    /// An observer pole has a non-negative real part.
+    #[error("{}[{index}]: real part {re} must be negative (the observer A0 must be Hurwitz)", Field::Poles)]
+    UnstablePole {
+        /// Position of the pole.
+        index: usize,
+        /// Its real part.
+        re: f64,
+    },
+    /// A complex pole lacks its conjugate.
+    #[error("{}[{index}]: complex pole {re} {im:+}i has no conjugate {re} {:+}i in the list", Field::Poles, -im)]
+    UnpairedPole {
+        /// Position of the pole.
+        index: usize,
+        /// Real part.
+        re: f64,
+        /// Imaginary part.
+        im: f64,
+    },
+    /// The given k is not the coefficient list of a Hurwitz polynomial.
+    #[error("{}: s^n + k_1 s^(n−1) + … + k_n is not Hurwitz (Routh test fails), so A0 is not stable; all k_i > 0 is necessary", Field::K)]
+    NotHurwitz,
+    /// θ_min > θ_max.
+    #[error("adaptation.theta_min[{index}] = {min} exceeds adaptation.theta_max[{index}] = {max}")]
+    Bounds {
+        /// Parameter index.
+        index: usize,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// θ_init outside [θ_min, θ_max].
+    #[error("{}[{index}] = {value} lies outside [{min}, {max}] (theta_min, theta_max)", Field::ThetaInit)]
+    InitOutOfBounds {
+        /// Parameter index.
+        index: usize,
+        /// The initial value.
+        value: f64,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// b_min = θ_min at index n is not positive.
+    #[error("{}[{index}] = {b_min}: the lower bound of the high-frequency gain b_m must be > 0 (flip the sign of u if b_m < 0)", Field::ThetaMin)]
+    HighFrequencyGainBound {
+        /// Index n of b_m in θ.
+        index: usize,
+        /// The given lower bound.
+        b_min: f64,
+    },
+    /// Γ_j < 0.
+    #[error("{}[{index}] = {value}: adaptation rates must be ≥ 0", Field::Gamma)]
+    NegativeGamma {
+        /// Parameter index.
+        index: usize,
+        /// The given rate.
+        value: f64,
+    },
+    /// Number of step tables ≠ ρ.
+    #[error("{}: expected one [[step]] table per backstepping step, ρ = n − m = {expected}, found {found}", Field::Steps)]
+    StepCount {
+        /// ρ.
+        expected: usize,
+        /// Tables given.
+        found: usize,
+    },
+    /// g_i, ε_i1 or ε_i2 not positive.
+    #[error("{field} = {value}: must be > 0")]
+    NotPositive {
+        /// Which field.
+        field: Field,
+        /// The given value.
+        value: f64,
+    },
+    /// C_φ entry negative.
+    #[error("{field}[{index}] = {value}: must be ≥ 0")]
+    Negative {
+        /// Which field.
+        field: Field,
+        /// Parameter index.
+        index: usize,
+        /// The given value.
+        value: f64,
+    },
+    /// C_θ entry of an uncertain parameter not positive.
+    #[error("{field}[{index}] = {value}: must be > 0 for an uncertain parameter (Theorem 1 divides by it)")]
+    CThetaNotPositive {
+        /// Which field.
+        field: Field,
+        /// Parameter index.
+        index: usize,
+        /// The given value.
+        value: f64,
+    },
+    /// The nested dual numbers for this relative degree and number of uncertain
+    /// parameters exceed the runtime controller's stack budget.
+    #[error("ρ = {rho} with {uncertain} uncertain parameters needs {directions} derivative directions nested {} deep; the runtime controller supports at most {max_uncertain} uncertain parameters at this ρ", rho - 1)]
+    TooDeep {
+        /// Relative degree.
+        rho: usize,
+        /// Uncertain parameters.
+        uncertain: usize,
+        /// Directions needed (2 + uncertain).
+        directions: usize,
+        /// The most uncertain parameters supported at this ρ.
+        max_uncertain: usize,
+    },
+    /// Sample time not positive / finite.
+    #[error("{} = {value}: must be a positive finite number of seconds", Field::SampleTime)]
+    SampleTime {
+        /// The given value.
+        value: f64,
+    },
+    /// Actuator limit not positive.
+    #[error("{} = {value}: must be > 0 (or omitted for no limit)", Field::UMax)]
+    UMax {
+        /// The given value.
+        value: f64,
+    },
+}
+
+impl DesignError {
+    /// The field the error is about, and the list index where one applies.
+    pub fn location(&self) -> (Field, Option<usize>) {
+        use DesignError::*;
+        match *self {
+            PlantOrder { .. } => (Field::N, None),
+            NumeratorDegree { .. } => (Field::M, None),
+            DisturbanceDegree { .. } | LeadingDisturbanceCoefficient => (Field::D, None),
+            Capacity { field, .. } | ListLength { field, .. } | NotPositive { field, .. } => {
+                (field, None)
+            }
+            NonFinite { field, index } => (field, Some(index)),
+            UnstablePole { index, .. } | UnpairedPole { index, .. } => (Field::Poles, Some(index)),
+            NotHurwitz => (Field::K, None),
+            Bounds { index, .. } => (Field::ThetaMin, Some(index)),
+            InitOutOfBounds { index, .. } => (Field::ThetaInit, Some(index)),
+            HighFrequencyGainBound { index, .. } => (Field::ThetaMin, Some(index)),
+            NegativeGamma { index, .. } => (Field::Gamma, Some(index)),
+            StepCount { .. } | TooDeep { .. } => (Field::Steps, None),
+            Negative { field, index, .. } | CThetaNotPositive { field, index, .. } => {
+                (field, Some(index))
+            }
+            SampleTime { .. } => (Field::SampleTime, None),
+            UMax { .. } => (Field::UMax, None),
+        }
+    }
+}
+
+/// Why one state given to the algebraic law or the control step was rejected.
+/// The controller's state is left untouched.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StateError {
+    /// A list in the state has the wrong length.
+    #[error("{field}: expected {expected} entries, found {found}")]
+    Length {
+        /// Name of the state field (`eta`, `psi[1]`, `theta_hat`, `yr`, …).
+        field: &'static str,
+        /// Required length.
+        expected: usize,
+        /// Given length.
+        found: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("{field}[{index}]: must be a finite number")]
+    NonFinite {
+        /// Name of the state field.
+        field: &'static str,
+        /// Position in that field.
+        index: usize,
+    },
+    /// θ̂ outside its bounds (the projection keeps it inside; b̂_m ≥ b_min > 0 relies on it).
+    #[error("theta_hat[{index}] = {value} lies outside its bounds [{min}, {max}]")]
+    ThetaOutOfBounds {
+        /// Parameter index.
+        index: usize,
+        /// Given value.
+        value: f64,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// The law evaluated to a non-finite value (for example an overflowing basis function).
+    #[error("the control law evaluated to a non-finite {what}")]
+    NonFiniteLaw {
+        /// Which output.
+        what: &'static str,
+    },
+}

@@ -1,0 +1,98 @@
+//! The algebraic control law at one instant: `u`, the `z_i`, `α_i`, `φ_i`,
+//! `k_is`, the adaptation function `τ = Σ_j φ_j z_j` and `θ̂' = Proj(Γτ)`.
+//! No filter is advanced (this is what `arc eval` prints).
+//!
+//! `u = α_ρ − v_m,ρ+1`, with `v_m,n+1 := 0` (for `m = 0`, `u = α_ρ`).
+
+use crate::error::StateError;
+use crate::limits::{MAX_RHO, MAX_THETA};
+use crate::stage::{eval_stage, Regressor, StageInput};
+use crate::theta::project;
+use crate::{Basis, Design};
+
+/// The law's outputs at one state (fixed capacity; `ρ` and `dim θ` entries used).
+#[derive(Clone, Copy, Debug)]
+pub struct LawOutput {
+    /// The control `u` (before any actuator limit).
+    pub u: f64,
+    /// `z_1..z_ρ`.
+    pub z: [f64; MAX_RHO],
+    /// `α_1..α_ρ`.
+    pub alpha: [f64; MAX_RHO],
+    /// `φ_1..φ_ρ`, each dim θ entries.
+    pub phi: [[f64; MAX_THETA]; MAX_RHO],
+    /// `k_1s..k_ρs`.
+    pub k_s: [f64; MAX_RHO],
+    /// `τ = Σ φ_j z_j`.
+    pub tau: [f64; MAX_THETA],
+    /// `Proj(Γτ)`.
+    pub theta_hat_dot: [f64; MAX_THETA],
+}
+
+/// Check that a state is admissible for `design`: finite, θ̂ within bounds.
+pub fn check_state(design: &Design, x: &StageInput<f64>) -> Result<(), StateError> {
+    let n = design.n();
+    let finite = |field: &'static str, v: &[f64]| match v.iter().position(|a| !a.is_finite()) {
+        Some(index) => Err(StateError::NonFinite { field, index }),
+        None => Ok(()),
+    };
+    finite("t", &[x.t])?;
+    finite("y", &[x.y])?;
+    finite("eta", &x.eta[..n])?;
+    finite("lambda", &x.lambda[..n])?;
+    finite("psi", &x.psi[..n * design.p()])?;
+    finite("theta_hat", &x.theta[..design.dim_theta()])?;
+    finite("yr", &x.yr[..=design.rho()])?;
+    for j in 0..design.dim_theta() {
+        let (v, min, max) = (x.theta[j], design.theta_min[j], design.theta_max[j]);
+        if v < min || v > max {
+            return Err(StateError::ThetaOutOfBounds { index: j, value: v, min, max });
+        }
+    }
+    Ok(())
+}
+
+/// Evaluate the law at `x` (checked with [`check_state`] first). Errors if any
+/// output is non-finite.
+pub fn evaluate<B: Basis>(design: &Design, basis: &B, x: &StageInput<f64>) -> Result<LawOutput, StateError> {
+    check_state(design, x)?;
+    let rho = design.rho();
+    let dim = design.dim_theta();
+    let mut out = LawOutput {
+        u: 0.0,
+        z: [0.0; MAX_RHO],
+        alpha: [0.0; MAX_RHO],
+        phi: [[0.0; MAX_THETA]; MAX_RHO],
+        k_s: [0.0; MAX_RHO],
+        tau: [0.0; MAX_THETA],
+        theta_hat_dot: [0.0; MAX_THETA],
+    };
+    for i in 1..=rho {
+        let s = eval_stage::<f64, B>(design, basis, i, x);
+        out.z[i - 1] = s.z;
+        out.alpha[i - 1] = s.alpha;
+        out.k_s[i - 1] = s.k_s;
+        out.phi[i - 1] = s.phi;
+        for j in 0..dim {
+            out.tau[j] += s.phi[j] * s.z;
+        }
+    }
+    let v_next = if rho < design.n() { Regressor::new(design, x).v_m[rho] } else { 0.0 };
+    out.u = out.alpha[rho - 1] - v_next;
+    for j in 0..dim {
+        out.theta_hat_dot[j] = project(
+            x.theta[j],
+            design.theta_min[j],
+            design.theta_max[j],
+            design.known[j],
+            design.gamma[j] * out.tau[j],
+        );
+    }
+    if !out.u.is_finite() {
+        return Err(StateError::NonFiniteLaw { what: "u" });
+    }
+    if out.theta_hat_dot[..dim].iter().any(|v| !v.is_finite()) {
+        return Err(StateError::NonFiniteLaw { what: "theta_hat_dot" });
+    }
+    Ok(out)
+}

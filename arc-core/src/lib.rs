@@ -1,0 +1,60 @@
+//! # arc-core
+//!
+//! The `no_std`, allocation-free core of ARC: an output-feedback adaptive
+//! robust controller (Xu & Yao, ASME JDSMC 2006) for the plant class
+//!
+//! ```text
+//! y = B(s)/A(s) u + D(s)/A(s) Δ(y, t) + d_y,   deg A = n, deg B = m, deg D = l,
+//! ```
+//!
+//! with `n ≥ 2`, `0 ≤ m ≤ l ≤ n − 2` (relative degree `ρ = n − m ≥ 2`),
+//! `Δ = q(y, t)ᵀc + Δ̃`. The pieces, in the paper's vocabulary:
+//!
+//! - [`Scalar`] and [`Dual`]: one scalar trait, implemented by `f64` and by
+//!   nestable forward-mode dual numbers;
+//! - [`Design`]: plant structure, observer, θ layout ([`theta`]) and gains,
+//!   validated once ([`DesignError`] says which rule failed);
+//! - [`filter`]: the K-filters η, λ, ψ and their exact ZOH discretisation;
+//! - [`stage`]: the backstepping recursion α_1 … α_ρ, written once over
+//!   [`Scalar`]; stage i evaluates stage i − 1 on dual numbers;
+//! - [`law`]: the algebraic law at one instant (u, z, α, φ, τ, Proj(Γτ));
+//! - [`Controller`]: the sampled loop (saturation, projection, filter advance);
+//! - [`theorem`]: Theorem 1's gain condition.
+//!
+//! Conventions (θ layout, filters, stages) are those of DESIGN.md §1.
+#![cfg_attr(not(feature = "std"), no_std)]
+#![warn(missing_docs)]
+
+mod basis;
+mod controller;
+mod design;
+pub mod dual;
+mod error;
+pub mod filter;
+pub mod law;
+pub mod limits;
+mod poly;
+mod scalar;
+pub mod stage;
+pub mod theorem;
+pub mod theta;
+
+pub use basis::{Basis, NoBasis};
+pub use controller::{Controller, Sample};
+pub use design::{Design, DesignSpec, ObserverSpec, StepGains, StepSpec};
+pub use dual::Dual;
+pub use error::{DesignError, Field, StateError};
+pub use law::LawOutput;
+pub use poly::Complex;
+pub use scalar::{powi_by_squaring, Scalar};
+
+/// Number of proptest cases: `base`, or `base × ARC_PROPTEST_SCALE` when that
+/// environment variable holds a positive integer (run more locally; CI uses the base).
+#[cfg(test)]
+pub(crate) fn test_cases(base: u32) -> u32 {
+    extern crate std;
+    std::env::var("ARC_PROPTEST_SCALE")
+        .ok()
+        .and_then(|s| s.parse::<u32>().ok())
+        .map_or(base, |k| base.saturating_mul(k.max(1)))
+}

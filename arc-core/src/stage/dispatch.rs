@@ -1,0 +1,158 @@
+//! From run-time (stage index, number of directions) to the monomorphised
+//! recursion.
+//!
+//! The nesting depth is a type, so every (depth, K) pair the runtime controller
+//! accepts is instantiated here. A dense dual number nested `d` deep with `K`
+//! directions holds `(K + 1)^d` scalars, and a product costs `(2K + 1)^d`
+//! multiplications, so the accepted pairs are bounded by a stack budget of about
+//! a thousand scalars per nested number:
+//!
+//! | ρ | directions K (= 2 + #uncertain, rounded up) |
+//! |---|---|
+//! | 2, 3 | 4, 8, 12, 16, 22 |
+//! | 4 | 4, 8 |
+//! | 5 | 4 |
+//! | 6 | 3 |
+//!
+//! Deeper or wider designs are rejected by [`crate::Design::new`] with
+//! [`crate::DesignError::TooDeep`].
+
+use super::next::differentiate;
+use super::{First, Level, Next, Regressor, StageInput, StageOut};
+use crate::limits::MAX_THETA;
+use crate::{Basis, Design, Scalar};
+
+/// The number of dual directions a design's recursion is instantiated with.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) enum DirectionCount {
+    /// 3 directions.
+    K3,
+    /// 4 directions.
+    #[default]
+    K4,
+    /// 8 directions.
+    K8,
+    /// 12 directions.
+    K12,
+    /// 16 directions.
+    K16,
+    /// 22 directions.
+    K22,
+}
+
+const TABLE: [(DirectionCount, usize, usize); 6] = [
+    // (K, its value, the largest ρ it is instantiated for)
+    (DirectionCount::K3, 3, 6),
+    (DirectionCount::K4, 4, 5),
+    (DirectionCount::K8, 8, 4),
+    (DirectionCount::K12, 12, 3),
+    (DirectionCount::K16, 16, 3),
+    (DirectionCount::K22, 22, 3),
+];
+
+impl DirectionCount {
+    /// The smallest instantiated K with room for `2 + uncertain` seeds at this ρ.
+    pub(crate) fn for_design(rho: usize, uncertain: usize) -> Option<Self> {
+        TABLE
+            .iter()
+            .find(|(_, k, max_rho)| *k >= uncertain + 2 && rho <= *max_rho)
+            .map(|(d, _, _)| *d)
+    }
+}
+
+/// The most uncertain parameters the runtime controller handles at this ρ.
+pub(crate) fn max_uncertain_for(rho: usize) -> usize {
+    TABLE
+        .iter()
+        .filter(|(_, _, max_rho)| rho <= *max_rho)
+        .map(|(_, k, _)| k - 2)
+        .max()
+        .unwrap_or(0)
+}
+
+/// α_i and its derivatives at a point: what stage `i + 1` uses.
+#[derive(Clone, Copy, Debug)]
+pub struct Jet {
+    /// `α_i`.
+    pub alpha: f64,
+    /// `∂α_i/∂y`.
+    pub d_y: f64,
+    /// `∂α_i/∂θ̂_r` (zero on known parameters).
+    pub d_theta: [f64; MAX_THETA],
+    /// `α̇_ic`: the derivative along the calculable dynamics, θ̂ frozen.
+    pub dot_c: f64,
+}
+
+macro_rules! per_k {
+    ($eval:ident, $jet:ident, $k:literal,
+     eval: [$($depth:literal => $ty:ty),*], jet: [$($jdepth:literal => $jty:ty),*]) => {
+        fn $eval<S: Scalar, B: Basis>(d: &Design, b: &B, i: usize, x: &StageInput<S>) -> StageOut<S> {
+            match i {
+                1 => First::eval(d, b, x),
+                $($depth => <$ty>::eval(d, b, x),)*
+                _ => unreachable!("stage {i} is not instantiated for K = {}", $k),
+            }
+        }
+        // α_i's derivatives are what stage i + 1 computes with `differentiate::<L_i>`.
+        fn $jet<B: Basis>(d: &Design, b: &B, i: usize, x: &StageInput<f64>) -> Jet {
+            let reg = Regressor::new(d, x);
+            let der = match i {
+                $($jdepth => differentiate::<$jty, f64, B, $k>(d, b, x, &reg),)*
+                _ => unreachable!("jet of stage {i} is not instantiated for K = {}", $k),
+            };
+            Jet { alpha: der.alpha, d_y: der.d_y, d_theta: der.d_theta, dot_c: der.dot_c }
+        }
+    };
+}
+
+type L2<const K: usize> = Next<First, K>;
+type L3<const K: usize> = Next<L2<K>, K>;
+type L4<const K: usize> = Next<L3<K>, K>;
+type L5<const K: usize> = Next<L4<K>, K>;
+type L6<const K: usize> = Next<L5<K>, K>;
+
+per_k!(eval3, jet3, 3,
+    eval: [2 => L2<3>, 3 => L3<3>, 4 => L4<3>, 5 => L5<3>, 6 => L6<3>],
+    jet: [1 => First, 2 => L2<3>, 3 => L3<3>, 4 => L4<3>, 5 => L5<3>]);
+per_k!(eval4, jet4, 4,
+    eval: [2 => L2<4>, 3 => L3<4>, 4 => L4<4>, 5 => L5<4>],
+    jet: [1 => First, 2 => L2<4>, 3 => L3<4>, 4 => L4<4>]);
+per_k!(eval8, jet8, 8,
+    eval: [2 => L2<8>, 3 => L3<8>, 4 => L4<8>],
+    jet: [1 => First, 2 => L2<8>, 3 => L3<8>]);
+per_k!(eval12, jet12, 12, eval: [2 => L2<12>, 3 => L3<12>], jet: [1 => First, 2 => L2<12>]);
+per_k!(eval16, jet16, 16, eval: [2 => L2<16>, 3 => L3<16>], jet: [1 => First, 2 => L2<16>]);
+per_k!(eval22, jet22, 22, eval: [2 => L2<22>, 3 => L3<22>], jet: [1 => First, 2 => L2<22>]);
+
+/// Evaluate stage `i` (1 ≤ i ≤ ρ) of `design` at `x`, on any scalar.
+///
+/// # Panics
+/// If `i` is 0 or above ρ (a programmer error).
+pub fn eval_stage<S: Scalar, B: Basis>(design: &Design, basis: &B, i: usize, x: &StageInput<S>) -> StageOut<S> {
+    assert!(i >= 1 && i <= design.rho(), "stage {i} outside 1..=ρ");
+    match design.directions {
+        DirectionCount::K3 => eval3(design, basis, i, x),
+        DirectionCount::K4 => eval4(design, basis, i, x),
+        DirectionCount::K8 => eval8(design, basis, i, x),
+        DirectionCount::K12 => eval12(design, basis, i, x),
+        DirectionCount::K16 => eval16(design, basis, i, x),
+        DirectionCount::K22 => eval22(design, basis, i, x),
+    }
+}
+
+/// `α_i` with `∂α_i/∂y`, `∂α_i/∂θ̂` and `α̇_ic` at `x`, for `1 ≤ i < ρ` (the
+/// virtual controls whose derivatives the law uses).
+///
+/// # Panics
+/// If `i` is 0 or not below ρ.
+pub fn stage_jet<B: Basis>(design: &Design, basis: &B, i: usize, x: &StageInput<f64>) -> Jet {
+    assert!(i >= 1 && i < design.rho(), "jet of stage {i} outside 1..ρ");
+    match design.directions {
+        DirectionCount::K3 => jet3(design, basis, i, x),
+        DirectionCount::K4 => jet4(design, basis, i, x),
+        DirectionCount::K8 => jet8(design, basis, i, x),
+        DirectionCount::K12 => jet12(design, basis, i, x),
+        DirectionCount::K16 => jet16(design, basis, i, x),
+        DirectionCount::K22 => jet22(design, basis, i, x),
+    }
+}

@@ -1,0 +1,64 @@
+//! The regressor ω and the filter combinations every stage needs.
+//!
+//! `ξ_i,2 = (A0^i η)_2`, `ξ_n,2 = −(A0^n η)_2`, `v_m = A0^m λ`, and
+//! `ω = [ξ_(n−1),2, …, ξ_0,2, v_m,2, …, v_0,2, ψ_1,2, …, ψ_p,2] + e*_1 y`
+//! (second components, 1-based). The estimated output velocity is
+//! `ẏ̂ = ξ_n,2 + θ̂ᵀω`.
+
+use super::StageInput;
+use crate::filter::a0_mul;
+use crate::limits::{MAX_N, MAX_THETA};
+use crate::{Design, Scalar};
+
+/// ω, ξ_n,2 and v_m at one stage input.
+#[derive(Clone, Copy, Debug)]
+pub struct Regressor<S> {
+    /// `ξ_n,2`.
+    pub xi_n2: S,
+    /// `ω` (dim θ entries; entry n is `v_m,2`).
+    pub omega: [S; MAX_THETA],
+    /// `v_m = A0^m λ` (n entries).
+    pub v_m: [S; MAX_N],
+}
+
+impl<S: Scalar> Regressor<S> {
+    /// Compute ω, ξ_n,2 and v_m at `x`.
+    pub fn new(design: &Design, x: &StageInput<S>) -> Self {
+        let (n, m) = (design.n, design.m);
+        let k = &design.k[..n];
+        let zero = S::zero();
+        let mut omega = [zero; MAX_THETA];
+        // ξ_i = A0^i η: entry n−1−i of ω is ξ_i,2.
+        let mut a = x.eta;
+        let mut b = [zero; MAX_N];
+        for i in 0..n {
+            omega[n - 1 - i] = a[1];
+            a0_mul(k, &a[..n], &mut b[..n]);
+            a = b;
+        }
+        let xi_n2 = -a[1];
+        omega[0] += x.y;
+        // v_i = A0^i λ: entry n + m − i of ω is v_i,2.
+        let mut v = x.lambda;
+        for i in 0..=m {
+            omega[n + m - i] = v[1];
+            if i < m {
+                a0_mul(k, &v[..n], &mut b[..n]);
+                v = b;
+            }
+        }
+        for j in 0..design.p {
+            omega[n + m + 1 + j] = x.psi[j * n + 1];
+        }
+        Regressor { xi_n2, omega, v_m: v }
+    }
+
+    /// `ẏ̂ = ξ_n,2 + θ̂ᵀω`.
+    pub fn y_dot_hat(&self, design: &Design, theta: &[S]) -> S {
+        let mut acc = self.xi_n2;
+        for j in 0..design.dim_theta() {
+            acc += theta[j] * self.omega[j];
+        }
+        acc
+    }
+}

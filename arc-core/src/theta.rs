@@ -1,0 +1,131 @@
+//! The parameter vector θ and the discontinuous projection.
+//!
+//! Layout (DESIGN.md §1): `θ = [−a_(n−1), …, −a_0, b_m, …, b_0, c_1, …, c_p]`,
+//! `dim θ = n + m + 1 + p`, with `b_m` at 0-based index `n`.
+//!
+//! A parameter with `θ_min,j = θ_max,j` is *known*: it is fixed, never adapted,
+//! and left out of every norm and sum over parameters. Every other parameter is
+//! *uncertain*; it is *adapted* when `Γ_j > 0`.
+//!
+//! Projection (paper eq. 16), per component: `Proj(Γτ)_j = 0` if `θ̂_j ≥ θ_max,j`
+//! and `(Γτ)_j > 0`, or `θ̂_j ≤ θ_min,j` and `(Γτ)_j < 0`, or `j` is known;
+//! otherwise `(Γτ)_j`. It guarantees P1 (`θ̂` stays in its box, with the clamp of
+//! the sampled update) and P2 (`θ̃ᵀ(Γ⁻¹ Proj(Γτ) − τ) ≤ 0` for every τ).
+
+/// How a parameter is treated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamKind {
+    /// `θ_min = θ_max`: fixed at that value.
+    Known,
+    /// Uncertain with `Γ = 0`: stays at `θ_init`; the robust terms cover its range.
+    Uncertain,
+    /// Uncertain with `Γ > 0`: adapted.
+    Adapted,
+}
+
+/// The name of θ entry `j` in the paper's notation (`-a1`, `b0`, `c2`, …).
+pub fn param_name(n: usize, m: usize, j: usize) -> ParamName {
+    if j < n {
+        ParamName::A(n - 1 - j)
+    } else if j <= n + m {
+        ParamName::B(m - (j - n))
+    } else {
+        ParamName::C(j - n - m)
+    }
+}
+
+/// A parameter's name: `−a_i`, `b_i` or `c_i` (1-based for c).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamName {
+    /// `−a_i`.
+    A(usize),
+    /// `b_i`.
+    B(usize),
+    /// `c_i`, 1-based, in basis order.
+    C(usize),
+}
+
+impl core::fmt::Display for ParamName {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ParamName::A(i) => write!(f, "-a{i}"),
+            ParamName::B(i) => write!(f, "b{i}"),
+            ParamName::C(i) => write!(f, "c{i}"),
+        }
+    }
+}
+
+/// `Proj(Γτ)` for one component (DESIGN.md §1).
+#[inline]
+pub fn project(theta_hat: f64, min: f64, max: f64, known: bool, gamma_tau: f64) -> f64 {
+    if known || (theta_hat >= max && gamma_tau > 0.0) || (theta_hat <= min && gamma_tau < 0.0) {
+        0.0
+    } else {
+        gamma_tau
+    }
+}
+
+/// `θ̂ ← clamp(θ̂ + h·rate, θ_min, θ_max)`: the sampled update that keeps P1.
+#[inline]
+pub fn advance_clamped(theta_hat: f64, rate: f64, h: f64, min: f64, max: f64) -> f64 {
+    let next = theta_hat + h * rate;
+    if next > max {
+        max
+    } else if next < min {
+        min
+    } else {
+        next
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn names_follow_the_layout() {
+        // n = 3, m = 1, p = 2: θ = [−a2, −a1, −a0, b1, b0, c1, c2].
+        let names: [ParamName; 7] = core::array::from_fn(|j| param_name(3, 1, j));
+        assert_eq!(
+            names,
+            [
+                ParamName::A(2),
+                ParamName::A(1),
+                ParamName::A(0),
+                ParamName::B(1),
+                ParamName::B(0),
+                ParamName::C(1),
+                ParamName::C(2)
+            ]
+        );
+    }
+
+    proptest! {
+        /// P2: θ̃ (Γ⁻¹ Proj(Γτ) − τ) ≤ 0 for θ in the box, θ̂ in the box, any τ, Γ > 0.
+        #[test]
+        fn p2_holds(min in -10.0f64..0.0, width in 0.01f64..10.0, a in 0.0f64..=1.0,
+                    b in 0.0f64..=1.0, edge in 0u8..3, tau in -1e3f64..1e3, gamma in 1e-3f64..1e3) {
+            let max = min + width;
+            let theta = min + a * width;
+            let theta_hat = match edge { 0 => min, 1 => max, _ => min + b * width };
+            let p = project(theta_hat, min, max, false, gamma * tau);
+            let lhs = (theta_hat - theta) * (p / gamma - tau);
+            prop_assert!(lhs <= 1e-12 * (1.0 + tau.abs() * width), "lhs = {lhs}");
+        }
+
+        /// P1: repeated clamped updates with arbitrary rates never leave the box.
+        #[test]
+        fn p1_holds(min in -10.0f64..0.0, width in 0.0f64..10.0, start in 0.0f64..=1.0,
+                    rates in proptest::collection::vec(-1e6f64..1e6, 1..50), h in 1e-6f64..1e-1) {
+            let max = min + width;
+            let mut th = min + start * width;
+            let known = width == 0.0;
+            for r in rates {
+                let rate = project(th, min, max, known, r);
+                th = advance_clamped(th, rate, h, min, max);
+                prop_assert!(th >= min && th <= max);
+            }
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! The derivatives the recursion gets from nested dual numbers, checked
+//! without dual numbers: ∂α/∂θ̂ and ∂α/∂y by central finite differences of the
+//! f64 law, and α̇_c by a 4-point time derivative of α along an RK4 trajectory
+//! of the calculable dynamics (θ̂ frozen, any u — α never depends on λ_n).
+
+use arc::core::filter::a0_mul;
+use arc::core::stage::{eval_stage, stage_jet, StageInput};
+use arc::core::{Basis, Design};
+
+use crate::common::{rel_close, small_design, random_input, Rng, TimeBasis};
+
+fn alpha(design: &Design, i: usize, x: &StageInput<f64>) -> f64 {
+    eval_stage::<f64, _>(design, &TimeBasis, i, x).alpha
+}
+
+/// The calculable vector field, written independently of the library's
+/// regressor: ẏ = ξ_n,2 + θ̂ᵀω with ξ_i = A0^i η, v_i = A0^i λ.
+fn field(d: &Design, x: &StageInput<f64>, u: f64) -> StageInput<f64> {
+    let (n, m, p, rho) = (d.n(), d.m(), d.p(), d.rho());
+    let k = d.k();
+    let mut pow = vec![x.eta[..n].to_vec()];
+    for i in 0..n {
+        let mut next = vec![0.0; n];
+        a0_mul(k, &pow[i], &mut next);
+        pow.push(next);
+    }
+    let mut vpow = vec![x.lambda[..n].to_vec()];
+    for i in 0..m {
+        let mut next = vec![0.0; n];
+        a0_mul(k, &vpow[i], &mut next);
+        vpow.push(next);
+    }
+    let mut omega = Vec::new();
+    for i in (0..n).rev() {
+        omega.push(pow[i][1]);
+    }
+    omega[0] += x.y;
+    for i in (0..=m).rev() {
+        omega.push(vpow[i][1]);
+    }
+    for j in 0..p {
+        omega.push(x.psi[j * n + 1]);
+    }
+    let y_dot = -pow[n][1] + omega.iter().zip(&x.theta).map(|(a, b)| a * b).sum::<f64>();
+    let mut f = StageInput::zeros();
+    f.t = 1.0;
+    f.y = y_dot;
+    let mut tmp = vec![0.0; n];
+    a0_mul(k, &x.eta[..n], &mut tmp);
+    tmp[n - 1] += x.y;
+    f.eta[..n].copy_from_slice(&tmp);
+    a0_mul(k, &x.lambda[..n], &mut tmp);
+    tmp[n - 1] += u;
+    f.lambda[..n].copy_from_slice(&tmp);
+    let mut q = vec![0.0; p];
+    TimeBasis.eval(x.y, x.t, &mut q);
+    let dv = d.d_vector();
+    for j in 0..p {
+        a0_mul(k, &x.psi[j * n..(j + 1) * n], &mut tmp);
+        for i in 0..n {
+            f.psi[j * n + i] = tmp[i] + dv[i] * q[j];
+        }
+    }
+    // y_r(t) = Σ_k yr_k t^k / k! locally: its derivatives shift.
+    for kk in 0..rho {
+        f.yr[kk] = x.yr[kk + 1];
+    }
+    f
+}
+
+fn axpy(x: &StageInput<f64>, a: f64, f: &StageInput<f64>) -> StageInput<f64> {
+    let mut o = *x;
+    o.t += a * f.t;
+    o.y += a * f.y;
+    for i in 0..o.eta.len() {
+        o.eta[i] += a * f.eta[i];
+        o.lambda[i] += a * f.lambda[i];
+    }
+    for i in 0..o.psi.len() {
+        o.psi[i] += a * f.psi[i];
+    }
+    for i in 0..o.yr.len() {
+        o.yr[i] += a * f.yr[i];
+    }
+    o
+}
+
+/// Integrate the calculable dynamics for time `h` (either sign) by RK4.
+fn flow(d: &Design, x0: &StageInput<f64>, h: f64) -> StageInput<f64> {
+    let steps = 400;
+    let dt = h / steps as f64;
+    let mut x = *x0;
+    for _ in 0..steps {
+        let u = |s: &StageInput<f64>| 0.3 * s.t.cos();
+        let k1 = field(d, &x, u(&x));
+        let x2 = axpy(&x, dt / 2.0, &k1);
+        let k2 = field(d, &x2, u(&x2));
+        let x3 = axpy(&x, dt / 2.0, &k2);
+        let k3 = field(d, &x3, u(&x3));
+        let x4 = axpy(&x, dt, &k3);
+        let k4 = field(d, &x4, u(&x4));
+        x = axpy(&x, dt / 6.0, &k1);
+        x = axpy(&x, dt / 3.0, &k2);
+        x = axpy(&x, dt / 3.0, &k3);
+        x = axpy(&x, dt / 6.0, &k4);
+    }
+    x
+}
+
+/// 4-point central difference of `f` at 0 (error O(h⁴)).
+fn stencil(f: impl Fn(f64) -> f64) -> f64 {
+    // Truncation error falls as h⁴ (checked: 4.6e-5 at h = 4e-3, 2.8e-6 at 2e-3).
+    let h = 2.5e-4;
+    (-f(2.0 * h) + 8.0 * f(h) - 8.0 * f(-h) + f(-2.0 * h)) / (12.0 * h)
+}
+
+fn check_design(d: &Design, seed: u64) {
+    let mut rng = Rng(seed);
+    for _case in 0..4 {
+        let x = random_input(d, &mut rng);
+        for i in 1..d.rho() {
+            let jet = stage_jet(d, &TimeBasis, i, &x);
+            assert!(rel_close(jet.alpha, alpha(d, i, &x), 1e-13, 1e-12), "α_{i} value");
+            // ∂α_i/∂θ̂_r and ∂α_i/∂y by central differences.
+            let scale = jet.alpha.abs().max(1.0);
+            for &r in d.uncertain() {
+                let fd = stencil(|h| {
+                    let mut xp = x;
+                    xp.theta[r] += h;
+                    alpha(d, i, &xp)
+                });
+                assert!(rel_close(jet.d_theta[r], fd, 1e-7, scale), "∂α_{i}/∂θ̂_{r}: {} vs {fd}", jet.d_theta[r]);
+            }
+            let fd = stencil(|h| {
+                let mut xp = x;
+                xp.y += h;
+                alpha(d, i, &xp)
+            });
+            assert!(rel_close(jet.d_y, fd, 1e-7, scale), "∂α_{i}/∂y: {} vs {fd}", jet.d_y);
+            // α̇_ic along the exact trajectory: 4-point stencil.
+            let dt = stencil(|s| alpha(d, i, &flow(d, &x, s)));
+            assert!(rel_close(jet.dot_c, dt, 1e-7, scale), "α̇_{i}c: {} vs {dt}", jet.dot_c);
+        }
+    }
+}
+
+#[test]
+fn rho3_derivatives_match_numerical() {
+    // n = 3, m = 0, l = 1, −a0 known.
+    check_design(&small_design(3, 0, 1, true), 11);
+}
+
+#[test]
+fn rho3_with_numerator_derivatives_match_numerical() {
+    // n = 4, m = 1, l = 2: ρ = 3 with a b1 s + b0 numerator.
+    check_design(&small_design(4, 1, 2, false), 12);
+}
+
+#[test]
+fn rho4_derivatives_match_numerical() {
+    // n = 4, m = 0, l = 0: ρ = 4, the recursion nests 3 dual levels.
+    check_design(&small_design(4, 0, 0, true), 13);
+}
