@@ -27,7 +27,10 @@ pub fn observer_poles(k: &[f64]) -> Vec<Complex> {
         }
         acc
     };
-    let scale = k.iter().map(|c| c.abs().powf(1.0 / n as f64)).fold(1.0, f64::max);
+    let scale = k
+        .iter()
+        .map(|c| c.abs().powf(1.0 / n as f64))
+        .fold(1.0, f64::max);
     let mut roots: Vec<(f64, f64)> = (0..n)
         .map(|i| {
             let a = 0.4 + 2.0 * std::f64::consts::PI * i as f64 / n as f64;
@@ -49,13 +52,23 @@ pub fn observer_poles(k: &[f64]) -> Vec<Complex> {
             if m == 0.0 {
                 continue;
             }
-            let q = ((num.0 * den.0 + num.1 * den.1) / m, (num.1 * den.0 - num.0 * den.1) / m);
+            let q = (
+                (num.0 * den.0 + num.1 * den.1) / m,
+                (num.1 * den.0 - num.0 * den.1) / m,
+            );
             roots[i] = (zi.0 - q.0, zi.1 - q.1);
         }
     }
     let mut out: Vec<Complex> = roots
         .into_iter()
-        .map(|(re, im)| Complex { re, im: if im.abs() < 1e-9 * (1.0 + re.abs()) { 0.0 } else { im } })
+        .map(|(re, im)| Complex {
+            re,
+            im: if im.abs() < 1e-9 * (1.0 + re.abs()) {
+                0.0
+            } else {
+                im
+            },
+        })
         .collect();
     out.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
     out
@@ -74,16 +87,28 @@ pub fn report(spec: &Spec) -> CheckReport {
     let d = &spec.design;
     let (n, m, rho, dim) = (d.n(), d.m(), d.rho(), d.dim_theta());
     let mut s = String::new();
-    let _ = writeln!(s, "Plant: n = {n}, m = {m}, l = {}, relative degree ρ = {rho}", d.l());
+    let _ = writeln!(
+        s,
+        "Plant: n = {n}, m = {m}, l = {}, relative degree ρ = {rho}",
+        d.l()
+    );
     let _ = writeln!(s, "  D(s) vector d = {:?}", d.d_vector());
     let _ = writeln!(s, "  basis q(y, t), p = {}:", d.p());
     for (j, src) in spec.basis_src.iter().enumerate() {
         let _ = writeln!(s, "    q{} = {}", j + 1, src);
     }
-    let _ = writeln!(s, "  dim θ = n + m + 1 + p = {dim}; b_m at index {n}, b_min = {}", d.b_min());
+    let _ = writeln!(
+        s,
+        "  dim θ = n + m + 1 + p = {dim}; b_m at index {n}, b_min = {}",
+        d.b_min()
+    );
     let _ = writeln!(s);
     let _ = writeln!(s, "Parameters θ:");
-    let _ = writeln!(s, "  {:>3}  {:<6} {:<10} {:>12} {:>12} {:>12} {:>12}", "idx", "name", "kind", "min", "max", "init", "Γ");
+    let _ = writeln!(
+        s,
+        "  {:>3}  {:<6} {:<10} {:>12} {:>12} {:>12} {:>12}",
+        "idx", "name", "kind", "min", "max", "init", "Γ"
+    );
     for j in 0..dim {
         let kind = match d.kind(j) {
             ParamKind::Known => "known",
@@ -109,17 +134,28 @@ pub fn report(spec: &Spec) -> CheckReport {
         ObserverGiven::Gains(k) => observer_poles(k),
     };
     let _ = writeln!(s, "Observer: k = {:?}", d.k());
-    let how = if matches!(spec.observer, ObserverGiven::Poles(_)) { "given" } else { "computed from k" };
+    let how = if matches!(spec.observer, ObserverGiven::Poles(_)) {
+        "given"
+    } else {
+        "computed from k"
+    };
     let list: Vec<String> = poles.iter().map(fmt_pole).collect();
     let _ = writeln!(s, "  poles ({how}): [{}]", list.join(", "));
     let _ = writeln!(s);
     let _ = writeln!(s, "Steps:");
     for i in 1..=rho {
         let g = d.step(i);
-        let _ = writeln!(s, "  step {i}: g = {}, eps1 = {}, eps2 = {}", g.g, g.eps1, g.eps2);
+        let _ = writeln!(
+            s,
+            "  step {i}: g = {}, eps1 = {}, eps2 = {}",
+            g.g, g.eps1, g.eps2
+        );
     }
     let _ = writeln!(s);
-    let _ = writeln!(s, "Theorem 1 condition c_φk,r² ≥ (ρ/4) Σ_(j=2..ρ) 1/c_θj,r² (adapted parameters):");
+    let _ = writeln!(
+        s,
+        "Theorem 1 condition c_φk,r² ≥ (ρ/4) Σ_(j=2..ρ) 1/c_θj,r² (adapted parameters):"
+    );
     let mut all = true;
     let mut any = false;
     for row in theorem1_condition(d) {
@@ -143,9 +179,16 @@ pub fn report(spec: &Spec) -> CheckReport {
     let _ = writeln!(
         s,
         "Theorem 1 condition: {}",
-        if all { "holds for every step and adapted parameter" } else { "FAILS (see the rows marked FAIL)" }
+        if all {
+            "holds for every step and adapted parameter"
+        } else {
+            "FAILS (see the rows marked FAIL)"
+        }
     );
-    CheckReport { text: s, theorem1_holds: all }
+    CheckReport {
+        text: s,
+        theorem1_holds: all,
+    }
 }
 
 #[cfg(test)]

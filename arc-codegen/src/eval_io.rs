@@ -97,7 +97,11 @@ fn length(field: &'static str, v: &[f64], expected: usize) -> Result<(), StateEr
     if v.len() == expected {
         Ok(())
     } else {
-        Err(StateError::Length { field, expected, found: v.len() })
+        Err(StateError::Length {
+            field,
+            expected,
+            found: v.len(),
+        })
     }
 }
 
@@ -108,7 +112,11 @@ pub fn stage_input(spec: &Spec, s: &StateJson) -> Result<StageInput<f64>, StateE
     length("eta", &s.eta, n)?;
     length("lambda", &s.lambda, n)?;
     if s.psi.len() != p {
-        return Err(StateError::Length { field: "psi", expected: p, found: s.psi.len() });
+        return Err(StateError::Length {
+            field: "psi",
+            expected: p,
+            found: s.psi.len(),
+        });
     }
     for row in &s.psi {
         length("psi[j]", row, n)?;
@@ -148,7 +156,12 @@ pub fn eval_state(spec: &Spec, s: &StateJson, index: usize) -> Result<OutputJson
     let x = stage_input(spec, s).map_err(|source| EvalError::State { index, source })?;
     for j in 0..d.dim_theta() {
         if d.kind(j) == arc_core::theta::ParamKind::Known && s.theta_hat[j] != d.theta_min()[j] {
-            return Err(EvalError::KnownMismatch { index, param: j, value: s.theta_hat[j], known: d.theta_min()[j] });
+            return Err(EvalError::KnownMismatch {
+                index,
+                param: j,
+                value: s.theta_hat[j],
+                known: d.theta_min()[j],
+            });
         }
     }
     let out = evaluate(d, &spec.basis, &x).map_err(|source| EvalError::State { index, source })?;
@@ -166,7 +179,12 @@ pub fn eval_all(spec: &Spec, input: &str) -> (Vec<OutputJson>, Option<EvalError>
         match stream.next() {
             None => return (outputs, None),
             Some(Err(e)) => {
-                let err = EvalError::Json { index, line: e.line(), column: e.column(), message: e.to_string() };
+                let err = EvalError::Json {
+                    index,
+                    line: e.line(),
+                    column: e.column(),
+                    message: e.to_string(),
+                };
                 return (outputs, Some(err));
             }
             Some(Ok(state)) => match eval_state(spec, &state, index) {

@@ -28,7 +28,10 @@ fn load(path: &str) -> Result<Spec, ExitCode> {
 fn cmd_check(args: &[String]) -> ExitCode {
     let strict = args.iter().any(|a| a == "--strict");
     let files: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
-    if let Some(bad) = args.iter().find(|a| a.starts_with("--") && *a != "--strict") {
+    if let Some(bad) = args
+        .iter()
+        .find(|a| a.starts_with("--") && *a != "--strict")
+    {
         eprintln!("error: unknown option {bad}\n{USAGE}");
         return ExitCode::from(2);
     }
@@ -47,7 +50,9 @@ fn cmd_check(args: &[String]) -> ExitCode {
             eprintln!("error: Theorem 1's gain condition fails (--strict)");
             return ExitCode::from(1);
         }
-        eprintln!("warning: Theorem 1's gain condition fails: the guarantees of Theorem 1 do not apply");
+        eprintln!(
+            "warning: Theorem 1's gain condition fails: the guarantees of Theorem 1 do not apply"
+        );
     }
     ExitCode::SUCCESS
 }

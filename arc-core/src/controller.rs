@@ -48,7 +48,12 @@ impl<B: Basis> Controller<B> {
     /// A controller for `design` with basis `basis` (`basis.len()` must equal
     /// the design's `p`), sample time `sample_time` (s) and optional actuator
     /// limit `|u| ≤ u_max`. Filters start at zero, θ̂ at `θ_init`.
-    pub fn new(design: Design, basis: B, sample_time: f64, u_max: Option<f64>) -> Result<Self, DesignError> {
+    pub fn new(
+        design: Design,
+        basis: B,
+        sample_time: f64,
+        u_max: Option<f64>,
+    ) -> Result<Self, DesignError> {
         if basis.len() != design.p() {
             return Err(DesignError::ListLength {
                 field: Field::Basis,
@@ -61,7 +66,7 @@ impl<B: Basis> Controller<B> {
             return Err(DesignError::SampleTime { value: sample_time });
         }
         if let Some(value) = u_max {
-            if !(value > 0.0) || value.is_nan() {
+            if value.is_nan() || value <= 0.0 {
                 return Err(DesignError::UMax { value });
             }
         }
@@ -108,11 +113,62 @@ impl<B: Basis> Controller<B> {
         &self.psi[..self.design.n() * self.design.p()]
     }
 
+    /// Set the filter states and θ̂ (for example to resume from a saved state).
+    /// Lengths must be `n`, `n`, `p·n` and `dim θ`; θ̂ must lie in its bounds and
+    /// every value must be finite. On error nothing changes.
+    pub fn set_state(
+        &mut self,
+        eta: &[f64],
+        lambda: &[f64],
+        psi: &[f64],
+        theta_hat: &[f64],
+    ) -> Result<(), StateError> {
+        let d = &self.design;
+        let (n, np, dim) = (d.n(), d.n() * d.p(), d.dim_theta());
+        let len = |field: &'static str, v: &[f64], expected: usize| {
+            if v.len() != expected {
+                return Err(StateError::Length {
+                    field,
+                    expected,
+                    found: v.len(),
+                });
+            }
+            match v.iter().position(|a| !a.is_finite()) {
+                Some(index) => Err(StateError::NonFinite { field, index }),
+                None => Ok(()),
+            }
+        };
+        len("eta", eta, n)?;
+        len("lambda", lambda, n)?;
+        len("psi", psi, np)?;
+        len("theta_hat", theta_hat, dim)?;
+        for (j, &v) in theta_hat.iter().enumerate() {
+            let (min, max) = (d.theta_min[j], d.theta_max[j]);
+            if v < min || v > max {
+                return Err(StateError::ThetaOutOfBounds {
+                    index: j,
+                    value: v,
+                    min,
+                    max,
+                });
+            }
+        }
+        self.eta[..n].copy_from_slice(eta);
+        self.lambda[..n].copy_from_slice(lambda);
+        self.psi[..np].copy_from_slice(psi);
+        self.theta_hat[..dim].copy_from_slice(theta_hat);
+        Ok(())
+    }
+
     /// The stage input at `(t, y, yr)` from the current states.
     pub fn stage_input(&self, t: f64, y: f64, yr: &[f64]) -> Result<StageInput<f64>, StateError> {
         let rho = self.design.rho();
         if yr.len() != rho + 1 {
-            return Err(StateError::Length { field: "yr", expected: rho + 1, found: yr.len() });
+            return Err(StateError::Length {
+                field: "yr",
+                expected: rho + 1,
+                found: yr.len(),
+            });
         }
         let mut x = StageInput::zeros();
         x.t = t;
@@ -144,17 +200,29 @@ impl<B: Basis> Controller<B> {
         let mut q = [0.0; MAX_P];
         self.basis.eval(y, t, &mut q[..p]);
         if q[..p].iter().any(|v| !v.is_finite()) {
-            return Err(StateError::NonFiniteLaw { what: "basis q(y, t)" });
+            return Err(StateError::NonFiniteLaw {
+                what: "basis q(y, t)",
+            });
         }
         for j in 0..d.dim_theta() {
-            self.theta_hat[j] =
-                advance_clamped(self.theta_hat[j], law.theta_hat_dot[j], h, d.theta_min[j], d.theta_max[j]);
+            self.theta_hat[j] = advance_clamped(
+                self.theta_hat[j],
+                law.theta_hat_dot[j],
+                h,
+                d.theta_min[j],
+                d.theta_max[j],
+            );
         }
         self.zoh.advance_en(&mut self.eta[..n], y);
         self.zoh.advance_en(&mut self.lambda[..n], u);
         for j in 0..p {
             self.zoh.advance_d(&mut self.psi[j * n..(j + 1) * n], q[j]);
         }
-        Ok(Sample { u, u_law: law.u, saturated, law })
+        Ok(Sample {
+            u,
+            u_law: law.u,
+            saturated,
+            law,
+        })
     }
 }

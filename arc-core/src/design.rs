@@ -103,9 +103,19 @@ pub struct Design {
     pub(crate) directions: DirectionCount,
 }
 
-fn check_len(field: Field, list: &[f64], expected: usize, why: &'static str) -> Result<(), DesignError> {
+fn check_len(
+    field: Field,
+    list: &[f64],
+    expected: usize,
+    why: &'static str,
+) -> Result<(), DesignError> {
     if list.len() != expected {
-        return Err(DesignError::ListLength { field, expected, found: list.len(), why });
+        return Err(DesignError::ListLength {
+            field,
+            expected,
+            found: list.len(),
+            why,
+        });
     }
     check_finite(field, list)
 }
@@ -119,7 +129,7 @@ fn check_finite(field: Field, list: &[f64]) -> Result<(), DesignError> {
 
 fn positive(field: Field, value: f64) -> Result<(), DesignError> {
     if !value.is_finite() {
-        return Err(DesignError::NonFinite { field, index: 0 });
+        return Err(DesignError::NotFinite { field });
     }
     if value <= 0.0 {
         return Err(DesignError::NotPositive { field, value });
@@ -136,7 +146,12 @@ impl Design {
             return Err(DesignError::PlantOrder { n });
         }
         if n > MAX_N {
-            return Err(DesignError::Capacity { field: Field::N, what: "n", value: n, max: MAX_N });
+            return Err(DesignError::Capacity {
+                field: Field::N,
+                what: "n",
+                value: n,
+                max: MAX_N,
+            });
         }
         if m + 2 > n {
             return Err(DesignError::NumeratorDegree { n, m });
@@ -158,7 +173,12 @@ impl Design {
             return Err(DesignError::LeadingDisturbanceCoefficient);
         }
         if p > MAX_P {
-            return Err(DesignError::Capacity { field: Field::Basis, what: "p", value: p, max: MAX_P });
+            return Err(DesignError::Capacity {
+                field: Field::Basis,
+                what: "p",
+                value: p,
+                max: MAX_P,
+            });
         }
         if p * n > MAX_PSI {
             return Err(DesignError::Capacity {
@@ -194,21 +214,38 @@ impl Design {
             uncertain: [0; MAX_THETA],
             n_uncertain: 0,
             theta_m_sq: 0.0,
-            steps: [StepGains { g: 0.0, eps1: 0.0, eps2: 0.0, c_phi: [0.0; MAX_THETA], c_theta: [0.0; MAX_THETA] };
-                MAX_RHO],
+            steps: [StepGains {
+                g: 0.0,
+                eps1: 0.0,
+                eps2: 0.0,
+                c_phi: [0.0; MAX_THETA],
+                c_theta: [0.0; MAX_THETA],
+            }; MAX_RHO],
             directions: DirectionCount::default(),
         };
         for j in 0..dim {
-            let (min, max, init, gamma) =
-                (spec.theta_min[j], spec.theta_max[j], spec.theta_init[j], spec.gamma[j]);
+            let (min, max, init, gamma) = (
+                spec.theta_min[j],
+                spec.theta_max[j],
+                spec.theta_init[j],
+                spec.gamma[j],
+            );
             if min > max {
                 return Err(DesignError::Bounds { index: j, min, max });
             }
             if init < min || init > max {
-                return Err(DesignError::InitOutOfBounds { index: j, value: init, min, max });
+                return Err(DesignError::InitOutOfBounds {
+                    index: j,
+                    value: init,
+                    min,
+                    max,
+                });
             }
             if gamma < 0.0 {
-                return Err(DesignError::NegativeGamma { index: j, value: gamma });
+                return Err(DesignError::NegativeGamma {
+                    index: j,
+                    value: gamma,
+                });
             }
             let known = min == max;
             design.theta_min[j] = min;
@@ -223,12 +260,18 @@ impl Design {
             }
         }
         if spec.theta_min[n] <= 0.0 {
-            return Err(DesignError::HighFrequencyGainBound { index: n, b_min: spec.theta_min[n] });
+            return Err(DesignError::HighFrequencyGainBound {
+                index: n,
+                b_min: spec.theta_min[n],
+            });
         }
 
         let rho = n - m;
         if spec.steps.len() != rho {
-            return Err(DesignError::StepCount { expected: rho, found: spec.steps.len() });
+            return Err(DesignError::StepCount {
+                expected: rho,
+                found: spec.steps.len(),
+            });
         }
         for (i0, s) in spec.steps.iter().enumerate() {
             let i = i0 + 1;
@@ -242,7 +285,11 @@ impl Design {
             gains.eps2 = s.eps2;
             for j in 0..dim {
                 if s.c_phi[j] < 0.0 {
-                    return Err(DesignError::Negative { field: Field::CPhi(i), index: j, value: s.c_phi[j] });
+                    return Err(DesignError::Negative {
+                        field: Field::CPhi(i),
+                        index: j,
+                        value: s.c_phi[j],
+                    });
                 }
                 if !design.known[j] {
                     gains.c_phi[j] = s.c_phi[j];
@@ -269,14 +316,13 @@ impl Design {
                 }
             }
         }
-        design.directions = DirectionCount::for_design(rho, design.n_uncertain).ok_or(
-            DesignError::TooDeep {
+        design.directions =
+            DirectionCount::for_design(rho, design.n_uncertain).ok_or(DesignError::TooDeep {
                 rho,
                 uncertain: design.n_uncertain,
                 directions: design.n_uncertain + 2,
                 max_uncertain: max_uncertain_for(rho),
-            },
-        )?;
+            })?;
         Ok(design)
     }
 
@@ -382,7 +428,10 @@ fn observer_gains(n: usize, spec: ObserverSpec<'_>) -> Result<[f64; MAX_N], Desi
             }
             for (index, pole) in poles.iter().enumerate() {
                 if !pole.re.is_finite() || !pole.im.is_finite() {
-                    return Err(DesignError::NonFinite { field: Field::Poles, index });
+                    return Err(DesignError::NonFinite {
+                        field: Field::Poles,
+                        index,
+                    });
                 }
                 if pole.re >= 0.0 {
                     return Err(DesignError::UnstablePole { index, re: pole.re });
@@ -401,7 +450,11 @@ fn observer_gains(n: usize, spec: ObserverSpec<'_>) -> Result<[f64; MAX_N], Desi
                 match partner {
                     Some(j) => used[j] = true,
                     None => {
-                        return Err(DesignError::UnpairedPole { index: i, re: poles[i].re, im: poles[i].im })
+                        return Err(DesignError::UnpairedPole {
+                            index: i,
+                            re: poles[i].re,
+                            im: poles[i].im,
+                        })
                     }
                 }
             }

@@ -78,7 +78,10 @@ impl fmt::Display for Field {
 #[non_exhaustive]
 pub enum DesignError {
     /// n < 2.
-    #[error("{}: the plant order n = {n} is too small: the class needs n ≥ 2", Field::N)]
+    #[error(
+        "{}: the plant order n = {n} is too small: the class needs n ≥ 2",
+        Field::N
+    )]
     PlantOrder {
         /// The given order.
         n: usize,
@@ -102,7 +105,10 @@ pub enum DesignError {
         l: usize,
     },
     /// d_l = 0.
-    #[error("{}: the leading coefficient d_l (first entry) must be non-zero", Field::D)]
+    #[error(
+        "{}: the leading coefficient d_l (first entry) must be non-zero",
+        Field::D
+    )]
     LeadingDisturbanceCoefficient,
     /// A dimension is beyond the runtime controller's fixed capacity.
     #[error("{field}: {what} = {value} exceeds this build's capacity of {max}")]
@@ -136,8 +142,17 @@ pub enum DesignError {
         /// Position in the list (0 for a scalar field).
         index: usize,
     },
+    /// A single number is NaN or infinite.
+    #[error("{field}: must be a finite number")]
+    NotFinite {
+        /// Which field.
+        field: Field,
+    },
     /// An observer pole has a non-negative real part.
-    #[error("{}[{index}]: real part {re} must be negative (the observer A0 must be Hurwitz)", Field::Poles)]
+    #[error(
+        "{}[{index}]: real part {re} must be negative (the observer A0 must be Hurwitz)",
+        Field::Poles
+    )]
     UnstablePole {
         /// Position of the pole.
         index: usize,
@@ -168,7 +183,10 @@ pub enum DesignError {
         max: f64,
     },
     /// θ_init outside [θ_min, θ_max].
-    #[error("{}[{index}] = {value} lies outside [{min}, {max}] (theta_min, theta_max)", Field::ThetaInit)]
+    #[error(
+        "{}[{index}] = {value} lies outside [{min}, {max}] (theta_min, theta_max)",
+        Field::ThetaInit
+    )]
     InitOutOfBounds {
         /// Parameter index.
         index: usize,
@@ -245,7 +263,10 @@ pub enum DesignError {
         max_uncertain: usize,
     },
     /// Sample time not positive / finite.
-    #[error("{} = {value}: must be a positive finite number of seconds", Field::SampleTime)]
+    #[error(
+        "{} = {value}: must be a positive finite number of seconds",
+        Field::SampleTime
+    )]
     SampleTime {
         /// The given value.
         value: f64,
@@ -266,9 +287,10 @@ impl DesignError {
             PlantOrder { .. } => (Field::N, None),
             NumeratorDegree { .. } => (Field::M, None),
             DisturbanceDegree { .. } | LeadingDisturbanceCoefficient => (Field::D, None),
-            Capacity { field, .. } | ListLength { field, .. } | NotPositive { field, .. } => {
-                (field, None)
-            }
+            Capacity { field, .. }
+            | ListLength { field, .. }
+            | NotPositive { field, .. }
+            | NotFinite { field } => (field, None),
             NonFinite { field, index } => (field, Some(index)),
             UnstablePole { index, .. } | UnpairedPole { index, .. } => (Field::Poles, Some(index)),
             NotHurwitz => (Field::K, None),

@@ -46,7 +46,12 @@ pub fn check_state(design: &Design, x: &StageInput<f64>) -> Result<(), StateErro
     for j in 0..design.dim_theta() {
         let (v, min, max) = (x.theta[j], design.theta_min[j], design.theta_max[j]);
         if v < min || v > max {
-            return Err(StateError::ThetaOutOfBounds { index: j, value: v, min, max });
+            return Err(StateError::ThetaOutOfBounds {
+                index: j,
+                value: v,
+                min,
+                max,
+            });
         }
     }
     Ok(())
@@ -54,7 +59,11 @@ pub fn check_state(design: &Design, x: &StageInput<f64>) -> Result<(), StateErro
 
 /// Evaluate the law at `x` (checked with [`check_state`] first). Errors if any
 /// output is non-finite.
-pub fn evaluate<B: Basis>(design: &Design, basis: &B, x: &StageInput<f64>) -> Result<LawOutput, StateError> {
+pub fn evaluate<B: Basis>(
+    design: &Design,
+    basis: &B,
+    x: &StageInput<f64>,
+) -> Result<LawOutput, StateError> {
     check_state(design, x)?;
     let rho = design.rho();
     let dim = design.dim_theta();
@@ -77,7 +86,11 @@ pub fn evaluate<B: Basis>(design: &Design, basis: &B, x: &StageInput<f64>) -> Re
             out.tau[j] += s.phi[j] * s.z;
         }
     }
-    let v_next = if rho < design.n() { Regressor::new(design, x).v_m[rho] } else { 0.0 };
+    let v_next = if rho < design.n() {
+        Regressor::new(design, x).v_m[rho]
+    } else {
+        0.0
+    };
     out.u = out.alpha[rho - 1] - v_next;
     for j in 0..dim {
         out.theta_hat_dot[j] = project(
@@ -92,7 +105,9 @@ pub fn evaluate<B: Basis>(design: &Design, basis: &B, x: &StageInput<f64>) -> Re
         return Err(StateError::NonFiniteLaw { what: "u" });
     }
     if out.theta_hat_dot[..dim].iter().any(|v| !v.is_finite()) {
-        return Err(StateError::NonFiniteLaw { what: "theta_hat_dot" });
+        return Err(StateError::NonFiniteLaw {
+            what: "theta_hat_dot",
+        });
     }
     Ok(out)
 }

@@ -59,7 +59,7 @@ pub(crate) fn is_hurwitz(k: &[f64]) -> bool {
     let mut r1 = [0.0; MAX_N / 2 + 2];
     for j in 0..w {
         r0[j] = if 2 * j <= n { a[2 * j] } else { 0.0 };
-        r1[j] = if 2 * j + 1 <= n { a[2 * j + 1] } else { 0.0 };
+        r1[j] = if 2 * j < n { a[2 * j + 1] } else { 0.0 };
     }
     // Iteration i checks the first entry of Routh row i + 1 (rows 1..n); a zero
     // row or entry means a root on or beyond the imaginary axis.

@@ -29,8 +29,26 @@ impl ConditionRow {
 /// All rows (steps × adapted parameters), step-major.
 pub fn theorem1_condition(design: &Design) -> impl Iterator<Item = ConditionRow> + '_ {
     let rho = design.rho();
-    design.uncertain().iter().copied().filter(|&r| design.gamma()[r] > 0.0).flat_map(move |r| {
-        let rhs = rho as f64 / 4.0 * (2..=rho).map(|j| 1.0 / { let c = design.step(j).c_theta[r]; c * c }).sum::<f64>();
-        (1..=rho).map(move |k| ConditionRow { step: k, param: r, lhs: design.step(k).c_phi[r] * design.step(k).c_phi[r], rhs })
-    })
+    design
+        .uncertain()
+        .iter()
+        .copied()
+        .filter(|&r| design.gamma()[r] > 0.0)
+        .flat_map(move |r| {
+            let rhs = rho as f64 / 4.0
+                * (2..=rho)
+                    .map(|j| {
+                        1.0 / {
+                            let c = design.step(j).c_theta[r];
+                            c * c
+                        }
+                    })
+                    .sum::<f64>();
+            (1..=rho).map(move |k| ConditionRow {
+                step: k,
+                param: r,
+                lhs: design.step(k).c_phi[r] * design.step(k).c_phi[r],
+                rhs,
+            })
+        })
 }

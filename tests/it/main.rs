@@ -1,6 +1,9 @@
 //! Cross-crate tests (one binary: one link step).
 
+mod bad_specs;
+mod closed_loop;
 mod common;
+mod filters;
 mod motor_closed_form;
 mod motor_law;
 mod reference;

@@ -27,7 +27,8 @@ fn input(s: &MotorState) -> StageInput<f64> {
 }
 
 pub fn motor_spec() -> Spec {
-    Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor.toml")).expect("motor.toml")
+    Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor.toml"))
+        .expect("motor.toml")
 }
 
 #[test]
@@ -45,7 +46,10 @@ fn runtime_law_equals_closed_form() {
             if scale > 1e-300 {
                 worst = worst.max((a - b).abs() / scale.max(1e-12));
             }
-            assert!(rel_close(a, b, 1e-12, 1e-12), "seed {seed} {what}: {a} vs {b}");
+            assert!(
+                rel_close(a, b, 1e-12, 1e-12),
+                "seed {seed} {what}: {a} vs {b}"
+            );
         };
         check(got.u, want.u, "u");
         for i in 0..2 {

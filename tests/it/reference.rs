@@ -18,7 +18,8 @@ fn cases_dir() -> std::path::PathBuf {
 
 fn compare(case: &str) {
     let spec = Spec::from_path(&cases_dir().join(format!("{case}.toml"))).expect("spec");
-    let lines = std::fs::read_to_string(cases_dir().join(format!("{case}.jsonl"))).expect("golden data");
+    let lines =
+        std::fs::read_to_string(cases_dir().join(format!("{case}.jsonl"))).expect("golden data");
     let mut count = 0;
     for (index, line) in lines.lines().filter(|l| !l.trim().is_empty()).enumerate() {
         let v: Value = serde_json::from_str(line).expect("json");
@@ -38,11 +39,18 @@ fn compare(case: &str) {
         let (g, w) = (flat(&got), flat(&want));
         assert_eq!(g.len(), w.len(), "{case}: output sizes");
         for (k, (a, b)) in g.iter().zip(&w).enumerate() {
-            assert!(rel_close(*a, *b, 1e-9, 1e-12), "{case} state {index} entry {k}: {a} vs {b}");
+            assert!(
+                rel_close(*a, *b, 1e-9, 1e-12),
+                "{case} state {index} entry {k}: {a} vs {b}"
+            );
         }
         // The projection decisions must agree exactly (zero vs non-zero).
         for (a, b) in got.theta_hat_dot.iter().zip(&want.theta_hat_dot) {
-            assert_eq!(*a == 0.0, *b == 0.0, "{case} state {index}: projection differs");
+            assert_eq!(
+                *a == 0.0,
+                *b == 0.0,
+                "{case} state {index}: projection differs"
+            );
         }
         count += 1;
     }

@@ -7,7 +7,7 @@ use arc::core::filter::a0_mul;
 use arc::core::stage::{eval_stage, stage_jet, StageInput};
 use arc::core::{Basis, Design};
 
-use crate::common::{rel_close, small_design, random_input, Rng, TimeBasis};
+use crate::common::{random_input, rel_close, small_design, Rng, TimeBasis};
 
 fn alpha(design: &Design, i: usize, x: &StageInput<f64>) -> f64 {
     eval_stage::<f64, _>(design, &TimeBasis, i, x).alpha
@@ -120,7 +120,10 @@ fn check_design(d: &Design, seed: u64) {
         let x = random_input(d, &mut rng);
         for i in 1..d.rho() {
             let jet = stage_jet(d, &TimeBasis, i, &x);
-            assert!(rel_close(jet.alpha, alpha(d, i, &x), 1e-13, 1e-12), "α_{i} value");
+            assert!(
+                rel_close(jet.alpha, alpha(d, i, &x), 1e-13, 1e-12),
+                "α_{i} value"
+            );
             // ∂α_i/∂θ̂_r and ∂α_i/∂y by central differences.
             let scale = jet.alpha.abs().max(1.0);
             for &r in d.uncertain() {
@@ -129,17 +132,29 @@ fn check_design(d: &Design, seed: u64) {
                     xp.theta[r] += h;
                     alpha(d, i, &xp)
                 });
-                assert!(rel_close(jet.d_theta[r], fd, 1e-7, scale), "∂α_{i}/∂θ̂_{r}: {} vs {fd}", jet.d_theta[r]);
+                assert!(
+                    rel_close(jet.d_theta[r], fd, 1e-7, scale),
+                    "∂α_{i}/∂θ̂_{r}: {} vs {fd}",
+                    jet.d_theta[r]
+                );
             }
             let fd = stencil(|h| {
                 let mut xp = x;
                 xp.y += h;
                 alpha(d, i, &xp)
             });
-            assert!(rel_close(jet.d_y, fd, 1e-7, scale), "∂α_{i}/∂y: {} vs {fd}", jet.d_y);
+            assert!(
+                rel_close(jet.d_y, fd, 1e-7, scale),
+                "∂α_{i}/∂y: {} vs {fd}",
+                jet.d_y
+            );
             // α̇_ic along the exact trajectory: 4-point stencil.
             let dt = stencil(|s| alpha(d, i, &flow(d, &x, s)));
-            assert!(rel_close(jet.dot_c, dt, 1e-7, scale), "α̇_{i}c: {} vs {dt}", jet.dot_c);
+            assert!(
+                rel_close(jet.dot_c, dt, 1e-7, scale),
+                "α̇_{i}c: {} vs {dt}",
+                jet.dot_c
+            );
         }
     }
 }

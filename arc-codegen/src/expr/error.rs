@@ -15,6 +15,9 @@
 //! [`ExprError::render`] draws the offending line with carets under the span.
 
 use core::ops::Range;
+use std::collections::BTreeMap;
+
+use super::tree::Func;
 
 /// What kind of mistake an [`ExprError`] reports. The message says it in words.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -140,6 +143,41 @@ impl ExprError {
     }
 }
 
+/// The message for an unknown `name`: what names exist, and a guess at the intended one.
+pub(crate) fn unknown_name_message(name: &str, constants: &BTreeMap<String, f64>) -> String {
+    let shown: Vec<&str> = constants
+        .keys()
+        .map(String::as_str)
+        .filter(|c| !super::is_reserved_name(c))
+        .collect();
+    let mut listed = shown[..shown.len().min(8)].join(", ");
+    if shown.len() > 8 {
+        listed.push_str(", …");
+    }
+    let functions: Vec<&str> = Func::ALL.iter().map(|f| f.name()).collect();
+    let expected = if shown.is_empty() {
+        "y, t, pi".to_string()
+    } else {
+        format!("y, t, pi, a constant ({listed})")
+    };
+    let mut message = format!(
+        "unknown name `{name}`: expected {expected} or a function ({})",
+        functions.join(", ")
+    );
+    let mut known = ["y", "t", "pi"].into_iter().chain(functions).chain(shown);
+    let alias = match name {
+        "log" => Some("ln"),
+        "arctan" => Some("atan"),
+        _ => known.find(|k| k.eq_ignore_ascii_case(name)),
+    };
+    if let Some(alias) = alias {
+        message.push_str(&format!("; did you mean `{alias}`?"));
+    } else if name == "e" {
+        message.push_str("; Euler's number is written `exp(1)`");
+    }
+    message
+}
+
 /// `column C`, or `line L, column C` past the first line.
 pub(crate) fn location_text(line: usize, column: usize) -> String {
     if line == 1 {
@@ -202,6 +240,25 @@ mod tests {
         let e = ExprError::new(ExprErrorKind::UnexpectedEnd, src, 3..3, "m");
         assert_eq!(e.column(), 4);
         assert_eq!(e.render(src), "2 *\n   ^");
+    }
+
+    #[test]
+    fn unknown_name_messages_list_the_known_names() {
+        let none = BTreeMap::new();
+        assert_eq!(
+            unknown_name_message("z", &none),
+            "unknown name `z`: expected y, t, pi or a function \
+             (sin, cos, tan, exp, ln, sqrt, tanh, atan)"
+        );
+        let many: BTreeMap<String, f64> = ('a'..='j').map(|c| (c.to_string(), 1.0)).collect();
+        let message = unknown_name_message("Z", &many);
+        assert!(
+            message.contains("a constant (a, b, c, d, e, f, g, h, …)"),
+            "{message}"
+        );
+        let reserved: BTreeMap<String, f64> = [("pi".to_string(), 3.0)].into();
+        assert!(!unknown_name_message("q", &reserved).contains("constant"));
+        assert!(unknown_name_message("TANH", &none).ends_with("; did you mean `tanh`?"));
     }
 
     #[test]

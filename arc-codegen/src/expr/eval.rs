@@ -154,13 +154,21 @@ mod tests {
             ("y^-1 + 1/2", 4.0, 0.0, 0.25 + 0.5),
             ("y^0.5", 4.0, 0.0, 2.0),
             ("exp(ln(y)) + sqrt(t)", 1.7, 9.0, 1.7 + 3.0),
-            ("tanh(y) + atan(t) - tan(y*t)", 0.4, 0.2, 0.4f64.tanh() + 0.2f64.atan() - 0.08f64.tan()),
+            (
+                "tanh(y) + atan(t) - tan(y*t)",
+                0.4,
+                0.2,
+                0.4f64.tanh() + 0.2f64.atan() - 0.08f64.tan(),
+            ),
             ("cos(pi*t)/(1 + y^2)", 1.0, 1.0 / 3.0, 0.5 / 2.0),
             ("t^y", 0.5, 9.0, 3.0),
         ];
         for (src, y, t, by_hand) in cases {
             let got = ev(src, y, t);
-            assert!(close(got, by_hand), "{src} at y={y}, t={t}: {got} != {by_hand}");
+            assert!(
+                close(got, by_hand),
+                "{src} at y={y}, t={t}: {got} != {by_hand}"
+            );
         }
     }
 
@@ -209,7 +217,10 @@ mod tests {
         assert_eq!(parse("sin(w*t) + P", &c).unwrap().constant_value(), None);
         let k = parse("2*pi + P^2", &c).unwrap();
         // By hand: 2π + 1.5² = 6.283185307179586 + 2.25.
-        assert!(close(k.constant_value().unwrap(), 2.0 * core::f64::consts::PI + 2.25));
+        assert!(close(
+            k.constant_value().unwrap(),
+            2.0 * core::f64::consts::PI + 2.25
+        ));
         assert_eq!(k.eval(7.0, 7.0), k.constant_value().unwrap());
     }
 }

@@ -42,6 +42,13 @@ pub(crate) struct Token<'a> {
     pub(crate) end: usize,
 }
 
+impl Token<'_> {
+    /// The token's byte range.
+    pub(crate) fn span(self) -> core::ops::Range<usize> {
+        self.start..self.end
+    }
+}
+
 /// The tokens before the first lexical error, and that error if there is one.
 ///
 /// The parser reports the error only when it reaches it, so that the earliest
@@ -81,7 +88,12 @@ pub(crate) fn tokenize(src: &str) -> Tokens<'_> {
                     i = end;
                     Tok::Num(value)
                 }
-                Err(error) => return Tokens { tokens, error: Some(error) },
+                Err(error) => {
+                    return Tokens {
+                        tokens,
+                        error: Some(error),
+                    }
+                }
             }
         } else if c.is_ascii_alphabetic() || c == '_' {
             i = scan_while(src, start, is_name_byte);
@@ -94,11 +106,17 @@ pub(crate) fn tokenize(src: &str) -> Tokens<'_> {
                 start..end,
                 unexpected_char_message(c),
             );
-            return Tokens { tokens, error: Some(error) };
+            return Tokens {
+                tokens,
+                error: Some(error),
+            };
         };
         tokens.push(Token { tok, start, end: i });
     }
-    Tokens { tokens, error: None }
+    Tokens {
+        tokens,
+        error: None,
+    }
 }
 
 /// Whether `name` is spelled like a name of the language (see the module docs).
@@ -152,7 +170,12 @@ fn scan_number(src: &str, start: usize) -> Result<(f64, usize), ExprError> {
     let text = &src[start..end];
     let malformed = |why: String| {
         let message = format!("number `{text}` is malformed: {why}");
-        Err(ExprError::new(ExprErrorKind::MalformedNumber, src, start..end, message))
+        Err(ExprError::new(
+            ExprErrorKind::MalformedNumber,
+            src,
+            start..end,
+            message,
+        ))
     };
     if !has_digits {
         return malformed("expected a digit before or after the decimal point".into());
@@ -277,13 +300,37 @@ mod tests {
     #[test]
     fn malformed_numbers() {
         let cases = [
-            ("1e", 1, "number `1e` is malformed: expected digits after the exponent `e`"),
-            ("2*1E+", 3, "number `1E+` is malformed: expected digits after the exponent `E`"),
-            ("y + .", 5, "number `.` is malformed: expected a digit before or after"),
-            ("1.2.3", 1, "number `1.2.3` is malformed: `.3` cannot follow `1.2`"),
-            ("2pi", 1, "cannot be followed directly by a name; write `2*pi` for a product"),
+            (
+                "1e",
+                1,
+                "number `1e` is malformed: expected digits after the exponent `e`",
+            ),
+            (
+                "2*1E+",
+                3,
+                "number `1E+` is malformed: expected digits after the exponent `E`",
+            ),
+            (
+                "y + .",
+                5,
+                "number `.` is malformed: expected a digit before or after",
+            ),
+            (
+                "1.2.3",
+                1,
+                "number `1.2.3` is malformed: `.3` cannot follow `1.2`",
+            ),
+            (
+                "2pi",
+                1,
+                "cannot be followed directly by a name; write `2*pi` for a product",
+            ),
             ("2exp(y)", 1, "write `2*exp` for a product"),
-            ("1_000", 1, "number `1_000` is malformed: `_000` cannot follow `1`"),
+            (
+                "1_000",
+                1,
+                "number `1_000` is malformed: `_000` cannot follow `1`",
+            ),
         ];
         for (src, column, message) in cases {
             let e = err(src);
@@ -307,14 +354,24 @@ mod tests {
     #[test]
     fn unexpected_characters_with_hints() {
         let e = err("y × 2");
-        assert_eq!((e.kind(), e.offset(), e.column()), (ExprErrorKind::UnexpectedChar, 2, 3));
+        assert_eq!(
+            (e.kind(), e.offset(), e.column()),
+            (ExprErrorKind::UnexpectedChar, 2, 3)
+        );
         assert_eq!(
             e.message(),
             "unexpected character `×` (U+00D7): write `*` for a product"
         );
-        assert_eq!(err("2π").message(), "unexpected character `π` (U+03C0): write `pi`");
-        assert!(err("y # 2").message().starts_with("unexpected character `#`: expected"));
-        assert!(err("y\u{7}").message().starts_with("unexpected character U+0007:"));
+        assert_eq!(
+            err("2π").message(),
+            "unexpected character `π` (U+03C0): write `pi`"
+        );
+        assert!(err("y # 2")
+            .message()
+            .starts_with("unexpected character `#`: expected"));
+        assert!(err("y\u{7}")
+            .message()
+            .starts_with("unexpected character U+0007:"));
         assert_eq!(err("é").column(), 1);
     }
 

@@ -173,16 +173,31 @@ mod tests {
         }
         // And the values agree: by hand, -(2^2) = -4, 2^(3^2) = 512, (1-2)-3 = -4.
         let at = |src: &str| p(src).eval(0.0_f64, 0.0);
-        assert_eq!((at("-2^2"), at("2^3^2"), at("1-2-3"), at("2^-1")), (-4.0, 512.0, -4.0, 0.5));
+        assert_eq!(
+            (at("-2^2"), at("2^3^2"), at("1-2-3"), at("2^-1")),
+            (-4.0, 512.0, -4.0, 0.5)
+        );
     }
 
     #[test]
     fn literal_folding() {
         assert_eq!(p("-2"), Expr::Num(-2.0));
-        assert_eq!(p("y^-1"), Expr::binary(BinOp::Pow, Expr::Y, Expr::Num(-1.0)));
+        assert_eq!(
+            p("y^-1"),
+            Expr::binary(BinOp::Pow, Expr::Y, Expr::Num(-1.0))
+        );
         assert_eq!(p("-(2)"), Expr::negate(Expr::Num(2.0)));
-        assert_eq!(p("-2^2"), Expr::negate(Expr::binary(BinOp::Pow, Expr::Num(2.0), Expr::Num(2.0))));
-        assert_eq!(p(" w "), Expr::Const { name: "w".into(), value: 2.0 });
+        assert_eq!(
+            p("-2^2"),
+            Expr::negate(Expr::binary(BinOp::Pow, Expr::Num(2.0), Expr::Num(2.0)))
+        );
+        assert_eq!(
+            p(" w "),
+            Expr::Const {
+                name: "w".into(),
+                value: 2.0
+            }
+        );
     }
 
     #[test]
@@ -221,11 +236,17 @@ mod tests {
         let e = parse("sin(", &consts()).unwrap_err();
         assert_eq!((e.kind(), e.column()), (UnexpectedEnd, 5));
         let e = parse("sin(y", &consts()).unwrap_err();
-        assert_eq!(e.message(), "unbalanced parenthesis: `(` at column 4 is never closed");
+        assert_eq!(
+            e.message(),
+            "unbalanced parenthesis: `(` at column 4 is never closed"
+        );
         // A lexical error after a grammatical one is not reported first.
         assert_eq!(parse("* #", &consts()).unwrap_err().kind(), UnexpectedToken);
         let e = parse("1 +\n  (y", &consts()).unwrap_err();
-        assert_eq!(e.to_string(), "line 2, column 5: unbalanced parenthesis: `(` at line 2, column 3 is never closed");
+        assert_eq!(
+            e.to_string(),
+            "line 2, column 5: unbalanced parenthesis: `(` at line 2, column 3 is never closed"
+        );
     }
 
     #[test]
@@ -253,11 +274,19 @@ mod tests {
 
     #[test]
     fn reserved_and_valid_names() {
-        for name in ["y", "t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt", "tanh", "atan"] {
-            assert!(is_reserved_name(name) && !is_valid_constant_name(name), "{name}");
+        for name in [
+            "y", "t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt", "tanh", "atan",
+        ] {
+            assert!(
+                is_reserved_name(name) && !is_valid_constant_name(name),
+                "{name}"
+            );
         }
         for name in ["P", "w", "k_1", "_x", "Pi", "Y", "e"] {
-            assert!(!is_reserved_name(name) && is_valid_constant_name(name), "{name}");
+            assert!(
+                !is_reserved_name(name) && is_valid_constant_name(name),
+                "{name}"
+            );
         }
         for name in ["", "1k", "a-b", "π", "k 1"] {
             assert!(!is_valid_constant_name(name), "{name}");

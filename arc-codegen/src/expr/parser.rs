@@ -8,24 +8,25 @@
 //! primary = number | name | function "(" expr ")" | "(" expr ")"
 //! ```
 //!
-//! So `^` binds tightest (`-y^2` is `-(y^2)`, `2^3^2` is `2^(3^2)`, and the
-//! exponent may carry a sign: `y^-1`), then the unary signs, then `*` and `/`,
-//! then `+` and `-`. A `-` directly before a number that is not the base of a
-//! power folds into a negative literal (see the `tree` module).
+//! (see the [`expr`](super) docs). A `-` directly before a number that is not
+//! the base of a power folds into a negative literal (see the `tree` module).
 //!
 //! The first mistake in the source is reported, lexical or grammatical, with
 //! what was expected there. Nesting (parentheses, signs, exponents, calls) and
 //! the height of the tree are limited to [`MAX_DEPTH`] so that neither the
 //! parser nor the recursive evaluation and printing can exhaust the stack.
 
+use core::ops::Range;
 use std::collections::BTreeMap;
 
-use super::error::{line_column, location_text, ExprError, ExprErrorKind as Kind};
+use super::error::{
+    line_column, location_text, unknown_name_message, ExprError, ExprErrorKind as Kind,
+};
 use super::lexer::{tokenize, Tok, Token, Tokens};
 use super::tree::{BinOp, Expr, Func};
 
 /// The deepest nesting, and the tallest tree, that [`parse`] accepts.
-pub const MAX_DEPTH: usize = 256;
+pub const MAX_DEPTH: usize = 128;
 
 /// Parses `src` into an [`Expr`].
 ///
@@ -89,60 +90,57 @@ impl<'s> Parser<'s, '_> {
         &self.src[token.start..token.end]
     }
 
-    fn error(&self, kind: Kind, token: Token<'_>, message: String) -> Box<ExprError> {
-        Box::new(ExprError::new(kind, self.src, token.start..token.end, message))
+    fn error(&self, kind: Kind, span: Range<usize>, message: impl Into<String>) -> Box<ExprError> {
+        Box::new(ExprError::new(kind, self.src, span, message))
     }
 
-    fn error_at_end(&self, kind: Kind, message: String) -> Box<ExprError> {
-        Box::new(ExprError::new(kind, self.src, self.src.len()..self.src.len(), message))
+    /// The empty span at the end of the input.
+    fn end(&self) -> Range<usize> {
+        self.src.len()..self.src.len()
     }
 
     fn parse_all(&mut self) -> PResult<Expr> {
         if self.tokens.is_empty() && self.lex_error.is_none() {
-            return Err(self.error_at_end(
-                Kind::Empty,
-                "the expression is empty: expected a number, y, t, pi, a constant or a \
-                 function call"
-                    .into(),
-            ));
+            let message = "the expression is empty: expected a number, y, t, pi, a constant \
+                           or a function call";
+            return Err(self.error(Kind::Empty, self.end(), message));
         }
         let parsed = self.parse_expr()?;
         match self.peek() {
             None => self.lex_error_at(None).map_or(Ok(parsed.expr), Err),
-            Some(token) if token.tok == Tok::RParen => Err(self.error(
-                Kind::UnmatchedParen,
-                token,
-                "unbalanced parenthesis: `)` has no matching `(`".into(),
-            )),
+            Some(token) if token.tok == Tok::RParen => {
+                let message = "unbalanced parenthesis: `)` has no matching `(`";
+                Err(self.error(Kind::UnmatchedParen, token.span(), message))
+            }
             Some(token) => Err(self.unexpected_after_operand(token, None)),
         }
     }
 
     fn parse_expr(&mut self) -> PResult<Parsed> {
-        let mut lhs = self.parse_term()?;
-        while let Some(token) = self.peek() {
-            let op = match token.tok {
-                Tok::Plus => BinOp::Add,
-                Tok::Minus => BinOp::Sub,
-                _ => break,
-            };
-            self.pos += 1;
-            let rhs = self.parse_term()?;
-            lhs = self.binary(op, lhs, rhs, token)?;
-        }
-        Ok(lhs)
+        self.parse_chain(true)
     }
 
-    fn parse_term(&mut self) -> PResult<Parsed> {
-        let mut lhs = self.parse_unary()?;
+    /// A left-associative chain: of terms joined by `+ -` (`sums`), or else of
+    /// unary operands joined by `* /`.
+    fn parse_chain(&mut self, sums: bool) -> PResult<Parsed> {
+        let operand = |p: &mut Self| {
+            if sums {
+                p.parse_chain(false)
+            } else {
+                p.parse_unary()
+            }
+        };
+        let mut lhs = operand(self)?;
         while let Some(token) = self.peek() {
-            let op = match token.tok {
-                Tok::Star => BinOp::Mul,
-                Tok::Slash => BinOp::Div,
+            let op = match (token.tok, sums) {
+                (Tok::Plus, true) => BinOp::Add,
+                (Tok::Minus, true) => BinOp::Sub,
+                (Tok::Star, false) => BinOp::Mul,
+                (Tok::Slash, false) => BinOp::Div,
                 _ => break,
             };
             self.pos += 1;
-            let rhs = self.parse_unary()?;
+            let rhs = operand(self)?;
             lhs = self.binary(op, lhs, rhs, token)?;
         }
         Ok(lhs)
@@ -157,10 +155,12 @@ impl<'s> Parser<'s, '_> {
         let parsed = match self.peek() {
             Some(token) if token.tok == Tok::Minus => {
                 self.pos += 1;
-                match (self.peek(), self.tokens.get(self.pos + 1)) {
-                    (Some(Token { tok: Tok::Num(v), .. }), next)
-                        if next.map_or(true, |t| t.tok != Tok::Caret) =>
-                    {
+                let caret_follows = self
+                    .tokens
+                    .get(self.pos + 1)
+                    .is_some_and(|t| t.tok == Tok::Caret);
+                match self.peek().map(|t| t.tok) {
+                    Some(Tok::Num(v)) if !caret_follows => {
                         self.pos += 1;
                         leaf(Expr::Num(-v))
                     }
@@ -224,7 +224,10 @@ impl<'s> Parser<'s, '_> {
         }
         let Some(func) = Func::from_name(name) else {
             return match self.constants.get(name) {
-                Some(&value) => Ok(leaf(Expr::Const { name: name.to_string(), value })),
+                Some(&value) => Ok(leaf(Expr::Const {
+                    name: name.to_string(),
+                    value,
+                })),
                 None => Err(self.unknown_name(token, name)),
             };
         };
@@ -258,11 +261,8 @@ impl<'s> Parser<'s, '_> {
     #[cold]
     #[inline(never)]
     fn too_deep_here(&self) -> Box<ExprError> {
-        let span = match self.tokens.get(self.pos) {
-            Some(t) => t.start..t.end,
-            None => self.src.len()..self.src.len(),
-        };
-        Box::new(ExprError::new(Kind::TooDeep, self.src, span, too_deep()))
+        let span = self.peek().map_or(self.end(), Token::span);
+        self.error(Kind::TooDeep, span, too_deep())
     }
 
     /// The error for `found` (or the end) where an operand was due.
@@ -276,13 +276,16 @@ impl<'s> Parser<'s, '_> {
         let after = prev.map_or(String::new(), |p| format!(" after `{}`", self.text(*p)));
         let Some(token) = found else {
             let message = format!("unexpected end of input: expected an operand{after}");
-            return self.error_at_end(Kind::UnexpectedEnd, message);
+            return self.error(Kind::UnexpectedEnd, self.end(), message);
         };
-        let mut message = format!("unexpected `{}`: expected an operand{after}", self.text(token));
+        let mut message = format!(
+            "unexpected `{}`: expected an operand{after}",
+            self.text(token)
+        );
         if token.tok == Tok::Star && prev.is_some_and(|p| p.tok == Tok::Star) {
             message.push_str(" (powers are written `^`)");
         }
-        self.error(Kind::UnexpectedToken, token, message)
+        self.error(Kind::UnexpectedToken, token.span(), message)
     }
 
     #[cold]
@@ -293,20 +296,25 @@ impl<'s> Parser<'s, '_> {
         }
         let message =
             format!("`{name}` is a function: write its argument in parentheses, as in `{name}(y)`");
-        self.error(Kind::MissingCallParen, token, message)
+        self.error(Kind::MissingCallParen, token.span(), message)
     }
 
     #[cold]
     #[inline(never)]
     fn argument_count(&self, token: Token<'_>, name: &str, found: &str) -> Box<ExprError> {
         let message = format!("`{name}` takes exactly one argument, but {found}");
-        self.error(Kind::ArgumentCount, token, message)
+        self.error(Kind::ArgumentCount, token.span(), message)
     }
 
     /// The error for `found` (or the end) where the `)` closing `open` was due.
     #[cold]
     #[inline(never)]
-    fn close_expected(&self, open: Token<'_>, func: Option<&str>, found: Option<Token<'_>>) -> Box<ExprError> {
+    fn close_expected(
+        &self,
+        open: Token<'_>,
+        func: Option<&str>,
+        found: Option<Token<'_>>,
+    ) -> Box<ExprError> {
         if let Some(error) = self.lex_error_at(found) {
             return error;
         }
@@ -321,20 +329,24 @@ impl<'s> Parser<'s, '_> {
                     "unbalanced parenthesis: `(` at {} is never closed",
                     location_text(line, column)
                 );
-                self.error_at_end(Kind::UnclosedParen, message)
+                self.error(Kind::UnclosedParen, self.end(), message)
             }
         }
     }
 
     /// The error for `token` found where an operator, a `)` (inside `open`) or the end was due.
-    fn unexpected_after_operand(&self, token: Token<'_>, open: Option<Token<'_>>) -> Box<ExprError> {
+    fn unexpected_after_operand(
+        &self,
+        token: Token<'_>,
+        open: Option<Token<'_>>,
+    ) -> Box<ExprError> {
         let text = self.text(token);
         let prev = self.pos.checked_sub(1).and_then(|i| self.tokens.get(i));
-        if let (Tok::LParen, Some(&Token { tok: Tok::Name(name), .. })) = (token.tok, prev) {
+        if let (Tok::LParen, Some(Tok::Name(name))) = (token.tok, prev.map(|t| t.tok)) {
             let message = format!(
                 "unexpected `(` after `{name}`: `{name}` is not a function (write `{name}*(…)` for a product)"
             );
-            return self.error(Kind::UnexpectedToken, token, message);
+            return self.error(Kind::UnexpectedToken, token.span(), message);
         }
         let closing = match open {
             Some(open) => {
@@ -343,48 +355,19 @@ impl<'s> Parser<'s, '_> {
             }
             None => "the end of the expression".to_string(),
         };
-        let mut message = format!("unexpected `{text}`: expected an operator (+ - * / ^) or {closing}");
+        let mut message =
+            format!("unexpected `{text}`: expected an operator (+ - * / ^) or {closing}");
         if matches!(token.tok, Tok::Num(_) | Tok::Name(_) | Tok::LParen) {
             message.push_str("; a product needs an explicit `*`");
         }
-        self.error(Kind::UnexpectedToken, token, message)
+        self.error(Kind::UnexpectedToken, token.span(), message)
     }
 
     #[cold]
     #[inline(never)]
     fn unknown_name(&self, token: Token<'_>, name: &str) -> Box<ExprError> {
-        let shown: Vec<&str> = self
-            .constants
-            .keys()
-            .map(String::as_str)
-            .filter(|c| !super::is_reserved_name(c))
-            .collect();
-        let mut constants = shown.iter().take(8).copied().collect::<Vec<_>>().join(", ");
-        if shown.len() > 8 {
-            constants.push_str(", …");
-        }
-        let functions: Vec<&str> = Func::ALL.iter().map(|f| f.name()).collect();
-        let expected = if shown.is_empty() {
-            "y, t, pi".to_string()
-        } else {
-            format!("y, t, pi, a constant ({constants})")
-        };
-        let mut message = format!(
-            "unknown name `{name}`: expected {expected} or a function ({})",
-            functions.join(", ")
-        );
-        let mut known = ["y", "t", "pi"].into_iter().chain(functions).chain(shown);
-        let alias = match name {
-            "log" => Some("ln"),
-            "arctan" => Some("atan"),
-            _ => known.find(|k| k.eq_ignore_ascii_case(name)),
-        };
-        if let Some(alias) = alias {
-            message.push_str(&format!("; did you mean `{alias}`?"));
-        } else if name == "e" {
-            message.push_str("; Euler's number is written `exp(1)`");
-        }
-        self.error(Kind::UnknownName, token, message)
+        let message = unknown_name_message(name, self.constants);
+        self.error(Kind::UnknownName, token.span(), message)
     }
 
     fn binary(&self, op: BinOp, lhs: Parsed, rhs: Parsed, at: Token<'_>) -> PResult<Parsed> {
@@ -395,9 +378,12 @@ impl<'s> Parser<'s, '_> {
     /// `expr` over children at most `height` tall, unless that makes the tree too tall.
     fn grow(&self, expr: Expr, height: usize, at: Token<'_>) -> PResult<Parsed> {
         if height >= MAX_DEPTH {
-            return Err(self.error(Kind::TooDeep, at, too_deep()));
+            return Err(self.error(Kind::TooDeep, at.span(), too_deep()));
         }
-        Ok(Parsed { expr, height: height + 1 })
+        Ok(Parsed {
+            expr,
+            height: height + 1,
+        })
     }
 }
 
@@ -406,5 +392,8 @@ fn leaf(expr: Expr) -> Parsed {
 }
 
 fn too_deep() -> String {
-    format!("the expression is nested too deeply: at most {MAX_DEPTH} levels are allowed")
+    format!(
+        "the expression is nested too deeply: at most {MAX_DEPTH} levels are allowed \
+         (each operator, sign, function call and parenthesis nests one level)"
+    )
 }

@@ -122,9 +122,13 @@ mod tests {
             ("(-2)^2", "(-2)^2"),
             ("+y", "y"),
             ("sin(w*t)^2 + P*cos(-pi)", "sin(w*t)^2 + P*cos(-pi)"),
-            ("0.1 + 1e-7 + 6.02E23 + 1e300 + .5", "0.1 + 1e-7 + 6.02e23 + 1e300 + 0.5"),
+            (
+                "0.1 + 1e-7 + 6.02E23 + 1e300 + .5",
+                "0.1 + 1e-7 + 6.02e23 + 1e300 + 0.5",
+            ),
         ];
-        let c: BTreeMap<String, f64> = ["a_", "b_", "c_"].map(|n| (n.to_string(), 1.0)).into();
+        let mut c = consts();
+        c.extend(["a_", "b_", "c_"].map(|n| (n.to_string(), 1.0)));
         for (src, printed) in cases {
             let e = parse(src, &c).unwrap_or_else(|e| panic!("{src}: {e}"));
             assert_eq!(e.to_string(), printed, "{src}");

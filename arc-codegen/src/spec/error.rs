@@ -66,7 +66,17 @@ fn floor_char_boundary(s: &str, mut i: usize) -> usize {
 }
 
 /// A [`SpecError`] at the start of `span`.
-pub(crate) fn at(src: &str, span: Range<usize>, field: impl Into<String>, message: impl Into<String>) -> SpecError {
+pub(crate) fn at(
+    src: &str,
+    span: Range<usize>,
+    field: impl Into<String>,
+    message: impl Into<String>,
+) -> SpecError {
     let (line, column) = line_col(src, span.start);
-    SpecError { field: field.into(), line, column, message: message.into() }
+    SpecError {
+        field: field.into(),
+        line,
+        column,
+        message: message.into(),
+    }
 }

@@ -16,7 +16,9 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::Path;
 
-use arc_core::{Basis, Complex, Design, DesignError, DesignSpec, Field, ObserverSpec, Scalar, StepSpec};
+use arc_core::{
+    Basis, Complex, Design, DesignError, DesignSpec, Field, ObserverSpec, Scalar, StepSpec,
+};
 
 use crate::expr::{self, Expr};
 use error::at;
@@ -74,7 +76,12 @@ impl Spec {
         let file = Some(path.display().to_string());
         let src = std::fs::read_to_string(path).map_err(|e| SpecErrors {
             file: file.clone(),
-            errors: vec![SpecError { field: String::new(), line: 0, column: 0, message: format!("cannot read: {e}") }],
+            errors: vec![SpecError {
+                field: String::new(),
+                line: 0,
+                column: 0,
+                message: format!("cannot read: {e}"),
+            }],
         })?;
         Spec::parse(&src).map_err(|mut e| {
             e.file = file;
@@ -87,7 +94,14 @@ impl Spec {
         let errs = |errors| SpecErrors { file: None, errors };
         let file: SpecFile = toml::from_str(src).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
-            errs(vec![at(src, span, "", e.message().trim_end().to_string())])
+            let key = key_at(src, span.start);
+            let msg = e.message().trim_end();
+            let msg = if key.is_empty() {
+                msg.to_string()
+            } else {
+                format!("{key}: {msg}")
+            };
+            errs(vec![at(src, span, key, msg)])
         })?;
         let mut errors = Vec::new();
 
@@ -103,7 +117,12 @@ impl Spec {
                     format!("constants.{n}: `{n}` cannot name a constant: use a letter followed by letters, digits or `_`, other than y, t, pi and the function names"),
                 ));
             } else if !value.get_ref().is_finite() {
-                errors.push(at(src, value.span(), format!("constants.{n}"), format!("constants.{n}: must be finite")));
+                errors.push(at(
+                    src,
+                    value.span(),
+                    format!("constants.{n}"),
+                    format!("constants.{n}: must be finite"),
+                ));
             } else {
                 constants.insert(n.clone(), *value.get_ref());
             }
@@ -121,7 +140,10 @@ impl Spec {
                     Err(e) => {
                         let field = format!("plant.basis[{j}]");
                         let offset = string_offset(src, s.span(), s.get_ref(), e.offset());
-                        let msg = format!("{field}: {e}\n    {}", e.render(s.get_ref()).replace('\n', "\n    "));
+                        let msg = format!(
+                            "{field}: {e}\n    {}",
+                            e.render(s.get_ref()).replace('\n', "\n    ")
+                        );
                         errors.push(at(src, offset..offset, field, msg));
                     }
                 }
@@ -131,7 +153,12 @@ impl Spec {
         let observer = file.observer.get_ref();
         let (observer_given, poles) = match (&observer.poles, &observer.k) {
             (Some(_), Some(k)) => {
-                errors.push(at(src, k.span(), "observer", "observer: give either `poles` or `k`, not both"));
+                errors.push(at(
+                    src,
+                    k.span(),
+                    "observer",
+                    "observer: give either `poles` or `k`, not both",
+                ));
                 (ObserverGiven::Gains(k.get_ref().clone()), Vec::new())
             }
             (None, Some(k)) => (ObserverGiven::Gains(k.get_ref().clone()), Vec::new()),
@@ -200,13 +227,23 @@ impl Spec {
         if let Some(ts) = sample_time {
             let v = *ts.get_ref();
             if !(v.is_finite() && v > 0.0) {
-                return Err(errs(vec![at(src, ts.span(), "controller.sample_time", DesignError::SampleTime { value: v }.to_string())]));
+                return Err(errs(vec![at(
+                    src,
+                    ts.span(),
+                    "controller.sample_time",
+                    DesignError::SampleTime { value: v }.to_string(),
+                )]));
             }
         }
         if let Some(um) = u_max {
             let v = *um.get_ref();
             if !(v.is_finite() && v > 0.0) {
-                return Err(errs(vec![at(src, um.span(), "controller.u_max", DesignError::UMax { value: v }.to_string())]));
+                return Err(errs(vec![at(
+                    src,
+                    um.span(),
+                    "controller.u_max",
+                    DesignError::UMax { value: v }.to_string(),
+                )]));
             }
         }
         Ok(Spec {
@@ -218,6 +255,41 @@ impl Spec {
             sample_time: sample_time.map(|s| *s.get_ref()),
             u_max: u_max.map(|s| *s.get_ref()),
         })
+    }
+}
+
+/// The dotted key (`plant.n`) of the `key = value` line holding byte `offset`,
+/// from the line's key and the nearest table header above it; empty if none.
+fn key_at(src: &str, offset: usize) -> String {
+    let offset = offset.min(src.len());
+    let Some(before) = src.get(..offset) else {
+        return String::new();
+    };
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let line = src[line_start..].lines().next().unwrap_or("");
+    let Some((key, _)) = line.split_once('=') else {
+        return String::new();
+    };
+    let key = key.trim();
+    if !is_identifier(key) {
+        return String::new();
+    }
+    let table = before[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| {
+            l.trim_matches(|c| c == '[' || c == ']')
+                .split('#')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string()
+        });
+    match table {
+        Some(t) if !t.is_empty() => format!("{t}.{key}"),
+        _ => key.to_string(),
     }
 }
 
@@ -247,15 +319,23 @@ fn design_error(src: &str, file: &SpecFile, e: &DesignError) -> SpecError {
     let steps = file.step.get_ref();
     let observer = file.observer.get_ref();
     let step_span = |i: usize, f: &dyn Fn(&file::StepTable) -> Range<usize>| {
-        steps.get(i.wrapping_sub(1)).map_or(file.step.span(), |s| f(s.get_ref()))
+        steps
+            .get(i.wrapping_sub(1))
+            .map_or(file.step.span(), |s| f(s.get_ref()))
     };
     let span = match field {
         Field::N => plant.n.span(),
         Field::M => plant.m.span(),
         Field::D => plant.d.span(),
         Field::Basis => plant.basis.as_ref().map_or(file.plant.span(), |b| b.span()),
-        Field::Poles => observer.poles.as_ref().map_or(file.observer.span(), |p| p.span()),
-        Field::K => observer.k.as_ref().map_or(file.observer.span(), |k| k.span()),
+        Field::Poles => observer
+            .poles
+            .as_ref()
+            .map_or(file.observer.span(), |p| p.span()),
+        Field::K => observer
+            .k
+            .as_ref()
+            .map_or(file.observer.span(), |k| k.span()),
         Field::ThetaMin => ad.theta_min.span(),
         Field::ThetaMax => ad.theta_max.span(),
         Field::ThetaInit => ad.theta_init.span(),

@@ -62,10 +62,15 @@ fn three_levels_third_derivative() {
     let x = 0.7f64;
     let one2 = D2::constant(D1::constant(1.0));
     let xv = D3 {
-        re: D2 { re: D1::variable(x, 0), eps: [D1::constant(1.0)] },
+        re: D2 {
+            re: D1::variable(x, 0),
+            eps: [D1::constant(1.0)],
+        },
         eps: [one2],
     };
     let v = xv.powi(5) * xv.sin();
-    let want = 60.0 * x * x * x.sin() + 60.0 * x.powi(3) * x.cos() - 15.0 * x.powi(4) * x.sin() - x.powi(5) * x.cos();
+    let want = 60.0 * x * x * x.sin() + 60.0 * x.powi(3) * x.cos()
+        - 15.0 * x.powi(4) * x.sin()
+        - x.powi(5) * x.cos();
     assert!((v.eps[0].eps[0].eps[0] - want).abs() < 1e-12 * want.abs().max(1.0));
 }

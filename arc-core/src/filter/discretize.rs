@@ -37,7 +37,13 @@ impl Zoh {
         }
         m[n - 1][n] = 1.0;
         let e = expm(&m, h, n + 2);
-        let mut zoh = Zoh { n, h, phi: [[0.0; MAX_N]; MAX_N], gamma_en: [0.0; MAX_N], gamma_d: [0.0; MAX_N] };
+        let mut zoh = Zoh {
+            n,
+            h,
+            phi: [[0.0; MAX_N]; MAX_N],
+            gamma_en: [0.0; MAX_N],
+            gamma_d: [0.0; MAX_N],
+        };
         for i in 0..n {
             zoh.phi[i][..n].copy_from_slice(&e[i][..n]);
             zoh.gamma_en[i] = e[i][n];

@@ -102,7 +102,10 @@ mod tests {
         let t = 4e-4;
         let e = expm(&m, t, 2);
         let f = (-200.0 * t).exp();
-        let want = [[f * (1.0 - 200.0 * t), f * t], [f * (-4e4 * t), f * (1.0 + 200.0 * t)]];
+        let want = [
+            [f * (1.0 - 200.0 * t), f * t],
+            [f * (-4e4 * t), f * (1.0 + 200.0 * t)],
+        ];
         for i in 0..2 {
             for j in 0..2 {
                 let scale = want[i][j].abs().max(1e-300);

@@ -83,13 +83,31 @@ pub struct Jet {
     pub dot_c: f64,
 }
 
+/// One depth of the recursion in a frame of its own: without this, the
+/// dispatch function would inline every depth and reserve (and probe, page by
+/// page) the stack of the deepest one on every call.
+#[inline(never)]
+fn run<L: Level, S: Scalar, B: Basis>(d: &Design, b: &B, x: &StageInput<S>) -> StageOut<S> {
+    L::eval(d, b, x)
+}
+
+#[inline(never)]
+fn run_jet<L: Level, B: Basis, const K: usize>(
+    d: &Design,
+    b: &B,
+    x: &StageInput<f64>,
+    reg: &Regressor<f64>,
+) -> super::next::Derivatives<f64> {
+    differentiate::<L, f64, B, K>(d, b, x, reg)
+}
+
 macro_rules! per_k {
     ($eval:ident, $jet:ident, $k:literal,
      eval: [$($depth:literal => $ty:ty),*], jet: [$($jdepth:literal => $jty:ty),*]) => {
         fn $eval<S: Scalar, B: Basis>(d: &Design, b: &B, i: usize, x: &StageInput<S>) -> StageOut<S> {
             match i {
                 1 => First::eval(d, b, x),
-                $($depth => <$ty>::eval(d, b, x),)*
+                $($depth => run::<$ty, S, B>(d, b, x),)*
                 _ => unreachable!("stage {i} is not instantiated for K = {}", $k),
             }
         }
@@ -97,7 +115,7 @@ macro_rules! per_k {
         fn $jet<B: Basis>(d: &Design, b: &B, i: usize, x: &StageInput<f64>) -> Jet {
             let reg = Regressor::new(d, x);
             let der = match i {
-                $($jdepth => differentiate::<$jty, f64, B, $k>(d, b, x, &reg),)*
+                $($jdepth => run_jet::<$jty, B, $k>(d, b, x, &reg),)*
                 _ => unreachable!("jet of stage {i} is not instantiated for K = {}", $k),
             };
             Jet { alpha: der.alpha, d_y: der.d_y, d_theta: der.d_theta, dot_c: der.dot_c }
@@ -128,7 +146,12 @@ per_k!(eval22, jet22, 22, eval: [2 => L2<22>, 3 => L3<22>], jet: [1 => First, 2 
 ///
 /// # Panics
 /// If `i` is 0 or above ρ (a programmer error).
-pub fn eval_stage<S: Scalar, B: Basis>(design: &Design, basis: &B, i: usize, x: &StageInput<S>) -> StageOut<S> {
+pub fn eval_stage<S: Scalar, B: Basis>(
+    design: &Design,
+    basis: &B,
+    i: usize,
+    x: &StageInput<S>,
+) -> StageOut<S> {
     assert!(i >= 1 && i <= design.rho(), "stage {i} outside 1..=ρ");
     match design.directions {
         DirectionCount::K3 => eval3(design, basis, i, x),

@@ -27,7 +27,12 @@ impl Level for First {
         let (k_s, h) = robust_sums(design, step.c_phi, &phi, S::from_f64(step.g));
         let gain = k_s + h.scale(1.0 / (4.0 * step.eps1)) + S::from_f64(1.0 / (4.0 * step.eps2));
         let alpha = alpha_a - (gain * z1).scale(1.0 / design.b_min());
-        StageOut { alpha, z: z1, k_s, phi }
+        StageOut {
+            alpha,
+            z: z1,
+            k_s,
+            phi,
+        }
     }
 }
 

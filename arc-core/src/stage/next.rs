@@ -41,7 +41,11 @@ pub(crate) fn differentiate<P: Level, S: Scalar, B: Basis, const K: usize>(
     let p = design.p;
     let q = design.n_uncertain;
     let fslot = q + 1;
-    debug_assert!(K > fslot, "K = {K} dual directions cannot hold {} seeds", q + 2);
+    debug_assert!(
+        K > fslot,
+        "K = {K} dual directions cannot hold {} seeds",
+        q + 2
+    );
     let k = &design.k[..n];
     let c = Dual::<S, K>::constant;
     let mut xd = StageInput::<Dual<S, K>>::zeros();
@@ -140,7 +144,9 @@ impl<P: Level, const K: usize> Level for Next<P, K> {
             base += der.d_theta[r].scale(step.c_theta[r]).square();
         }
         let (k_s, h) = robust_sums(design, step.c_phi, &phi, base);
-        let gain = k_s + h.scale(1.0 / (4.0 * step.eps1)) + der.d_y.square().scale(1.0 / (4.0 * step.eps2));
+        let gain = k_s
+            + h.scale(1.0 / (4.0 * step.eps1))
+            + der.d_y.square().scale(1.0 / (4.0 * step.eps2));
         let alpha = alpha_a - gain * z;
         StageOut { alpha, z, k_s, phi }
     }

@@ -50,7 +50,11 @@ impl<S: Scalar> Regressor<S> {
         for j in 0..design.p {
             omega[n + m + 1 + j] = x.psi[j * n + 1];
         }
-        Regressor { xi_n2, omega, v_m: v }
+        Regressor {
+            xi_n2,
+            omega,
+            v_m: v,
+        }
     }
 
     /// `ẏ̂ = ξ_n,2 + θ̂ᵀω`.

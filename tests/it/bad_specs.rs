@@ -1,0 +1,107 @@
+//! Every rule of the spec, broken one at a time on the shipped motor spec:
+//! each must give an error that names the field, on the line where the field
+//! is written (and the column, for expressions) — never a panic.
+
+use arc::codegen::spec::Spec;
+
+const MOTOR: &str = include_str!("../../examples/specs/motor.toml");
+
+/// `(name, from, to, field named in the message, text whose line the error must be on)`.
+const CASES: &[(&str, &str, &str, &str, &str)] = &[
+    ("order too small", "\nn = 2", "\nn = 1", "plant.n", "n = 1"),
+    ("relative degree below 2", "\nm = 0", "\nm = 1", "plant.m", "m = 1"),
+    ("empty D(s)", "d = [1.0]", "d = []", "plant.d", "d = []"),
+    ("leading d_l zero", "d = [1.0]", "d = [0.0]", "plant.d", "d = [0.0]"),
+    ("disturbance degree too high", "d = [1.0]", "d = [1.0, 2.0]", "plant.d", "d = [1.0, 2.0]"),
+    ("unbalanced parenthesis", "\"cos(2*pi*y/P)\"", "\"cos(2*pi*y/P\"", "plant.basis[0]", "basis ="),
+    ("unknown variable", "\"sin(2*pi*y/P)\"", "\"sin(2*pi*x/P)\"", "plant.basis[1]", "basis ="),
+    ("unknown function", "\"cos(6*pi*y/P)\"", "\"cosh(6*pi*y/P)\"", "plant.basis[2]", "basis ="),
+    ("reserved constant name", "P = 0.06", "P = 0.06\npi = 3.0", "constants.pi", "pi = 3.0"),
+    ("pole count", "poles = [-200.0, -200.0]", "poles = [-200.0]", "observer.poles", "poles = [-200.0]"),
+    ("unstable pole", "poles = [-200.0, -200.0]", "poles = [10.0, -200.0]", "observer.poles", "poles = [10.0"),
+    ("unpaired complex pole", "poles = [-200.0, -200.0]", "poles = [[-200.0, 50.0], -200.0]", "observer.poles", "poles = [["),
+    ("k not Hurwitz", "poles = [-200.0, -200.0]", "k = [-1.0, 4.0]", "observer.k", "k = [-1.0"),
+    ("poles and k", "poles = [-200.0, -200.0]", "poles = [-200.0, -200.0]\nk = [400.0, 40000.0]", "observer", "k = [400.0"),
+    ("no observer", "poles = [-200.0, -200.0]", "", "observer", "[observer]"),
+    ("theta list length", "theta_min  = [-30.0, 0.0, 10.0, -10.0, -10.0, -10.0, -10.0]", "theta_min  = [-30.0, 0.0, 10.0, -10.0, -10.0, -10.0]", "adaptation.theta_min", "theta_min  ="),
+    ("bounds reversed", "theta_max  = [-1.5,", "theta_max  = [-31.0,", "adaptation.theta_min[0]", "theta_min  ="),
+    ("init outside bounds", "theta_init = [-6.25,", "theta_init = [-60.25,", "adaptation.theta_init[0]", "theta_init ="),
+    ("b_min not positive", "theta_min  = [-30.0, 0.0, 10.0,", "theta_min  = [-30.0, 0.0, 0.0,", "adaptation.theta_min[2]", "theta_min  ="),
+    ("negative gamma", "gamma      = [1e6,", "gamma      = [-1e6,", "adaptation.gamma[0]", "gamma      ="),
+    ("gain g not positive", "g = 200.0", "g = 0.0", "step[1].g", "g = 0.0"),
+    ("eps1 not positive", "eps1 = 1.0", "eps1 = -1.0", "step[2].eps1", "eps1 = -1.0"),
+    ("non-finite gain", "eps2 = 5e-3", "eps2 = nan", "step[1].eps2", "eps2 = nan"),
+    ("negative c_phi", "c_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n\n[[step]]", "c_phi = [-1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n\n[[step]]", "step[1].c_phi[0]", "c_phi = [-1e-5"),
+    ("c_theta zero on uncertain", "c_theta = [7.072e4, 0.0, 7.072e4,", "c_theta = [7.072e4, 0.0, 0.0,", "step[2].c_theta[2]", "c_theta ="),
+    ("c_theta missing", "c_theta = [7.072e4, 0.0, 7.072e4, 7.072e4, 7.072e4, 7.072e4, 7.072e4]", "", "step[2].c_theta", "g = 210.0"),
+    ("step count", "[[step]]                                  # step 2", "[not_a_step]", "", "[not_a_step]"),
+    ("missing step", "[[step]]                                  # step 2\ng = 210.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\nc_theta = [7.072e4, 0.0, 7.072e4, 7.072e4, 7.072e4, 7.072e4, 7.072e4]", "", "step", "[[step]]"),
+    ("unknown key", "gamma      =", "gama       =", "", "gama"),
+    ("wrong type", "\nn = 2", "\nn = \"two\"", "plant.n", "n = \"two\""),
+    ("negative sample time", "sample_time = 4e-4", "sample_time = -4e-4", "controller.sample_time", "sample_time = -4e-4"),
+    ("zero actuator limit", "u_max = 10.0", "u_max = 0.0", "controller.u_max", "u_max = 0.0"),
+    ("toml syntax", "[plant]", "[plant", "", "[plant"),
+];
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines()
+        .position(|l| l.contains(needle))
+        .map(|i| i + 1)
+        .unwrap_or_else(|| panic!("`{needle}` not in text"))
+}
+
+#[test]
+fn every_broken_rule_names_its_field_and_line() {
+    for &(name, from, to, field, marker) in CASES {
+        assert!(MOTOR.contains(from), "{name}: motor.toml lacks `{from}`");
+        let text = MOTOR.replacen(from, to, 1);
+        let err = match Spec::parse(&text) {
+            Ok(_) => panic!("{name}: accepted"),
+            Err(e) => e,
+        };
+        let first = &err.errors[0];
+        let msg = first.to_string();
+        if std::env::var_os("ARC_SHOW_ERRORS").is_some() {
+            eprintln!("{name:<28} | {err}");
+        }
+        assert!(
+            msg.contains(field),
+            "{name}: `{msg}` does not name `{field}`"
+        );
+        let want_line = line_of(&text, marker);
+        assert_eq!(
+            first.line, want_line,
+            "{name}: `{msg}` on line {} not {want_line}",
+            first.line
+        );
+    }
+}
+
+#[test]
+fn expression_errors_point_at_the_column_in_the_file() {
+    let text = MOTOR.replacen("\"sin(2*pi*y/P)\"", "\"sin(2*pi*x/P)\"", 1);
+    let err = Spec::parse(&text).unwrap_err();
+    let e = &err.errors[0];
+    let line = text.lines().nth(e.line - 1).unwrap();
+    let col_byte = line
+        .char_indices()
+        .nth(e.column - 1)
+        .map(|(b, _)| b)
+        .unwrap();
+    assert_eq!(
+        &line[col_byte..col_byte + 1],
+        "x",
+        "error at `{}`: {e}",
+        &line[col_byte..]
+    );
+}
+
+#[test]
+fn several_bad_expressions_are_reported_together() {
+    let text = MOTOR
+        .replacen("\"sin(2*pi*y/P)\"", "\"sin(2*pi*x/P)\"", 1)
+        .replacen("\"cos(6*pi*y/P)\"", "\"cos(6*pi*y/)\"", 1);
+    let err = Spec::parse(&text).unwrap_err();
+    assert_eq!(err.errors.len(), 2, "{err}");
+    assert!(err.errors[0].field == "plant.basis[1]" && err.errors[1].field == "plant.basis[2]");
+}
