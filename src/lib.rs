@@ -1,10 +1,10 @@
-//! # arc
+//! The facade over `arc-core` (re-exported as [`core`], the `no_std`
+//! controller), `arc-codegen` ([`codegen`]: spec files, the basis-expression
+//! language, the `arc` tool) and `arc-derive`. The crate documentation is the
+//! README:
 //!
-//! Output-feedback adaptive robust control (Xu & Yao 2006) as a library: the
-//! facade over [`core`] (the `no_std` controller), [`codegen`] (spec files, the
-//! basis-expression language, the `arc` tool) and the compile-time
-//! specialisation macros of `arc-derive`.
 #![warn(missing_docs)]
+#![doc = include_str!("../README.md")]
 
 pub use arc_codegen as codegen;
 pub use arc_core as core;

@@ -11,7 +11,7 @@
 //!
 //! Why not `num-dual`: it requires `std` and `num_traits::Float` (whose methods
 //! we cannot all honour on a symbolic scalar), while this type implements only
-//! our crate's [`Scalar`](crate::Scalar) and works in `no_std`.
+//! our crate's [`Scalar`] and works in `no_std`.
 
 mod elementary;
 mod ops;

@@ -25,7 +25,7 @@
 //! itself — and evaluates stage `i − 1` on them. The derivative parts of the
 //! result are `∂α_(i−1)/∂y`, `∂α_(i−1)/∂θ̂` and `α̇_(i−1)c = ∇α_(i−1)·f(x)`. Stage
 //! `ρ` therefore nests `ρ − 1` dual levels; the cost grows like `(2K + 1)^(ρ−1)`,
-//! which bounds the runtime controller ([`dispatch`]). The nesting depth is a
+//! which bounds the runtime controller (see [`crate::DesignError::TooDeep`]). The nesting depth is a
 //! type ([`Next`] over [`First`]), chosen at run time from the design.
 
 pub(crate) mod dispatch;
