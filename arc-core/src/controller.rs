@@ -12,7 +12,7 @@
 
 use crate::error::{DesignError, Field, StateError};
 use crate::filter::Zoh;
-use crate::law::{evaluate, LawOutput};
+use crate::law::{check_finite, check_theta_bounds, evaluate, LawOutput};
 use crate::limits::{MAX_N, MAX_P, MAX_PSI, MAX_THETA};
 use crate::stage::StageInput;
 use crate::theta::advance_clamped;
@@ -133,26 +133,13 @@ impl<B: Basis> Controller<B> {
                     found: v.len(),
                 });
             }
-            match v.iter().position(|a| !a.is_finite()) {
-                Some(index) => Err(StateError::NonFinite { field, index }),
-                None => Ok(()),
-            }
+            check_finite(field, v)
         };
         len("eta", eta, n)?;
         len("lambda", lambda, n)?;
         len("psi", psi, np)?;
         len("theta_hat", theta_hat, dim)?;
-        for (j, &v) in theta_hat.iter().enumerate() {
-            let (min, max) = (d.theta_min[j], d.theta_max[j]);
-            if v < min || v > max {
-                return Err(StateError::ThetaOutOfBounds {
-                    index: j,
-                    value: v,
-                    min,
-                    max,
-                });
-            }
-        }
+        check_theta_bounds(d, theta_hat)?;
         self.eta[..n].copy_from_slice(eta);
         self.lambda[..n].copy_from_slice(lambda);
         self.psi[..np].copy_from_slice(psi);

@@ -251,7 +251,7 @@ pub enum DesignError {
     },
     /// The nested dual numbers for this relative degree and number of uncertain
     /// parameters exceed the runtime controller's stack budget.
-    #[error("ρ = {rho} with {uncertain} uncertain parameters needs {directions} derivative directions nested {} deep; the runtime controller supports at most {max_uncertain} uncertain parameters at this ρ", rho - 1)]
+    #[error("ρ = {rho} with {uncertain} uncertain parameters needs {directions} derivative directions nested {} deep, beyond the runtime controller's limit of {max_uncertain} uncertain at this ρ; make some parameters known (θ_min = θ_max)", rho - 1)]
     TooDeep {
         /// Relative degree.
         rho: usize,

@@ -29,32 +29,41 @@ pub struct LawOutput {
     pub theta_hat_dot: [f64; MAX_THETA],
 }
 
-/// Check that a state is admissible for `design`: finite, θ̂ within bounds.
-pub fn check_state(design: &Design, x: &StageInput<f64>) -> Result<(), StateError> {
-    let n = design.n();
-    let finite = |field: &'static str, v: &[f64]| match v.iter().position(|a| !a.is_finite()) {
+/// `Err(NonFinite)` at the first non-finite entry of `values`.
+pub(crate) fn check_finite(field: &'static str, values: &[f64]) -> Result<(), StateError> {
+    match values.iter().position(|a| !a.is_finite()) {
         Some(index) => Err(StateError::NonFinite { field, index }),
         None => Ok(()),
-    };
-    finite("t", &[x.t])?;
-    finite("y", &[x.y])?;
-    finite("eta", &x.eta[..n])?;
-    finite("lambda", &x.lambda[..n])?;
-    finite("psi", &x.psi[..n * design.p()])?;
-    finite("theta_hat", &x.theta[..design.dim_theta()])?;
-    finite("yr", &x.yr[..=design.rho()])?;
-    for j in 0..design.dim_theta() {
-        let (v, min, max) = (x.theta[j], design.theta_min[j], design.theta_max[j]);
-        if v < min || v > max {
+    }
+}
+
+/// `Err(ThetaOutOfBounds)` at the first θ̂ entry outside `[θ_min, θ_max]`.
+pub(crate) fn check_theta_bounds(design: &Design, theta: &[f64]) -> Result<(), StateError> {
+    for (j, &value) in theta.iter().enumerate() {
+        let (min, max) = (design.theta_min[j], design.theta_max[j]);
+        if value < min || value > max {
             return Err(StateError::ThetaOutOfBounds {
                 index: j,
-                value: v,
+                value,
                 min,
                 max,
             });
         }
     }
     Ok(())
+}
+
+/// Check that a state is admissible for `design`: finite, θ̂ within bounds.
+pub fn check_state(design: &Design, x: &StageInput<f64>) -> Result<(), StateError> {
+    let n = design.n();
+    check_finite("t", &[x.t])?;
+    check_finite("y", &[x.y])?;
+    check_finite("eta", &x.eta[..n])?;
+    check_finite("lambda", &x.lambda[..n])?;
+    check_finite("psi", &x.psi[..n * design.p()])?;
+    check_finite("theta_hat", &x.theta[..design.dim_theta()])?;
+    check_finite("yr", &x.yr[..=design.rho()])?;
+    check_theta_bounds(design, &x.theta[..design.dim_theta()])
 }
 
 /// Evaluate the law at `x` (checked with [`check_state`] first). Errors if any

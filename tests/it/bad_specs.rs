@@ -105,3 +105,24 @@ fn several_bad_expressions_are_reported_together() {
     assert_eq!(err.errors.len(), 2, "{err}");
     assert!(err.errors[0].field == "plant.basis[1]" && err.errors[1].field == "plant.basis[2]");
 }
+
+#[test]
+fn designs_beyond_the_dual_budget_are_rejected_not_overflowed() {
+    // ρ = 6 with every parameter of −a5..−a0, b0 uncertain: 9 directions nested 5 deep.
+    let spec = "[plant]\nn = 6\nm = 0\nd = [1.0]\n[observer]\npoles = [-1.0, -2.0, -3.0, -4.0, -5.0, -6.0]\n\
+        [adaptation]\ntheta_min = [-1.0, -1.0, -1.0, -1.0, -1.0, -1.0, 0.5]\ntheta_max = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0]\n\
+        theta_init = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]\ngamma = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n"
+        .to_string()
+        + &(1..=6)
+            .map(|i| {
+                let ct = if i == 1 { String::new() } else { "c_theta = [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]\n".into() };
+                format!("[[step]]\ng = 1.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]\n{ct}")
+            })
+            .collect::<String>();
+    let err = Spec::parse(&spec).unwrap_err().to_string();
+    assert!(
+        err.contains("ρ = 6 with 7 uncertain parameters")
+            && err.contains("make some parameters known"),
+        "{err}"
+    );
+}

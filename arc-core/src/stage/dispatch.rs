@@ -9,10 +9,14 @@
 //!
 //! | ρ | directions K (= 2 + #uncertain, rounded up) |
 //! |---|---|
-//! | 2, 3 | 4, 8, 12, 16, 22 |
-//! | 4 | 4, 8 |
-//! | 5 | 4 |
+//! | 2, 3 | 3, 4, 5, 6, 8, 10, 12, 16, 22 |
+//! | 4 | 3, 4, 5, 6, 8 |
+//! | 5 | 3, 4 |
 //! | 6 | 3 |
+//!
+//! Every accepted design evaluates within a 2 MB stack in release builds
+//! (measured with `examples/relative_degree.rs` under `ulimit -s 2048`; debug
+//! builds need several times more).
 //!
 //! Deeper or wider designs are rejected by [`crate::Design::new`] with
 //! [`crate::DesignError::TooDeep`].
@@ -30,8 +34,14 @@ pub(crate) enum DirectionCount {
     /// 4 directions.
     #[default]
     K4,
+    /// 5 directions.
+    K5,
+    /// 6 directions.
+    K6,
     /// 8 directions.
     K8,
+    /// 10 directions.
+    K10,
     /// 12 directions.
     K12,
     /// 16 directions.
@@ -40,11 +50,14 @@ pub(crate) enum DirectionCount {
     K22,
 }
 
-const TABLE: [(DirectionCount, usize, usize); 6] = [
+const TABLE: [(DirectionCount, usize, usize); 9] = [
     // (K, its value, the largest ρ it is instantiated for)
     (DirectionCount::K3, 3, 6),
     (DirectionCount::K4, 4, 5),
+    (DirectionCount::K5, 5, 4),
+    (DirectionCount::K6, 6, 4),
     (DirectionCount::K8, 8, 4),
+    (DirectionCount::K10, 10, 3),
     (DirectionCount::K12, 12, 3),
     (DirectionCount::K16, 16, 3),
     (DirectionCount::K22, 22, 3),
@@ -135,6 +148,13 @@ per_k!(eval3, jet3, 3,
 per_k!(eval4, jet4, 4,
     eval: [2 => L2<4>, 3 => L3<4>, 4 => L4<4>, 5 => L5<4>],
     jet: [1 => First, 2 => L2<4>, 3 => L3<4>, 4 => L4<4>]);
+per_k!(eval5, jet5, 5,
+    eval: [2 => L2<5>, 3 => L3<5>, 4 => L4<5>],
+    jet: [1 => First, 2 => L2<5>, 3 => L3<5>]);
+per_k!(eval6, jet6, 6,
+    eval: [2 => L2<6>, 3 => L3<6>, 4 => L4<6>],
+    jet: [1 => First, 2 => L2<6>, 3 => L3<6>]);
+per_k!(eval10, jet10, 10, eval: [2 => L2<10>, 3 => L3<10>], jet: [1 => First, 2 => L2<10>]);
 per_k!(eval8, jet8, 8,
     eval: [2 => L2<8>, 3 => L3<8>, 4 => L4<8>],
     jet: [1 => First, 2 => L2<8>, 3 => L3<8>]);
@@ -156,7 +176,10 @@ pub fn eval_stage<S: Scalar, B: Basis>(
     match design.directions {
         DirectionCount::K3 => eval3(design, basis, i, x),
         DirectionCount::K4 => eval4(design, basis, i, x),
+        DirectionCount::K5 => eval5(design, basis, i, x),
+        DirectionCount::K6 => eval6(design, basis, i, x),
         DirectionCount::K8 => eval8(design, basis, i, x),
+        DirectionCount::K10 => eval10(design, basis, i, x),
         DirectionCount::K12 => eval12(design, basis, i, x),
         DirectionCount::K16 => eval16(design, basis, i, x),
         DirectionCount::K22 => eval22(design, basis, i, x),
@@ -173,7 +196,10 @@ pub fn stage_jet<B: Basis>(design: &Design, basis: &B, i: usize, x: &StageInput<
     match design.directions {
         DirectionCount::K3 => jet3(design, basis, i, x),
         DirectionCount::K4 => jet4(design, basis, i, x),
+        DirectionCount::K5 => jet5(design, basis, i, x),
+        DirectionCount::K6 => jet6(design, basis, i, x),
         DirectionCount::K8 => jet8(design, basis, i, x),
+        DirectionCount::K10 => jet10(design, basis, i, x),
         DirectionCount::K12 => jet12(design, basis, i, x),
         DirectionCount::K16 => jet16(design, basis, i, x),
         DirectionCount::K22 => jet22(design, basis, i, x),

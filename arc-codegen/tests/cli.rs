@@ -1,0 +1,137 @@
+//! The `arc` binary end to end: `arc eval` on JSON Lines against the SymPy
+//! golden data (tests/reference, independent of the Rust code) — which also
+//! checks that numbers are printed at full precision — and exit codes and
+//! messages of `arc check` / `arc eval` on bad input.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf()
+}
+
+fn arc(args: &[&str], stdin: Option<&str>) -> (i32, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_arc"))
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run arc");
+    if let Some(s) = stdin {
+        child
+            .stdin
+            .take()
+            .expect("stdin")
+            .write_all(s.as_bytes())
+            .expect("write stdin");
+    }
+    drop(child.stdin.take());
+    let out = child.wait_with_output().expect("arc output");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn flatten(v: &Value, out: &mut Vec<f64>) {
+    match v {
+        Value::Number(n) => out.push(n.as_f64().expect("number")),
+        Value::Array(a) => a.iter().for_each(|x| flatten(x, out)),
+        Value::Object(o) => {
+            for key in ["u", "z", "alpha", "phi", "k_s", "tau", "theta_hat_dot"] {
+                flatten(&o[key], out);
+            }
+        }
+        _ => panic!("unexpected JSON {v}"),
+    }
+}
+
+#[test]
+fn eval_json_lines_matches_the_sympy_reference() {
+    for case in [
+        "rho2_known",
+        "rho3_timebasis",
+        "rho3_known",
+        "rho2_projection",
+    ] {
+        let golden =
+            std::fs::read_to_string(root().join(format!("tests/reference/cases/{case}.jsonl")))
+                .expect("golden");
+        let lines: Vec<Value> = golden
+            .lines()
+            .map(|l| serde_json::from_str(l).expect("json"))
+            .collect();
+        let states: String = lines.iter().map(|l| format!("{}\n", l["state"])).collect();
+        let spec = format!("tests/reference/cases/{case}.toml");
+        let (code, stdout, stderr) = arc(&["eval", &spec, "-"], Some(&states));
+        assert_eq!(code, 0, "{case}: {stderr}");
+        let outs: Vec<&str> = stdout.lines().collect();
+        assert_eq!(outs.len(), lines.len(), "{case}: one output line per state");
+        for (o, l) in outs.iter().zip(&lines) {
+            let (mut got, mut want) = (Vec::new(), Vec::new());
+            flatten(&serde_json::from_str(o).expect("output json"), &mut got);
+            flatten(&l["expected"], &mut want);
+            assert_eq!(got.len(), want.len());
+            for (a, b) in got.iter().zip(&want) {
+                assert!(
+                    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-12),
+                    "{case}: {a} vs {b}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn check_reports_the_theorem_condition_and_exits_zero() {
+    let (code, stdout, _) = arc(&["check", "examples/specs/motor.toml"], None);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("Theorem 1 condition: holds"), "{stdout}");
+    assert!(stdout.contains("known"), "θ table lists the known −a0");
+}
+
+#[test]
+fn bad_inputs_exit_non_zero_with_a_located_message() {
+    let (code, _, stderr) = arc(&["check", "does/not/exist.toml"], None);
+    assert_ne!(code, 0);
+    assert!(
+        stderr.contains("does/not/exist.toml") && stderr.contains("cannot read"),
+        "{stderr}"
+    );
+
+    let (code, _, stderr) = arc(
+        &["eval", "examples/specs/motor.toml", "-"],
+        Some("{\"t\": 0, \"y\": 0}\n"),
+    );
+    assert_ne!(code, 0);
+    assert!(stderr.contains("state 1"), "{stderr}");
+
+    let state = r#"{"t":0,"y":0,"eta":[0,0],"lambda":[0],"psi":[[0,0],[0,0],[0,0],[0,0]],"theta_hat":[-6.25,0,25,0,0,0,0],"yr":[0,0,0]}"#;
+    let (code, _, stderr) = arc(&["eval", "examples/specs/motor.toml", "-"], Some(state));
+    assert_ne!(code, 0);
+    assert!(
+        stderr.contains("lambda: expected 2 entries, found 1"),
+        "{stderr}"
+    );
+
+    let state = r#"{"t":0,"y":0,"eta":[0,0],"lambda":[0,0],"psi":[[0,0],[0,0],[0,0],[0,0]],"theta_hat":[-6.25,0,95,0,0,0,0],"yr":[0,0,0]}"#;
+    let (code, _, stderr) = arc(&["eval", "examples/specs/motor.toml", "-"], Some(state));
+    assert_ne!(code, 0);
+    assert!(
+        stderr.contains("theta_hat[2] = 95 lies outside its bounds [10, 80]"),
+        "{stderr}"
+    );
+
+    let (code, _, stderr) = arc(&["frobnicate"], None);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("unknown command"), "{stderr}");
+}
