@@ -74,11 +74,26 @@ pub fn observer_poles(k: &[f64]) -> Vec<Complex> {
     out
 }
 
-fn fmt_pole(p: &Complex) -> String {
-    if p.im == 0.0 {
-        format!("{}", p.re)
+fn fmt_num(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
+        format!("{v:e}")
     } else {
-        format!("{} {:+}i", p.re, p.im)
+        format!("{v}")
+    }
+}
+
+fn fmt_pole(p: &Complex) -> String {
+    if !p.re.is_finite() || !p.im.is_finite() {
+        "(not computable in f64)".into()
+    } else if p.im == 0.0 {
+        fmt_num(p.re)
+    } else {
+        format!(
+            "{} {}{}i",
+            fmt_num(p.re),
+            if p.im < 0.0 { "−" } else { "+" },
+            fmt_num(p.im.abs())
+        )
     }
 }
 
@@ -141,6 +156,14 @@ pub fn report(spec: &Spec) -> CheckReport {
     };
     let list: Vec<String> = poles.iter().map(fmt_pole).collect();
     let _ = writeln!(s, "  poles ({how}): [{}]", list.join(", "));
+    let _ = writeln!(s);
+    let ts = spec.sample_time;
+    let _ = writeln!(
+        s,
+        "Sampled loop: sample_time = {}, u_max = {}",
+        ts.map_or("not set".into(), |t| format!("{t} s ({:.4} kHz)", 1e-3 / t)),
+        spec.u_max.map_or("none".into(), fmt_num)
+    );
     let _ = writeln!(s);
     let _ = writeln!(s, "Steps:");
     for i in 1..=rho {

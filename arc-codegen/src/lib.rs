@@ -7,4 +7,6 @@
 pub mod check;
 pub mod eval_io;
 pub mod expr;
+pub mod report;
+pub mod sim_cmd;
 pub mod spec;

@@ -5,22 +5,54 @@
 //!                           --strict also fails when Theorem 1's condition fails)
 //! arc eval SPEC STATE       evaluate the algebraic law at the state(s) in STATE
 //!                           (a JSON object or JSON Lines; `-` reads standard input)
+//! arc sim SPEC [options]    closed-loop simulation against the plant of the class
 //! ```
 
 use std::io::{Read, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
+use arc_codegen::sim_cmd::{self, ReferenceChoice, SimOptions};
 use arc_codegen::{check, eval_io, spec::Spec};
+
+/// `eprintln!` that cannot panic (a closed standard error is ignored).
+macro_rules! report {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// Write `text` to standard output: a closed pipe ends the program quietly
+/// (the reader has seen enough), any other write error is reported.
+fn emit(text: &str) -> Result<(), ExitCode> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(ExitCode::SUCCESS),
+        Err(e) => {
+            report!("error: cannot write the output: {e}");
+            Err(ExitCode::from(1))
+        }
+    }
+}
 
 const USAGE: &str = "usage:
   arc check SPEC [--strict]   validate SPEC and print dimensions, θ table, observer and Theorem 1 condition
   arc eval SPEC STATE         evaluate the control law at STATE (one JSON object or JSON Lines; '-' = stdin)
+  arc sim SPEC [options]      simulate SPEC's controller against its plant (true θ from
+                              [simulation] theta_true or --theta-true) and write metrics.json,
+                              trace.csv and SVG figures
+      --reference sine|p2p    (default sine)      --duration S (10)     --eval-from S (2)
+      --amplitude A (0.05)    --frequency HZ (1)  --fade S (0.5)
+      --distance D (0.4)      --v-max V (1)       --a-max A (12)        --jerk J (600)   --dwell S (0.5)
+      --sample-time TS        --substeps N (10)   --quantum Q (0)       --theta-true a,b,...
+      --out DIR (target/arc_sim)
   arc help                    this text";
 
 fn load(path: &str) -> Result<Spec, ExitCode> {
     Spec::from_path(Path::new(path)).map_err(|e| {
-        eprintln!("error: {e}");
+        report!("error: {e}");
         ExitCode::from(1)
     })
 }
@@ -32,11 +64,11 @@ fn cmd_check(args: &[String]) -> ExitCode {
         .iter()
         .find(|a| a.starts_with("--") && *a != "--strict")
     {
-        eprintln!("error: unknown option {bad}\n{USAGE}");
+        report!("error: unknown option {bad}\n{USAGE}");
         return ExitCode::from(2);
     }
     let [file] = files.as_slice() else {
-        eprintln!("error: arc check takes one SPEC\n{USAGE}");
+        report!("error: arc check takes one SPEC\n{USAGE}");
         return ExitCode::from(2);
     };
     let spec = match load(file) {
@@ -44,13 +76,15 @@ fn cmd_check(args: &[String]) -> ExitCode {
         Err(code) => return code,
     };
     let report = check::report(&spec);
-    print!("{}", report.text);
+    if let Err(code) = emit(&report.text) {
+        return code;
+    }
     if !report.theorem1_holds {
         if strict {
-            eprintln!("error: Theorem 1's gain condition fails (--strict)");
+            report!("error: Theorem 1's gain condition fails (--strict)");
             return ExitCode::from(1);
         }
-        eprintln!(
+        report!(
             "warning: Theorem 1's gain condition fails: the guarantees of Theorem 1 do not apply"
         );
     }
@@ -59,7 +93,7 @@ fn cmd_check(args: &[String]) -> ExitCode {
 
 fn cmd_eval(args: &[String]) -> ExitCode {
     let [spec_path, state_path] = args else {
-        eprintln!("error: arc eval takes SPEC and STATE\n{USAGE}");
+        report!("error: arc eval takes SPEC and STATE\n{USAGE}");
         return ExitCode::from(2);
     };
     let spec = match load(spec_path) {
@@ -69,7 +103,7 @@ fn cmd_eval(args: &[String]) -> ExitCode {
     let input = if state_path == "-" {
         let mut s = String::new();
         if let Err(e) = std::io::stdin().read_to_string(&mut s) {
-            eprintln!("error: cannot read standard input: {e}");
+            report!("error: cannot read standard input: {e}");
             return ExitCode::from(1);
         }
         s
@@ -77,34 +111,145 @@ fn cmd_eval(args: &[String]) -> ExitCode {
         match std::fs::read_to_string(state_path) {
             Ok(s) => s,
             Err(e) => {
-                eprintln!("error: cannot read {state_path}: {e}");
+                report!("error: cannot read {state_path}: {e}");
                 return ExitCode::from(1);
             }
         }
     };
     let (outputs, err) = eval_io::eval_all(&spec, &input);
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
+    let mut text = String::new();
     for o in &outputs {
         match serde_json::to_string(o) {
             Ok(line) => {
-                let _ = writeln!(out, "{line}");
+                text.push_str(&line);
+                text.push('\n');
             }
             Err(e) => {
-                eprintln!("error: {e}");
+                report!("error: {e}");
                 return ExitCode::from(1);
             }
         }
     }
+    if let Err(code) = emit(&text) {
+        return code;
+    }
     if let Some(e) = err {
-        eprintln!("error: {state_path}: {e}");
+        report!("error: {state_path}: {e}");
         return ExitCode::from(1);
     }
     if outputs.is_empty() {
-        eprintln!("error: {state_path}: no state found (expected a JSON object or JSON Lines)");
+        report!("error: {state_path}: no state found (expected a JSON object or JSON Lines)");
         return ExitCode::from(1);
     }
     ExitCode::SUCCESS
+}
+
+fn cmd_sim(args: &[String]) -> ExitCode {
+    let Some(spec_path) = args.first().filter(|a| !a.starts_with("--")) else {
+        report!("error: arc sim takes a SPEC first\n{USAGE}");
+        return ExitCode::from(2);
+    };
+    let spec = match load(spec_path) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let mut o = SimOptions::default();
+    let (mut amp, mut freq, mut fade) = (0.05, 1.0, 0.5);
+    let (mut dist, mut vmax, mut amax, mut jerk, mut dwell) = (0.4, 1.0, 12.0, 600.0, 0.5);
+    let mut p2p = false;
+    let mut it = args[1..].iter();
+    while let Some(flag) = it.next() {
+        let Some(value) = it.next() else {
+            report!("error: {flag} needs a value\n{USAGE}");
+            return ExitCode::from(2);
+        };
+        let num = |v: &str| {
+            v.parse::<f64>()
+                .map_err(|_| format!("{flag}: `{v}` is not a number"))
+        };
+        let r: Result<(), String> = (|| {
+            match flag.as_str() {
+                "--reference" => match value.as_str() {
+                    "sine" => p2p = false,
+                    "p2p" => p2p = true,
+                    other => return Err(format!("--reference: `{other}` is not sine or p2p")),
+                },
+                "--duration" => o.duration = num(value)?,
+                "--eval-from" => o.eval_from = num(value)?,
+                "--amplitude" => amp = num(value)?,
+                "--frequency" => freq = num(value)?,
+                "--fade" => fade = num(value)?,
+                "--distance" => dist = num(value)?,
+                "--v-max" => vmax = num(value)?,
+                "--a-max" => amax = num(value)?,
+                "--jerk" => jerk = num(value)?,
+                "--dwell" => dwell = num(value)?,
+                "--sample-time" => o.sample_time = Some(num(value)?),
+                "--substeps" => {
+                    o.substeps = value
+                        .parse()
+                        .map_err(|_| format!("--substeps: `{value}` is not a count"))?
+                }
+                "--quantum" => o.quantum = num(value)?,
+                "--theta-true" => {
+                    o.theta_true = Some(
+                        value
+                            .split(',')
+                            .map(|v| num(v.trim()))
+                            .collect::<Result<Vec<_>, _>>()?,
+                    )
+                }
+                "--out" => o.out = value.into(),
+                other => return Err(format!("unknown option {other}")),
+            }
+            Ok(())
+        })();
+        if let Err(e) = r {
+            report!("error: {e}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    }
+    o.reference = if p2p {
+        ReferenceChoice::PointToPoint {
+            distance: dist,
+            v_max: vmax,
+            a_max: amax,
+            jerk,
+            dwell,
+        }
+    } else {
+        ReferenceChoice::Sine {
+            amplitude: amp,
+            frequency: freq,
+            fade,
+        }
+    };
+    match sim_cmd::run(&spec, &o) {
+        Ok(report) => {
+            let m = &report.metrics;
+            let mut text = format!(
+                "max |e| = {:.6e}, RMS e = {:.6e} over [{}, {}] s; max |u| = {:.4}; saturated {:.1}%\nfinal θ̂ = {:?}\n",
+                m.max_error,
+                m.rms_error,
+                m.eval_window.0,
+                m.eval_window.1,
+                m.max_abs_u,
+                100.0 * m.saturated_fraction,
+                m.theta_hat_final
+            );
+            for f in &report.files {
+                text.push_str(&format!("wrote {}\n", f.display()));
+            }
+            match emit(&text) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
+        }
+        Err(e) => {
+            report!("error: {spec_path}: {e}");
+            ExitCode::from(1)
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -112,16 +257,17 @@ fn main() -> ExitCode {
     match args.first().map(String::as_str) {
         Some("check") => cmd_check(&args[1..]),
         Some("eval") => cmd_eval(&args[1..]),
-        Some("help" | "--help" | "-h") => {
-            println!("{USAGE}");
-            ExitCode::SUCCESS
-        }
+        Some("sim") => cmd_sim(&args[1..]),
+        Some("help" | "--help" | "-h") => match emit(&format!("{USAGE}\n")) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(code) => code,
+        },
         Some(other) => {
-            eprintln!("error: unknown command `{other}`\n{USAGE}");
+            report!("error: unknown command `{other}`\n{USAGE}");
             ExitCode::from(2)
         }
         None => {
-            eprintln!("{USAGE}");
+            report!("{USAGE}");
             ExitCode::from(2)
         }
     }

@@ -66,14 +66,14 @@ impl<B: Basis> Controller<B> {
             return Err(DesignError::SampleTime { value: sample_time });
         }
         if let Some(value) = u_max {
-            if value.is_nan() || value <= 0.0 {
+            if !value.is_finite() || value <= 0.0 {
                 return Err(DesignError::UMax { value });
             }
         }
         let mut theta_hat = [0.0; MAX_THETA];
         theta_hat[..design.dim_theta()].copy_from_slice(design.theta_init());
         Ok(Self {
-            zoh: Zoh::new(&design, sample_time),
+            zoh: Zoh::new(&design, sample_time)?,
             design,
             basis,
             u_max,

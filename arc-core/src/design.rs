@@ -259,6 +259,12 @@ impl Design {
                 design.theta_m_sq += (max - min) * (max - min);
             }
         }
+        if !design.theta_m_sq.is_finite() {
+            return Err(DesignError::Overflow {
+                field: Field::ThetaMax,
+                value: design.theta_m_sq,
+            });
+        }
         if spec.theta_min[n] <= 0.0 {
             return Err(DesignError::HighFrequencyGainBound {
                 index: n,
@@ -295,9 +301,17 @@ impl Design {
                     gains.c_phi[j] = s.c_phi[j];
                 }
             }
+            if 1.0 / (4.0 * s.eps1) == f64::INFINITY || 1.0 / (4.0 * s.eps2) == f64::INFINITY {
+                let (field, value) = if 1.0 / (4.0 * s.eps1) == f64::INFINITY {
+                    (Field::Eps1(i), s.eps1)
+                } else {
+                    (Field::Eps2(i), s.eps2)
+                };
+                return Err(DesignError::Overflow { field, value });
+            }
             if i == 1 {
                 if !s.c_theta.is_empty() {
-                    check_len(Field::CTheta(1), s.c_theta, dim, why)?;
+                    return Err(DesignError::StepOneCTheta);
                 }
             } else {
                 check_len(Field::CTheta(i), s.c_theta, dim, why)?;
@@ -324,6 +338,26 @@ impl Design {
                 max_uncertain: max_uncertain_for(rho),
             })?;
         Ok(design)
+    }
+
+    /// The same design with other adaptation rates Γ (dim θ entries, ≥ 0;
+    /// ignored on known parameters). `Γ = 0` on the cogging amplitudes gives the
+    /// paper's ARC2; `Γ = 0` everywhere the deterministic robust controller.
+    pub fn with_gamma(&self, gamma: &[f64]) -> Result<Self, DesignError> {
+        check_len(
+            Field::Gamma,
+            gamma,
+            self.dim_theta(),
+            "dim θ = n + m + 1 + p",
+        )?;
+        let mut d = *self;
+        for (j, &g) in gamma.iter().enumerate() {
+            if g < 0.0 {
+                return Err(DesignError::NegativeGamma { index: j, value: g });
+            }
+            d.gamma[j] = if d.known[j] { 0.0 } else { g };
+        }
+        Ok(d)
     }
 
     /// Plant order `n`.
@@ -375,6 +409,9 @@ impl Design {
         &self.gamma[..self.dim_theta()]
     }
     /// How parameter `j` is treated.
+    ///
+    /// # Panics
+    /// If `j ≥` [`MAX_THETA`] (indices up to `dim θ − 1` are meaningful).
     pub fn kind(&self, j: usize) -> ParamKind {
         if self.known[j] {
             ParamKind::Known
@@ -458,7 +495,12 @@ fn observer_gains(n: usize, spec: ObserverSpec<'_>) -> Result<[f64; MAX_N], Desi
                     }
                 }
             }
-            Ok(monic_from_roots(poles))
+            let k = monic_from_roots(poles);
+            // Extreme poles can underflow or overflow the coefficients.
+            if !is_hurwitz(&k[..n]) {
+                return Err(DesignError::PolesOutOfRange);
+            }
+            Ok(k)
         }
     }
 }

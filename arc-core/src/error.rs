@@ -172,6 +172,9 @@ pub enum DesignError {
     /// The given k is not the coefficient list of a Hurwitz polynomial.
     #[error("{}: s^n + k_1 s^(n−1) + … + k_n is not Hurwitz (Routh test fails), so A0 is not stable; all k_i > 0 is necessary", Field::K)]
     NotHurwitz,
+    /// The poles are so small or large that k under- or overflows f64.
+    #[error("{}: these poles give coefficients k_i that under- or overflow f64 (the product of the poles must stay within about 1e-300..1e300)", Field::Poles)]
+    PolesOutOfRange,
     /// θ_min > θ_max.
     #[error("adaptation.theta_min[{index}] = {min} exceeds adaptation.theta_max[{index}] = {max}")]
     Bounds {
@@ -262,6 +265,17 @@ pub enum DesignError {
         /// The most uncertain parameters supported at this ρ.
         max_uncertain: usize,
     },
+    /// A value so extreme that a derived quantity (1/(4ε), ‖θ_M‖²) overflows.
+    #[error("{field} = {value:e}: so extreme that the law's gains overflow f64")]
+    Overflow {
+        /// Which field.
+        field: Field,
+        /// The value (or the overflowing derived quantity).
+        value: f64,
+    },
+    /// `c_theta` given on step 1, which has no C_θ term.
+    #[error("step[1].c_theta: step 1 has no C_θ term (there is no α_0 to differentiate); remove the list")]
+    StepOneCTheta,
     /// Sample time not positive / finite.
     #[error(
         "{} = {value}: must be a positive finite number of seconds",
@@ -272,7 +286,10 @@ pub enum DesignError {
         value: f64,
     },
     /// Actuator limit not positive.
-    #[error("{} = {value}: must be > 0 (or omitted for no limit)", Field::UMax)]
+    #[error(
+        "{} = {value}: must be a finite number > 0 (or omitted for no limit)",
+        Field::UMax
+    )]
     UMax {
         /// The given value.
         value: f64,
@@ -294,11 +311,15 @@ impl DesignError {
             NonFinite { field, index } => (field, Some(index)),
             UnstablePole { index, .. } | UnpairedPole { index, .. } => (Field::Poles, Some(index)),
             NotHurwitz => (Field::K, None),
+            PolesOutOfRange => (Field::Poles, None),
             Bounds { index, .. } => (Field::ThetaMin, Some(index)),
             InitOutOfBounds { index, .. } => (Field::ThetaInit, Some(index)),
             HighFrequencyGainBound { index, .. } => (Field::ThetaMin, Some(index)),
             NegativeGamma { index, .. } => (Field::Gamma, Some(index)),
-            StepCount { .. } | TooDeep { .. } => (Field::Steps, None),
+            StepCount { .. } => (Field::Steps, None),
+            TooDeep { .. } => (Field::ThetaMin, None),
+            Overflow { field, .. } => (field, None),
+            StepOneCTheta => (Field::CTheta(1), None),
             Negative { field, index, .. } | CThetaNotPositive { field, index, .. } => {
                 (field, Some(index))
             }

@@ -19,7 +19,8 @@
 //!   [`Scalar`]; stage i evaluates stage i − 1 on dual numbers;
 //! - [`law`]: the algebraic law at one instant (u, z, α, φ, τ, Proj(Γτ));
 //! - [`Controller`]: the sampled loop (saturation, projection, filter advance);
-//! - [`theorem`]: Theorem 1's gain condition.
+//! - [`theorem`]: Theorem 1's gain condition;
+//! - `sim` (feature `std`): plants, references, the closed-loop driver, metrics.
 //!
 //! Conventions (θ layout, filters, stages) are those of DESIGN.md §1.
 #![cfg_attr(not(feature = "std"), no_std)]
@@ -35,6 +36,8 @@ pub mod law;
 pub mod limits;
 mod poly;
 mod scalar;
+#[cfg(feature = "std")]
+pub mod sim;
 pub mod stage;
 pub mod theorem;
 pub mod theta;

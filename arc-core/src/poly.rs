@@ -23,7 +23,7 @@ impl Complex {
 
 /// Coefficients `k_1..k_n` of `Π (s − p_i)` for poles given as real numbers or
 /// complex-conjugate pairs. `roots.len()` must be ≤ [`MAX_N`]; conjugate pairing
-/// is checked by the caller ([`crate::ObserverGains::from_poles`]).
+/// is checked by the caller ([`crate::Design::new`]).
 pub(crate) fn monic_from_roots(roots: &[Complex]) -> [f64; MAX_N] {
     // Multiply out in complex arithmetic; coefficient c[j] multiplies s^(deg − j).
     let mut re = [0.0; MAX_N + 1];

@@ -26,7 +26,8 @@ impl ConditionRow {
     }
 }
 
-/// All rows (steps × adapted parameters), step-major.
+/// All rows (adapted parameters × steps), parameter-major: for each adapted `r`,
+/// steps `k = 1..ρ`.
 pub fn theorem1_condition(design: &Design) -> impl Iterator<Item = ConditionRow> + '_ {
     let rho = design.rho();
     design

@@ -33,14 +33,18 @@ const CASES: &[(&str, &str, &str, &str, &str)] = &[
     ("non-finite gain", "eps2 = 5e-3", "eps2 = nan", "step[1].eps2", "eps2 = nan"),
     ("negative c_phi", "c_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n\n[[step]]", "c_phi = [-1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n\n[[step]]", "step[1].c_phi[0]", "c_phi = [-1e-5"),
     ("c_theta zero on uncertain", "c_theta = [7.072e4, 0.0, 7.072e4,", "c_theta = [7.072e4, 0.0, 0.0,", "step[2].c_theta[2]", "c_theta ="),
+    ("c_theta on step 1", "c_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n\n[[step]]", "c_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\nc_theta = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n\n[[step]]", "step[1].c_theta", "c_theta = [1.0"),
+    ("tiny eps overflows", "eps1 = 5e-3", "eps1 = 1e-320", "step[1].eps1", "eps1 = 1e-320"),
+    ("huge bounds overflow", "theta_max  = [-1.5,", "theta_max  = [1e200,", "adaptation.theta_max", "theta_max  ="),
+    ("poles underflow", "poles = [-200.0, -200.0]", "poles = [-1e-200, -1e-200]", "observer.poles", "poles = [-1e-200"),
     ("c_theta missing", "c_theta = [7.072e4, 0.0, 7.072e4, 7.072e4, 7.072e4, 7.072e4, 7.072e4]", "", "step[2].c_theta", "g = 210.0"),
-    ("step count", "[[step]]                                  # step 2", "[not_a_step]", "", "[not_a_step]"),
+    ("unknown table", "[[step]]                                  # step 2", "[not_a_step]", "unknown field `not_a_step`", "[not_a_step]"),
     ("missing step", "[[step]]                                  # step 2\ng = 210.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\nc_theta = [7.072e4, 0.0, 7.072e4, 7.072e4, 7.072e4, 7.072e4, 7.072e4]", "", "step", "[[step]]"),
-    ("unknown key", "gamma      =", "gama       =", "", "gama"),
+    ("unknown key", "gamma      =", "gama       =", "adaptation.gama", "gama"),
     ("wrong type", "\nn = 2", "\nn = \"two\"", "plant.n", "n = \"two\""),
     ("negative sample time", "sample_time = 4e-4", "sample_time = -4e-4", "controller.sample_time", "sample_time = -4e-4"),
     ("zero actuator limit", "u_max = 10.0", "u_max = 0.0", "controller.u_max", "u_max = 0.0"),
-    ("toml syntax", "[plant]", "[plant", "", "[plant"),
+    ("toml syntax", "[plant]", "[plant", "invalid table header", "[plant"),
 ];
 
 fn line_of(text: &str, needle: &str) -> usize {

@@ -105,7 +105,7 @@ fn exact_zoh_equals_fine_rk4() {
         let d = small_design(n, m, l, false);
         let k = d.k().to_vec();
         let h = 0.05;
-        let zoh = Zoh::new(&d, h);
+        let zoh = Zoh::new(&d, h).expect("positive h");
         let x0: Vec<f64> = (0..n).map(|i| 0.3 - 0.1 * i as f64).collect();
         // η/λ channel: input e_n w, w held at 0.7.
         let mut x = x0.clone();
@@ -132,7 +132,7 @@ fn motor_zoh_matches_the_closed_form_of_motor_rho2() {
     // MOTOR-RHO2.md: e^(A0 t) = e^(−200 t)(I + (A0 + 200 I) t), Γ_d = A0⁻¹(Φ − I) e2
     // at T_s = 4e-4 — computed here from that closed form, not from the library.
     let spec = crate::motor_law::motor_spec();
-    let zoh = Zoh::new(&spec.design, 4e-4);
+    let zoh = Zoh::new(&spec.design, 4e-4).expect("positive h");
     let t: f64 = 4e-4;
     let f = (-200.0 * t).exp();
     let phi = [
@@ -156,4 +156,86 @@ fn motor_zoh_matches_the_closed_form_of_motor_rho2() {
     // And the printed values of MOTOR-RHO2.md (9 digits).
     assert!(rel_close(zoh.phi_row(0)[0], 0.849267039, 1e-9, 0.0));
     assert!(rel_close(zoh.gamma_en()[1], 3.99589998e-4, 1e-8, 0.0));
+}
+
+#[test]
+fn zoh_of_a_sixth_order_fast_observer_keeps_its_digits() {
+    // n = 6, six poles at −200 (k_6 = 200⁶ = 6.4e13), T_s = 4e-4: ‖A0 h‖ ~ 1e10, where
+    // unbalanced scaling and squaring loses ~6 digits. Independent closed form:
+    // A0 + 200 I is nilpotent, so e^(A0 h) = e^(−200h) Σ_(j<6) (A0 + 200 I)^j h^j / j!,
+    // evaluated here in the balanced basis D = diag(200^i) where all terms are O(1).
+    use arc::core::{Complex, DesignSpec, ObserverSpec, StepSpec};
+    let n = 6;
+    let poles = vec![Complex::real(-200.0); n];
+    let ones = vec![1.0; n + 1];
+    let (min, max): (Vec<f64>, Vec<f64>) = (0..=n)
+        .map(|j| if j == n { (0.5, 2.0) } else { (0.0, 0.0) })
+        .unzip();
+    let steps: Vec<StepSpec<'_>> = (1..=n)
+        .map(|i| StepSpec {
+            g: 1.0,
+            eps1: 1.0,
+            eps2: 1.0,
+            c_phi: &ones,
+            c_theta: if i == 1 { &[] } else { &ones },
+        })
+        .collect();
+    let d = arc::core::Design::new(&DesignSpec {
+        n,
+        m: 0,
+        d: &[1.0],
+        p: 0,
+        observer: ObserverSpec::Poles(&poles),
+        theta_min: &min,
+        theta_max: &max,
+        theta_init: &max,
+        gamma: &ones,
+        steps: &steps,
+    })
+    .expect("design");
+    let h = 4e-4;
+    let zoh = Zoh::new(&d, h).expect("positive h");
+    let k = d.k();
+    let w: f64 = 200.0;
+    // Balanced N' = D⁻¹(A0 + 200 I)D: N'_i0 = −k_i w^(−i) (+200 on (0,0)), N'_(i,i+1) = w.
+    let mut nb = vec![vec![0.0; n]; n];
+    for i in 0..n {
+        nb[i][0] = -k[i] * w.powi(-(i as i32));
+        if i + 1 < n {
+            nb[i][i + 1] = w;
+        }
+        nb[i][i] += 200.0;
+    }
+    let mut term = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| if i == j { 1.0 } else { 0.0 })
+                .collect::<Vec<f64>>()
+        })
+        .collect::<Vec<_>>();
+    let mut sum = term.clone();
+    for j in 1..n {
+        let next: Vec<Vec<f64>> = (0..n)
+            .map(|r| {
+                (0..n)
+                    .map(|c| (0..n).map(|q| term[r][q] * nb[q][c]).sum::<f64>() * h / j as f64)
+                    .collect()
+            })
+            .collect();
+        term = next;
+        for r in 0..n {
+            for c in 0..n {
+                sum[r][c] += term[r][c];
+            }
+        }
+    }
+    let f = (-200.0 * h).exp();
+    for r in 0..n {
+        for c in 0..n {
+            // Compare in the balanced basis: Φ'_rc = Φ_rc w^(c−r).
+            let got = zoh.phi_row(r)[c] * w.powi(c as i32 - r as i32);
+            let want = f * sum[r][c];
+            assert!((got - want).abs() < 1e-12, "Φ'[{r}][{c}]: {got} vs {want}");
+        }
+    }
 }

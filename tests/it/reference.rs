@@ -2,7 +2,9 @@
 //! the paper (tests/reference/sympy_reference.py: symbolic differentiation, no
 //! dual numbers). Plants no issue lists: ρ = 2 and 3, known parameters, a
 //! time-dependent basis, a named constant, k given directly, active projection.
-//! Tolerance 1e-9 relative (the script's f64 conditioning study shows ≤ 3e-12).
+//! Tolerance 1e-9 relative (the script's f64 conditioning study shows ≤ 4e-13
+//! for these cases), except the ρ = 4 case, whose own f64 conditioning (the
+//! script evaluates its expressions in f64 too) is 1.9e-5: 1e-4 there.
 
 use std::path::Path;
 
@@ -17,6 +19,10 @@ fn cases_dir() -> std::path::PathBuf {
 }
 
 fn compare(case: &str) {
+    compare_with(case, 1e-9);
+}
+
+fn compare_with(case: &str, tol: f64) {
     let spec = Spec::from_path(&cases_dir().join(format!("{case}.toml"))).expect("spec");
     let lines =
         std::fs::read_to_string(cases_dir().join(format!("{case}.jsonl"))).expect("golden data");
@@ -40,7 +46,7 @@ fn compare(case: &str) {
         assert_eq!(g.len(), w.len(), "{case}: output sizes");
         for (k, (a, b)) in g.iter().zip(&w).enumerate() {
             assert!(
-                rel_close(*a, *b, 1e-9, 1e-12),
+                rel_close(*a, *b, tol, 1e-12),
                 "{case} state {index} entry {k}: {a} vs {b}"
             );
         }
@@ -75,4 +81,16 @@ fn rho3_known_parameters_k_given() {
 #[test]
 fn rho2_active_projection() {
     compare("rho2_projection");
+}
+
+#[test]
+fn rho3_known_high_frequency_gain_no_basis() {
+    // b_m known (θ_min,n = θ_max,n), p = 0, l = 0 < n − 2 (d padded), Γ = 0 on −a2.
+    compare("rho3_bm_known_p0");
+}
+
+#[test]
+fn rho4_with_numerator_and_padded_d() {
+    // n = 5, m = 1, l = 1: ρ = 4, three nested dual levels, three known parameters.
+    compare_with("rho4_m1_l1", 1e-4);
 }

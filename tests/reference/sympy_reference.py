@@ -260,7 +260,7 @@ class Law:
         assert len(tmin) == len(tmax) == len(gam) == len(ad["theta_init"]) == dim
         known = [tmin[j] == tmax[j] for j in range(dim)]
         U = [j for j in range(dim) if not known[j]]  # uncertain parameters
-        assert not known[n] and tmin[n] > 0, "b_min must be > 0 and b_m uncertain"
+        assert tmin[n] > 0, "b_min must be > 0"
         self.tmin, self.tmax, self.gam, self.known, self.U = tmin, tmax, gam, known, U
         steps = spec["step"]
         assert len(steps) == rho
@@ -562,6 +562,41 @@ CASES = [
                  c_theta=[2.0, 2.5, 3.0, 2.0, 2.5]),
         ],
         seed=4004, projection=True,
+    ),
+    dict(
+        name="rho3_bm_known_p0",
+        doc="n=3, m=0, l=0 (d padded by 2 zeros), p=0, rho=3; b0 known; gamma=0 on a2",
+        n=3, m=0, d=[2.0],
+        basis=[],
+        poles=[-3.0, -4.0, -5.0],
+        theta_min=[-1.5, -0.8, -0.3, 1.2],
+        theta_max=[-0.9, -0.2, 0.3, 1.2],
+        theta_init=[-1.2, -0.5, 0.0, 1.2],
+        gamma=[0.0, 0.5, 2.0, 1.5],
+        steps=[
+            dict(g=2.0, eps1=1.0, eps2=0.8, c_phi=[0.2, 0.15, 0.25, 0.2]),
+            dict(g=4.0, eps1=1.0, eps2=0.9, c_phi=[0.2, 0.15, 0.25, 0.2], c_theta=[2.0, 3.0, 1.5, 2.5]),
+            dict(g=6.0, eps1=1.0, eps2=1.0, c_phi=[0.2, 0.15, 0.25, 0.2], c_theta=[1.5, 2.0, 3.0, 2.0]),
+        ],
+        seed=5005,
+    ),
+    dict(
+        name="rho4_m1_l1",
+        doc="n=5, m=1, l=1 (d padded by 3 zeros), p=1, rho=4",
+        n=5, m=1, d=[1.0, 0.5],
+        basis=["sin(y)+t"],
+        poles=[-2.0, -3.0, -4.0, -5.0, -6.0],
+        theta_min=[-1.2, -0.6, -0.3, -0.8, -0.1, 0.8, 0.4, -0.25],
+        theta_max=[-0.6, -0.6, 0.3, -0.8, -0.1, 1.3, 0.9, 0.25],
+        theta_init=[-0.9, -0.6, 0.0, -0.8, -0.1, 1.0, 0.6, 0.0],
+        gamma=[1.5, 1.0, 0.5, 0.0, 2.0, 2.0, 1.0, 1.2],
+        steps=[
+            dict(g=1.5, eps1=1.0, eps2=0.8, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1]),
+            dict(g=3.0, eps1=1.0, eps2=0.9, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[1.5, 2.0, 1.2, 3.0, 2.5, 3.0, 1.8, 1.0]),
+            dict(g=5.0, eps1=1.0, eps2=1.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[1.2, 1.5, 2.0, 3.0, 1.0, 3.0, 2.2, 1.0]),
+            dict(g=7.0, eps1=1.0, eps2=1.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[1.2, 1.5, 2.0, 3.0, 1.0, 3.0, 2.2, 1.0]),
+        ],
+        seed=6006,
     ),
 ]
 

@@ -18,6 +18,16 @@ pub(crate) struct SpecFile {
     pub step: Spanned<Vec<Spanned<StepTable>>>,
     #[serde(default)]
     pub controller: Option<Spanned<ControllerTable>>,
+    #[serde(default)]
+    pub simulation: Option<Spanned<SimulationTable>>,
+}
+
+/// `[simulation]` (optional): the true plant for `arc sim`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SimulationTable {
+    /// The true θ (dim θ entries, same layout).
+    pub theta_true: Option<Spanned<Vec<f64>>>,
 }
 
 /// `[plant]`.

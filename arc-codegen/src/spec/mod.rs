@@ -68,6 +68,8 @@ pub struct Spec {
     pub sample_time: Option<f64>,
     /// `[controller] u_max`, if given.
     pub u_max: Option<f64>,
+    /// `[simulation] theta_true`, if given (checked: dim θ finite entries).
+    pub theta_true: Option<Vec<f64>>,
 }
 
 impl Spec {
@@ -246,7 +248,36 @@ impl Spec {
                 )]));
             }
         }
+        let theta_true = match file
+            .simulation
+            .as_ref()
+            .and_then(|s| s.get_ref().theta_true.as_ref())
+        {
+            None => None,
+            Some(list) => {
+                let v = list.get_ref();
+                let field = "simulation.theta_true";
+                if v.len() != design.dim_theta() {
+                    let msg = format!(
+                        "{field}: expected {} entries (dim θ), found {}",
+                        design.dim_theta(),
+                        v.len()
+                    );
+                    return Err(errs(vec![at(src, list.span(), field, msg)]));
+                }
+                if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(errs(vec![at(
+                        src,
+                        list.span(),
+                        field,
+                        format!("{field}[{i}]: must be finite"),
+                    )]));
+                }
+                Some(v.clone())
+            }
+        };
         Ok(Spec {
+            theta_true,
             design,
             basis: BasisExprs { exprs },
             basis_src,

@@ -3,12 +3,13 @@
 //! For `x' = A0 x + b w` with `w` held over `[t, t + h]`:
 //! `x(t + h) = Φ x(t) + Γ_b w`, with `Φ = e^(A0 h)` and `Γ_b = ∫_0^h e^(A0 s) ds b`.
 //! Both come from one exponential of the augmented matrix
-//! `M = [[A0, e_n, d], [0, 0, 0], [0, 0, 0]]`: `e^(M h) = [[Φ, Γ_en, Γ_d], [0, I]]`.
+//! `M = [[A0, e_n, d], [0, 0, 0], [0, 0, 0]]`: `e^(M h) = [[Φ, Γ_en, Γ_d], [0, I]]`,
+//! computed in balanced coordinates (see [`Zoh::new`]).
 //! η and λ use `Γ_en`, the ψ_j use `Γ_d`. Computed once per sample time.
 
 use super::expm::{expm, MAX_AUG};
 use crate::limits::MAX_N;
-use crate::Design;
+use crate::{Design, DesignError};
 
 /// The exact ZOH matrices of the K-filters for one sample time.
 #[derive(Clone, Copy, Debug)]
@@ -21,21 +22,29 @@ pub struct Zoh {
 }
 
 impl Zoh {
-    /// The ZOH of `design`'s filters for sample time `h` (s). `h` must be
-    /// positive and finite (checked by [`crate::Controller::new`]).
-    pub fn new(design: &Design, h: f64) -> Self {
+    /// The ZOH of `design`'s filters for sample time `h` (s, positive and finite).
+    pub fn new(design: &Design, h: f64) -> Result<Self, DesignError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(DesignError::SampleTime { value: h });
+        }
         let n = design.n();
         let k = design.k();
         let d = design.d_vector();
+        // Balance first: with D = diag(ω^i), ω = k_n^(1/n) (the observer's pole
+        // scale), D⁻¹A0D has entries of order ω instead of ω^n, so the scaling and
+        // squaring loses no digits to the companion form's non-normality.
+        // (D⁻¹A0D)_ij = ω^(j−i) A0_ij; the inputs become D⁻¹b; Φ = D Φ' D⁻¹, Γ = D Γ'.
+        let omega = k[n - 1].powf(1.0 / n as f64);
+        let pow = |e: i32| omega.powi(e);
         let mut m = [[0.0; MAX_AUG]; MAX_AUG];
         for i in 0..n {
-            m[i][0] = -k[i];
+            m[i][0] = -k[i] * pow(-(i as i32));
             if i + 1 < n {
-                m[i][i + 1] = 1.0;
+                m[i][i + 1] = omega;
             }
-            m[i][n + 1] = d[i];
+            m[i][n + 1] = d[i] * pow(-(i as i32));
         }
-        m[n - 1][n] = 1.0;
+        m[n - 1][n] = pow(-(n as i32 - 1));
         let e = expm(&m, h, n + 2);
         let mut zoh = Zoh {
             n,
@@ -45,11 +54,13 @@ impl Zoh {
             gamma_d: [0.0; MAX_N],
         };
         for i in 0..n {
-            zoh.phi[i][..n].copy_from_slice(&e[i][..n]);
-            zoh.gamma_en[i] = e[i][n];
-            zoh.gamma_d[i] = e[i][n + 1];
+            for j in 0..n {
+                zoh.phi[i][j] = e[i][j] * pow(i as i32 - j as i32);
+            }
+            zoh.gamma_en[i] = e[i][n] * pow(i as i32);
+            zoh.gamma_d[i] = e[i][n + 1] * pow(i as i32);
         }
-        zoh
+        Ok(zoh)
     }
 
     /// The sample time `h` (s).

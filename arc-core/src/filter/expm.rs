@@ -1,7 +1,9 @@
 //! Matrix exponential of a small dense matrix (runtime size ≤ [`MAX_AUG`]),
 //! by scaling and squaring with a Taylor series: `e^M = (e^(M/2^s))^(2^s)`, with
 //! `s` chosen so that `‖M/2^s‖₁ ≤ 1/2`, where 24 Taylor terms are exact to
-//! rounding. It runs once per sample time, never in the control step.
+//! rounding; the squarings then amplify rounding by about `‖M‖`, so callers
+//! balance `M` first ([`super::Zoh::new`]). It runs once per sample time, never
+//! in the control step.
 
 use crate::limits::MAX_N;
 

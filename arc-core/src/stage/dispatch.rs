@@ -9,14 +9,24 @@
 //!
 //! | ρ | directions K (= 2 + #uncertain, rounded up) |
 //! |---|---|
-//! | 2, 3 | 3, 4, 5, 6, 8, 10, 12, 16, 22 |
+//! | 2, 3 | 3, 4, 5, 6, 8, 10, 12, 17 |
 //! | 4 | 3, 4, 5, 6, 8 |
 //! | 5 | 3, 4 |
 //! | 6 | 3 |
 //!
-//! Every accepted design evaluates within a 2 MB stack in release builds
-//! (measured with `examples/relative_degree.rs` under `ulimit -s 2048`; debug
-//! builds need several times more).
+//! Stack needed to evaluate the law (measured by bisecting a thread's stack
+//! size; debug builds need up to 1.6× more):
+//!
+//! | design | release |
+//! |---|---|
+//! | motor, ρ = 2, 6 uncertain | 31 KiB |
+//! | ρ = 3, 14 uncertain | 0.6 MiB |
+//! | ρ = 4, 6 uncertain | 1.5 MiB |
+//! | ρ = 5, 2 uncertain | 1.4 MiB |
+//! | ρ = 6, 1 uncertain | 1.9 MiB |
+//!
+//! so deep designs need a control thread with a few MiB of stack (spawned std
+//! threads default to 2 MiB).
 //!
 //! Deeper or wider designs are rejected by [`crate::Design::new`] with
 //! [`crate::DesignError::TooDeep`].
@@ -44,13 +54,12 @@ pub(crate) enum DirectionCount {
     K10,
     /// 12 directions.
     K12,
-    /// 16 directions.
-    K16,
-    /// 22 directions.
-    K22,
+    /// 17 directions (the most any design within the capacities needs:
+    /// dim θ ≤ 15, reached at ρ = 2 with n = 6, m = 4, p = 4).
+    K17,
 }
 
-const TABLE: [(DirectionCount, usize, usize); 9] = [
+const TABLE: [(DirectionCount, usize, usize); 8] = [
     // (K, its value, the largest ρ it is instantiated for)
     (DirectionCount::K3, 3, 6),
     (DirectionCount::K4, 4, 5),
@@ -59,8 +68,7 @@ const TABLE: [(DirectionCount, usize, usize); 9] = [
     (DirectionCount::K8, 8, 4),
     (DirectionCount::K10, 10, 3),
     (DirectionCount::K12, 12, 3),
-    (DirectionCount::K16, 16, 3),
-    (DirectionCount::K22, 22, 3),
+    (DirectionCount::K17, 17, 3),
 ];
 
 impl DirectionCount {
@@ -159,8 +167,7 @@ per_k!(eval8, jet8, 8,
     eval: [2 => L2<8>, 3 => L3<8>, 4 => L4<8>],
     jet: [1 => First, 2 => L2<8>, 3 => L3<8>]);
 per_k!(eval12, jet12, 12, eval: [2 => L2<12>, 3 => L3<12>], jet: [1 => First, 2 => L2<12>]);
-per_k!(eval16, jet16, 16, eval: [2 => L2<16>, 3 => L3<16>], jet: [1 => First, 2 => L2<16>]);
-per_k!(eval22, jet22, 22, eval: [2 => L2<22>, 3 => L3<22>], jet: [1 => First, 2 => L2<22>]);
+per_k!(eval17, jet17, 17, eval: [2 => L2<17>, 3 => L3<17>], jet: [1 => First, 2 => L2<17>]);
 
 /// Evaluate stage `i` (1 ≤ i ≤ ρ) of `design` at `x`, on any scalar.
 ///
@@ -181,8 +188,7 @@ pub fn eval_stage<S: Scalar, B: Basis>(
         DirectionCount::K8 => eval8(design, basis, i, x),
         DirectionCount::K10 => eval10(design, basis, i, x),
         DirectionCount::K12 => eval12(design, basis, i, x),
-        DirectionCount::K16 => eval16(design, basis, i, x),
-        DirectionCount::K22 => eval22(design, basis, i, x),
+        DirectionCount::K17 => eval17(design, basis, i, x),
     }
 }
 
@@ -201,7 +207,6 @@ pub fn stage_jet<B: Basis>(design: &Design, basis: &B, i: usize, x: &StageInput<
         DirectionCount::K8 => jet8(design, basis, i, x),
         DirectionCount::K10 => jet10(design, basis, i, x),
         DirectionCount::K12 => jet12(design, basis, i, x),
-        DirectionCount::K16 => jet16(design, basis, i, x),
-        DirectionCount::K22 => jet22(design, basis, i, x),
+        DirectionCount::K17 => jet17(design, basis, i, x),
     }
 }

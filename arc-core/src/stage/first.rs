@@ -24,7 +24,7 @@ impl Level for First {
         let alpha_a = -model / x.theta[n];
         let mut phi = reg.omega;
         phi[n] = alpha_a;
-        let (k_s, h) = robust_sums(design, step.c_phi, &phi, S::from_f64(step.g));
+        let (k_s, h) = robust_sums(design, &step.c_phi, &phi, S::from_f64(step.g));
         let gain = k_s + h.scale(1.0 / (4.0 * step.eps1)) + S::from_f64(1.0 / (4.0 * step.eps2));
         let alpha = alpha_a - (gain * z1).scale(1.0 / design.b_min());
         StageOut {
@@ -38,12 +38,7 @@ impl Level for First {
 
 /// `(base + Σ_r (c_φ,r Γ_r φ_r)², ‖θ_M‖² Σ_r φ_r²)` over the uncertain parameters.
 #[inline]
-pub(super) fn robust_sums<S: Scalar>(
-    design: &Design,
-    c_phi: [f64; crate::limits::MAX_THETA],
-    phi: &[S],
-    base: S,
-) -> (S, S) {
+pub(super) fn robust_sums<S: Scalar>(design: &Design, c_phi: &[f64], phi: &[S], base: S) -> (S, S) {
     let mut k_s = base;
     let mut norm = S::zero();
     for &r in design.uncertain() {

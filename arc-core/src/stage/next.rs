@@ -143,7 +143,7 @@ impl<P: Level, const K: usize> Level for Next<P, K> {
         for &r in design.uncertain() {
             base += der.d_theta[r].scale(step.c_theta[r]).square();
         }
-        let (k_s, h) = robust_sums(design, step.c_phi, &phi, base);
+        let (k_s, h) = robust_sums(design, &step.c_phi, &phi, base);
         let gain = k_s
             + h.scale(1.0 / (4.0 * step.eps1))
             + der.d_y.square().scale(1.0 / (4.0 * step.eps2));

@@ -1,0 +1,24 @@
+//! Closed-loop simulation (feature `std`): plants of the class and the linear
+//! motor, references with ρ derivatives, a sensor, baselines, the sampled-loop
+//! driver, metrics, and parallel sweeps.
+//!
+//! The loop ([`simulate`]) is the one of DESIGN.md §4: at `t_k = k T_s` the
+//! sensor reads the plant's output (quantised), the reference gives
+//! `y_r … y_r^(ρ)`, the controller computes (and saturates) `u_k`, and the plant
+//! is integrated over `[t_k, t_k+1]` by RK4 sub-steps with `u_k` held.
+
+mod driver;
+mod metrics;
+mod motor;
+mod parallel;
+mod pid;
+mod plant;
+pub mod reference;
+
+pub use driver::{simulate, ControlSample, SampledController, SimConfig, SimError, Trace};
+pub use metrics::Metrics;
+pub use motor::{Harmonic, LinearMotor, MotorParams};
+pub use parallel::run_parallel;
+pub use pid::{Pid, PidGains};
+pub use plant::{ClassPlant, Plant};
+pub use reference::Reference;

@@ -1,0 +1,261 @@
+//! The iron-core linear motor of the paper's §5, in volt units (DESIGN.md §5):
+//!
+//! ```text
+//! M ÿ = u − B ẏ − A_f tanh(ẏ / v_s) + F_cog(y) + d(t),   M = 1/b0, B = a1/b0,
+//! F_cog(y) = Σ_k A_kc cos(2πk y/P + φ_k) + A_ks sin(2πk y/P + φ_k)
+//! ```
+//!
+//! `y` in m, `u` and forces in V (the amplifier's units), `v_s = 10⁻³ m/s` the
+//! width of the smoothed Coulomb friction. The design model `ÿ + a1 ẏ = b0 u +
+//! Δ` sees `Δ = b0 (F_cog − A_f tanh(ẏ/v_s) + d)`, so the cogging amplitudes in
+//! θ are `c = b0·[A1c, A1s, A3c, A3s]`.
+
+use super::Plant;
+
+/// One cogging harmonic `A_c cos(k x + φ) + A_s sin(k x + φ)`, `x = 2πy/P`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Harmonic {
+    /// Harmonic number k.
+    pub k: u32,
+    /// Cosine amplitude (V).
+    pub cos: f64,
+    /// Sine amplitude (V).
+    pub sin: f64,
+    /// Phase φ (rad).
+    pub phase: f64,
+}
+
+/// Physical parameters of the motor. [`Default`] holds our assumptions for
+/// the paper's stage (its values are lost): see the field docs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotorParams {
+    /// Viscous coefficient a1 (1/s); 12.5 without load, 4.2 with the 9 kg load.
+    pub a1: f64,
+    /// Input gain b0 (m/s²/V); 50 without load, 16.7 with the 9 kg load.
+    pub b0: f64,
+    /// Coulomb friction level A_f (V); default 0.05.
+    pub coulomb: f64,
+    /// Friction smoothing velocity v_s (m/s); default 10⁻³.
+    pub coulomb_velocity: f64,
+    /// Magnet pitch P (m); 0.06.
+    pub pitch: f64,
+    /// Cogging harmonics; default A1c = 0.02, A1s = 0.03, A3c = 0.005,
+    /// A3s = 0.01 V and an unmodelled 5th harmonic 0.005 V at phase 0.7 rad.
+    pub cogging: Vec<Harmonic>,
+}
+
+impl Default for MotorParams {
+    fn default() -> Self {
+        Self {
+            a1: 12.5,
+            b0: 50.0,
+            coulomb: 0.05,
+            coulomb_velocity: 1e-3,
+            pitch: 0.06,
+            cogging: vec![
+                Harmonic {
+                    k: 1,
+                    cos: 0.02,
+                    sin: 0.03,
+                    phase: 0.0,
+                },
+                Harmonic {
+                    k: 3,
+                    cos: 0.005,
+                    sin: 0.01,
+                    phase: 0.0,
+                },
+                Harmonic {
+                    k: 5,
+                    cos: 0.005,
+                    sin: 0.0,
+                    phase: 0.7,
+                },
+            ],
+        }
+    }
+}
+
+impl MotorParams {
+    /// The 9 kg load of the paper: a1 = 4.2, b0 = 16.7, the rest as `self`.
+    pub fn with_load(mut self) -> Self {
+        self.a1 = 4.2;
+        self.b0 = 16.7;
+        self
+    }
+
+    /// The cogging force F_cog(y) (V), directly from the definition.
+    pub fn cogging_force(&self, y: f64) -> f64 {
+        let x = 2.0 * core::f64::consts::PI * y / self.pitch;
+        self.cogging
+            .iter()
+            .map(|h| {
+                let a = h.k as f64 * x + h.phase;
+                h.cos * a.cos() + h.sin * a.sin()
+            })
+            .sum()
+    }
+
+    /// The true θ of the design model `[−a1, −a0 = 0, b0, c1..c4]` with the
+    /// modelled harmonics (1st and 3rd, zero phase) scaled by b0.
+    pub fn theta_true(&self) -> [f64; 7] {
+        let mut c = [0.0; 4];
+        for h in &self.cogging {
+            match (h.k, h.phase == 0.0) {
+                (1, true) => (c[0], c[1]) = (h.cos, h.sin),
+                (3, true) => (c[2], c[3]) = (h.cos, h.sin),
+                _ => {}
+            }
+        }
+        [
+            -self.a1,
+            0.0,
+            self.b0,
+            self.b0 * c[0],
+            self.b0 * c[1],
+            self.b0 * c[2],
+            self.b0 * c[3],
+        ]
+    }
+}
+
+/// The simulated motor: position and velocity, with an optional external
+/// disturbance d(t) (V).
+pub struct LinearMotor {
+    /// Parameters.
+    params: MotorParams,
+    /// Cogging as `Σ_k C_k cos kx + S_k sin kx` (phases folded in), indexed by k.
+    cogging: Vec<(f64, f64)>,
+    /// External force d(t) (V).
+    pub disturbance: Option<Box<dyn Fn(f64) -> f64 + Send + Sync>>,
+    y: f64,
+    v: f64,
+}
+
+impl LinearMotor {
+    /// At rest at y = 0.
+    pub fn new(params: MotorParams) -> Self {
+        let kmax = params
+            .cogging
+            .iter()
+            .map(|h| h.k as usize)
+            .max()
+            .unwrap_or(0);
+        let mut cogging = vec![(0.0, 0.0); kmax + 1];
+        for h in &params.cogging {
+            let (c, s) = (h.phase.cos(), h.phase.sin());
+            let e = &mut cogging[h.k as usize];
+            e.0 += h.cos * c + h.sin * s;
+            e.1 += h.sin * c - h.cos * s;
+        }
+        Self {
+            params,
+            cogging,
+            disturbance: None,
+            y: 0.0,
+            v: 0.0,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &MotorParams {
+        &self.params
+    }
+
+    /// F_cog(y) from one sine/cosine pair and the angle-addition recurrence.
+    fn cogging_fast(&self, y: f64) -> f64 {
+        let x = 2.0 * core::f64::consts::PI * y / self.params.pitch;
+        let (s1, c1) = x.sin_cos();
+        let (mut ck, mut sk) = (1.0, 0.0);
+        let mut f = 0.0;
+        for &(c, s) in &self.cogging {
+            f += c * ck + s * sk;
+            (ck, sk) = (ck * c1 - sk * s1, sk * c1 + ck * s1);
+        }
+        f
+    }
+
+    /// Velocity ẏ (m/s).
+    pub fn velocity(&self) -> f64 {
+        self.v
+    }
+
+    fn accel(&self, t: f64, y: f64, v: f64, u: f64) -> f64 {
+        let p = &self.params;
+        let d = self.disturbance.as_ref().map_or(0.0, |f| f(t));
+        let friction = p.coulomb * (v / p.coulomb_velocity).tanh();
+        p.b0 * (u - friction + self.cogging_fast(y) + d) - p.a1 * v
+    }
+}
+
+impl Plant for LinearMotor {
+    fn output(&self, _t: f64) -> f64 {
+        self.y
+    }
+
+    fn advance(&mut self, t: f64, h: f64, u: f64, substeps: usize) {
+        let n = substeps.max(1);
+        let dt = h / n as f64;
+        let (mut y, mut v) = (self.y, self.v);
+        for k in 0..n {
+            let tk = t + k as f64 * dt;
+            let a1 = self.accel(tk, y, v, u);
+            let (y2, v2) = (y + 0.5 * dt * v, v + 0.5 * dt * a1);
+            let a2 = self.accel(tk + 0.5 * dt, y2, v2, u);
+            let (y3, v3) = (y + 0.5 * dt * v2, v + 0.5 * dt * a2);
+            let a3 = self.accel(tk + 0.5 * dt, y3, v3, u);
+            let (y4, v4) = (y + dt * v3, v + dt * a3);
+            let a4 = self.accel(tk + dt, y4, v4, u);
+            y += dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
+            v += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+        }
+        self.y = y;
+        self.v = v;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn free_deceleration_matches_the_closed_form() {
+        // Without friction, cogging and input: v(t) = v0 e^(−a1 t), y = v0 (1 − e^(−a1 t))/a1.
+        let params = MotorParams {
+            coulomb: 0.0,
+            cogging: vec![],
+            ..MotorParams::default()
+        };
+        let mut m = LinearMotor::new(params);
+        m.v = 0.5;
+        for k in 0..100 {
+            m.advance(k as f64 * 1e-3, 1e-3, 0.0, 10);
+        }
+        let t: f64 = 0.1;
+        let v = 0.5 * (-12.5 * t).exp();
+        let y = 0.5 * (1.0 - (-12.5 * t).exp()) / 12.5;
+        assert!(
+            (m.v - v).abs() < 1e-12 && (m.y - y).abs() < 1e-12,
+            "{} {}",
+            m.v,
+            m.y
+        );
+    }
+
+    #[test]
+    fn fast_cogging_equals_the_definition() {
+        let m = LinearMotor::new(MotorParams::default());
+        for i in 0..200 {
+            let y = -0.3 + 0.003 * i as f64;
+            let (a, b) = (m.cogging_fast(y), m.params.cogging_force(y));
+            assert!((a - b).abs() < 1e-15, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn theta_true_scales_the_modelled_harmonics() {
+        let p = MotorParams::default();
+        let th = p.theta_true();
+        assert_eq!(th, [-12.5, 0.0, 50.0, 1.0, 1.5, 0.25, 0.5]);
+    }
+}
