@@ -113,19 +113,5 @@ mod tests {
             let lhs = (theta_hat - theta) * (p / gamma - tau);
             prop_assert!(lhs <= 1e-12 * (1.0 + tau.abs() * width), "lhs = {lhs}");
         }
-
-        /// P1: repeated clamped updates with arbitrary rates never leave the box.
-        #[test]
-        fn p1_holds(min in -10.0f64..0.0, width in 0.0f64..10.0, start in 0.0f64..=1.0,
-                    rates in proptest::collection::vec(-1e6f64..1e6, 1..50), h in 1e-6f64..1e-1) {
-            let max = min + width;
-            let mut th = min + start * width;
-            let known = width == 0.0;
-            for r in rates {
-                let rate = project(th, min, max, known, r);
-                th = advance_clamped(th, rate, h, min, max);
-                prop_assert!(th >= min && th <= max);
-            }
-        }
     }
 }

@@ -26,6 +26,7 @@ pub fn rel_close(a: f64, b: f64, tol: f64, floor: f64) -> bool {
 }
 
 /// A time-dependent basis: q = [sin(y)·cos(2t), atan(y) + 0.5 t].
+#[derive(Clone, Copy, Debug)]
 pub struct TimeBasis;
 
 impl Basis for TimeBasis {
@@ -84,6 +85,58 @@ pub fn small_design(n: usize, m: usize, l: usize, known_a0: bool) -> Design {
         steps: &steps,
     })
     .expect("valid test design")
+}
+
+/// Like [`small_design`] with m = 0, l = 0, but only the parameters in
+/// `uncertain` are uncertain (the rest known at the middle of their range):
+/// for the deep recursions (ρ = 5, 6), whose dual budget allows few.
+pub fn deep_design(n: usize, uncertain: &[usize]) -> Design {
+    let dim = n + 1 + 2;
+    let range = |j: usize| if j == n { (0.5, 2.0) } else { (-0.6, 0.6) };
+    let (mut min, mut max): (Vec<f64>, Vec<f64>) = (0..dim).map(range).unzip();
+    let gamma: Vec<f64> = (0..dim).map(|j| 0.5 + 0.1 * j as f64).collect();
+    for j in 0..dim {
+        if !uncertain.contains(&j) {
+            let mid = 0.5 * (min[j] + max[j]);
+            (min[j], max[j]) = (mid, mid);
+        }
+    }
+    let init: Vec<f64> = (0..dim).map(|j| 0.5 * (min[j] + max[j])).collect();
+    let poles: Vec<Complex> = (0..n).map(|i| Complex::real(-2.0 - i as f64)).collect();
+    let (c_phi, c_theta) = (vec![0.2; dim], vec![2.0; dim]);
+    let steps: Vec<StepSpec<'_>> = (1..=n)
+        .map(|i| StepSpec {
+            g: 1.0 + i as f64,
+            eps1: 2.0,
+            eps2: 2.0,
+            c_phi: &c_phi,
+            c_theta: if i == 1 { &[] } else { &c_theta },
+        })
+        .collect();
+    Design::new(&DesignSpec {
+        n,
+        m: 0,
+        d: &[1.0],
+        p: 2,
+        observer: ObserverSpec::Poles(&poles),
+        theta_min: &min,
+        theta_max: &max,
+        theta_init: &init,
+        gamma: &gamma,
+        steps: &steps,
+    })
+    .expect("valid deep design")
+}
+
+/// Run `f` on a thread with a 64 MiB stack (the deep recursions need more than
+/// a test thread's 2 MiB in debug builds).
+pub fn with_big_stack(f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new()
+        .stack_size(64 << 20)
+        .spawn(f)
+        .expect("spawn")
+        .join()
+        .expect("test thread");
 }
 
 /// A random admissible stage input near the tracking manifold (filter values

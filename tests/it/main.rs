@@ -5,6 +5,8 @@ mod closed_loop;
 mod common;
 mod filters;
 mod motor_closed_form;
+mod motor_closed_form_checks;
 mod motor_law;
+mod projection;
 mod reference;
 mod stage_derivatives;

@@ -7,7 +7,9 @@ use arc::core::filter::a0_mul;
 use arc::core::stage::{eval_stage, stage_jet, StageInput};
 use arc::core::{Basis, Design};
 
-use crate::common::{random_input, rel_close, small_design, Rng, TimeBasis};
+use crate::common::{
+    deep_design, random_input, rel_close, small_design, with_big_stack, Rng, TimeBasis,
+};
 
 fn alpha(design: &Design, i: usize, x: &StageInput<f64>) -> f64 {
     eval_stage::<f64, _>(design, &TimeBasis, i, x).alpha
@@ -108,12 +110,30 @@ fn flow(d: &Design, x0: &StageInput<f64>, h: f64) -> StageInput<f64> {
 }
 
 /// 4-point central difference of `f` at 0 (error O(h⁴)).
-fn stencil(f: impl Fn(f64) -> f64) -> f64 {
-    // Truncation error falls as h⁴ (checked: 4.6e-5 at h = 4e-3, 2.8e-6 at 2e-3).
-    let h = 2.5e-4;
+fn stencil(h: f64, f: &impl Fn(f64) -> f64) -> f64 {
     (-f(2.0 * h) + 8.0 * f(h) - 8.0 * f(-h) + f(-2.0 * h)) / (12.0 * h)
 }
 
+/// The smallest relative difference between `want` and the 4-point difference
+/// of `f` over steps h = 2⁻ᵏ·10⁻³ (k = 0..10): finite differences at their best
+/// step, which truncation (large h) and rounding (small h) both move away from.
+/// Deep stages vary on shorter scales, so no single step suits every design.
+fn best_difference(want: f64, scale: f64, f: impl Fn(f64) -> f64) -> (f64, f64) {
+    (0..=10)
+        .map(|k| {
+            let fd = stencil(1e-3 / f64::powi(2.0, k), &f);
+            ((want - fd).abs() / want.abs().max(fd.abs()).max(scale), fd)
+        })
+        .fold((f64::INFINITY, 0.0), |best, cur| {
+            if cur.0 < best.0 {
+                cur
+            } else {
+                best
+            }
+        })
+}
+
+/// Check every jet of `d` at four random states against finite differences.
 fn check_design(d: &Design, seed: u64) {
     let mut rng = Rng(seed);
     for _case in 0..4 {
@@ -124,37 +144,25 @@ fn check_design(d: &Design, seed: u64) {
                 rel_close(jet.alpha, alpha(d, i, &x), 1e-13, 1e-12),
                 "α_{i} value"
             );
-            // ∂α_i/∂θ̂_r and ∂α_i/∂y by central differences.
             let scale = jet.alpha.abs().max(1.0);
+            // ∂α_i/∂θ̂_r and ∂α_i/∂y by central differences.
             for &r in d.uncertain() {
-                let fd = stencil(|h| {
+                let (err, fd) = best_difference(jet.d_theta[r], scale, |h| {
                     let mut xp = x;
                     xp.theta[r] += h;
                     alpha(d, i, &xp)
                 });
-                assert!(
-                    rel_close(jet.d_theta[r], fd, 1e-7, scale),
-                    "∂α_{i}/∂θ̂_{r}: {} vs {fd}",
-                    jet.d_theta[r]
-                );
+                assert!(err < 1e-7, "∂α_{i}/∂θ̂_{r}: {} vs {fd}", jet.d_theta[r]);
             }
-            let fd = stencil(|h| {
+            let (err, fd) = best_difference(jet.d_y, scale, |h| {
                 let mut xp = x;
                 xp.y += h;
                 alpha(d, i, &xp)
             });
-            assert!(
-                rel_close(jet.d_y, fd, 1e-7, scale),
-                "∂α_{i}/∂y: {} vs {fd}",
-                jet.d_y
-            );
-            // α̇_ic along the exact trajectory: 4-point stencil.
-            let dt = stencil(|s| alpha(d, i, &flow(d, &x, s)));
-            assert!(
-                rel_close(jet.dot_c, dt, 1e-7, scale),
-                "α̇_{i}c: {} vs {dt}",
-                jet.dot_c
-            );
+            assert!(err < 1e-7, "∂α_{i}/∂y: {} vs {fd}", jet.d_y);
+            // α̇_ic along the exact trajectory of the calculable dynamics.
+            let (err, dt) = best_difference(jet.dot_c, scale, |s| alpha(d, i, &flow(d, &x, s)));
+            assert!(err < 1e-7, "α̇_{i}c: {} vs {dt}", jet.dot_c);
         }
     }
 }
@@ -175,4 +183,16 @@ fn rho3_with_numerator_derivatives_match_numerical() {
 fn rho4_derivatives_match_numerical() {
     // n = 4, m = 0, l = 0: ρ = 4, the recursion nests 3 dual levels.
     check_design(&small_design(4, 0, 0, true), 13);
+}
+
+#[test]
+fn rho5_derivatives_match_numerical() {
+    // n = 5: four nested dual levels (K = 4), b0 and c1 uncertain.
+    with_big_stack(|| check_design(&deep_design(5, &[5, 6]), 14));
+}
+
+#[test]
+fn rho6_derivatives_match_numerical() {
+    // n = 6: five nested dual levels (K = 3), b0 uncertain.
+    with_big_stack(|| check_design(&deep_design(6, &[6]), 15));
 }

@@ -34,7 +34,7 @@ impl Zoh {
         // scale), D⁻¹A0D has entries of order ω instead of ω^n, so the scaling and
         // squaring loses no digits to the companion form's non-normality.
         // (D⁻¹A0D)_ij = ω^(j−i) A0_ij; the inputs become D⁻¹b; Φ = D Φ' D⁻¹, Γ = D Γ'.
-        let omega = k[n - 1].powf(1.0 / n as f64);
+        let omega = libm::pow(k[n - 1], 1.0 / n as f64);
         let pow = |e: i32| omega.powi(e);
         let mut m = [[0.0; MAX_AUG]; MAX_AUG];
         for i in 0..n {
@@ -97,11 +97,17 @@ impl Zoh {
     }
 
     /// Advance η (input `y`) or λ (input `u`) by one sample: `x ← Φ x + Γ_en w`.
+    ///
+    /// # Panics
+    /// If `x` has fewer than `n` entries.
     pub fn advance_en(&self, x: &mut [f64], w: f64) {
         self.advance(x, w, &self.gamma_en);
     }
 
     /// Advance one ψ_j (input `q_j`) by one sample: `x ← Φ x + Γ_d q_j`.
+    ///
+    /// # Panics
+    /// If `x` has fewer than `n` entries.
     pub fn advance_d(&self, x: &mut [f64], q: f64) {
         self.advance(x, q, &self.gamma_d);
     }

@@ -23,6 +23,9 @@ use crate::Scalar;
 
 /// `out = A0 x` for `A0 = [−k | I_(n−1); 0]` (first column `−k`, ones on the
 /// super-diagonal), with `n = x.len()`.
+///
+/// # Panics
+/// If `k` or `out` is shorter than `x`.
 #[inline]
 pub fn a0_mul<S: Scalar>(k: &[f64], x: &[S], out: &mut [S]) {
     let n = x.len();
