@@ -138,7 +138,7 @@ impl ExprError {
         }
         let end = floor_char_boundary(src, self.span.end.clamp(start, line_end));
         let carets = src[start..end].chars().count().max(1);
-        out.extend(core::iter::repeat('^').take(carets));
+        out.extend(core::iter::repeat_n('^', carets));
         out
     }
 }
