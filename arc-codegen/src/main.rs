@@ -157,12 +157,20 @@ fn cmd_sim(args: &[String]) -> ExitCode {
     let (mut amp, mut freq, mut fade) = (0.05, 1.0, 0.5);
     let (mut dist, mut vmax, mut amax, mut jerk, mut dwell) = (0.4, 1.0, 12.0, 600.0, 0.5);
     let mut p2p = false;
+    // `--flag value` or `--flag=value`.
+    let mut pairs: Vec<(String, String)> = Vec::new();
     let mut it = args[1..].iter();
-    while let Some(flag) = it.next() {
-        let Some(value) = it.next() else {
-            report!("error: {flag} needs a value\n{USAGE}");
+    while let Some(arg) = it.next() {
+        if let Some((flag, value)) = arg.split_once('=') {
+            pairs.push((flag.to_string(), value.to_string()));
+        } else if let Some(value) = it.next() {
+            pairs.push((arg.clone(), value.clone()));
+        } else {
+            report!("error: {arg} needs a value\n{USAGE}");
             return ExitCode::from(2);
-        };
+        }
+    }
+    for (flag, value) in &pairs {
         let num = |v: &str| {
             v.parse::<f64>()
                 .map_err(|_| format!("{flag}: `{v}` is not a number"))

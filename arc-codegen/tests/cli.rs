@@ -135,3 +135,55 @@ fn bad_inputs_exit_non_zero_with_a_located_message() {
     assert_eq!(code, 2);
     assert!(stderr.contains("unknown command"), "{stderr}");
 }
+
+#[test]
+fn sim_writes_metrics_trace_and_figures() {
+    let out = std::env::temp_dir().join(format!("arc-sim-test-{}", std::process::id()));
+    let out_s = out.to_string_lossy().to_string();
+    let (code, stdout, stderr) = arc(
+        &[
+            "sim",
+            "examples/specs/motor.toml",
+            "--theta-true",
+            "-12.5,0,50,1,1.5,0.25,0.5",
+            "--reference",
+            "p2p",
+            "--duration",
+            "2",
+            "--eval-from",
+            "1",
+            "--out",
+            &out_s,
+        ],
+        None,
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("max |e|"), "{stdout}");
+    let metrics: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("metrics.json")).expect("metrics.json"),
+    )
+    .expect("json");
+    let run = &metrics["runs"][0];
+    assert_eq!(run["theta_true"][2].as_f64(), Some(50.0));
+    assert!(
+        run["max_error_um"].as_f64().expect("number") < 1000.0,
+        "{run}"
+    );
+    assert_eq!(run["eval_window_s"][0].as_f64(), Some(1.0));
+    let csv = std::fs::read_to_string(out.join("trace.csv")).expect("trace.csv");
+    assert_eq!(csv.lines().count(), 5001, "header + 2 s at 2.5 kHz");
+    for svg in ["error_and_input.svg", "theta.svg"] {
+        assert!(std::fs::read_to_string(out.join(svg))
+            .expect("svg")
+            .contains("<svg"));
+    }
+    let _ = std::fs::remove_dir_all(&out);
+
+    // Without a true θ it says what to give.
+    let (code, _, stderr) = arc(
+        &["sim", "examples/specs/motor.toml", "--duration", "0.1"],
+        None,
+    );
+    assert_ne!(code, 0);
+    assert!(stderr.contains("theta_true"), "{stderr}");
+}

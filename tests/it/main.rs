@@ -9,4 +9,5 @@ mod motor_closed_form_checks;
 mod motor_law;
 mod projection;
 mod reference;
+mod simulation;
 mod stage_derivatives;

@@ -35,7 +35,7 @@ impl Zoh {
         // squaring loses no digits to the companion form's non-normality.
         // (D⁻¹A0D)_ij = ω^(j−i) A0_ij; the inputs become D⁻¹b; Φ = D Φ' D⁻¹, Γ = D Γ'.
         let omega = libm::pow(k[n - 1], 1.0 / n as f64);
-        let pow = |e: i32| omega.powi(e);
+        let pow = |e: i32| libm::pow(omega, f64::from(e));
         let mut m = [[0.0; MAX_AUG]; MAX_AUG];
         for i in 0..n {
             m[i][0] = -k[i] * pow(-(i as i32));

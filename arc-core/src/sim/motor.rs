@@ -126,6 +126,10 @@ pub struct LinearMotor {
     params: MotorParams,
     /// Cogging as `Σ_k C_k cos kx + S_k sin kx` (phases folded in), indexed by k.
     cogging: Vec<(f64, f64)>,
+    /// `2π/P` (rad/m).
+    wavenumber: f64,
+    /// `1/v_s` (s/m).
+    inv_vs: f64,
     /// External force d(t) (V).
     pub disturbance: Option<Box<dyn Fn(f64) -> f64 + Send + Sync>>,
     y: f64,
@@ -148,9 +152,13 @@ impl LinearMotor {
             e.0 += h.cos * c + h.sin * s;
             e.1 += h.sin * c - h.cos * s;
         }
+        let wavenumber = 2.0 * core::f64::consts::PI / params.pitch;
+        let inv_vs = 1.0 / params.coulomb_velocity;
         Self {
             params,
             cogging,
+            wavenumber,
+            inv_vs,
             disturbance: None,
             y: 0.0,
             v: 0.0,
@@ -164,11 +172,25 @@ impl LinearMotor {
 
     /// F_cog(y) from one sine/cosine pair and the angle-addition recurrence.
     fn cogging_fast(&self, y: f64) -> f64 {
-        let x = 2.0 * core::f64::consts::PI * y / self.params.pitch;
-        let (s1, c1) = x.sin_cos();
+        let (s1, c1) = (self.wavenumber * y).sin_cos();
+        let h = &self.cogging;
+        if h.len() <= 6 {
+            // Up to the 5th harmonic: a shallow tree of double/sum angles
+            // (2 = 1 + 1, 3 = 2 + 1, 4 = 2 + 2, 5 = 3 + 2) instead of a serial chain.
+            let (c2, s2) = (c1 * c1 - s1 * s1, 2.0 * s1 * c1);
+            let (c3, s3) = (c2 * c1 - s2 * s1, s2 * c1 + c2 * s1);
+            let (c4, s4) = (c2 * c2 - s2 * s2, 2.0 * s2 * c2);
+            let (c5, s5) = (c3 * c2 - s3 * s2, s3 * c2 + c3 * s2);
+            let cs = [(1.0, 0.0), (c1, s1), (c2, s2), (c3, s3), (c4, s4), (c5, s5)];
+            return h
+                .iter()
+                .zip(&cs)
+                .map(|(&(c, s), &(ck, sk))| c * ck + s * sk)
+                .sum();
+        }
         let (mut ck, mut sk) = (1.0, 0.0);
         let mut f = 0.0;
-        for &(c, s) in &self.cogging {
+        for &(c, s) in h {
             f += c * ck + s * sk;
             (ck, sk) = (ck * c1 - sk * s1, sk * c1 + ck * s1);
         }
@@ -180,11 +202,12 @@ impl LinearMotor {
         self.v
     }
 
-    fn accel(&self, t: f64, y: f64, v: f64, u: f64) -> f64 {
+    /// ÿ for the input `w = u + d(t)` (V).
+    #[inline]
+    fn accel(&self, y: f64, v: f64, w: f64) -> f64 {
         let p = &self.params;
-        let d = self.disturbance.as_ref().map_or(0.0, |f| f(t));
-        let friction = p.coulomb * (v / p.coulomb_velocity).tanh();
-        p.b0 * (u - friction + self.cogging_fast(y) + d) - p.a1 * v
+        let friction = p.coulomb * (v * self.inv_vs).tanh();
+        p.b0 * (w - friction + self.cogging_fast(y)) - p.a1 * v
     }
 }
 
@@ -197,15 +220,17 @@ impl Plant for LinearMotor {
         let n = substeps.max(1);
         let dt = h / n as f64;
         let (mut y, mut v) = (self.y, self.v);
+        let w = |s: f64| u + self.disturbance.as_ref().map_or(0.0, |f| f(s));
         for k in 0..n {
             let tk = t + k as f64 * dt;
-            let a1 = self.accel(tk, y, v, u);
+            let (w1, w2, w4) = (w(tk), w(tk + 0.5 * dt), w(tk + dt));
+            let a1 = self.accel(y, v, w1);
             let (y2, v2) = (y + 0.5 * dt * v, v + 0.5 * dt * a1);
-            let a2 = self.accel(tk + 0.5 * dt, y2, v2, u);
+            let a2 = self.accel(y2, v2, w2);
             let (y3, v3) = (y + 0.5 * dt * v2, v + 0.5 * dt * a2);
-            let a3 = self.accel(tk + 0.5 * dt, y3, v3, u);
+            let a3 = self.accel(y3, v3, w2);
             let (y4, v4) = (y + dt * v3, v + dt * a3);
-            let a4 = self.accel(tk + dt, y4, v4, u);
+            let a4 = self.accel(y4, v4, w4);
             y += dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
             v += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
         }
