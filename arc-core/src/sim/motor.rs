@@ -119,6 +119,13 @@ impl MotorParams {
     }
 }
 
+/// `(sin, cos)` of the cogging angle at a base position.
+struct Phase {
+    y: f64,
+    s: f64,
+    c: f64,
+}
+
 /// The simulated motor: position and velocity, with an optional external
 /// disturbance d(t) (V).
 pub struct LinearMotor {
@@ -126,6 +133,8 @@ pub struct LinearMotor {
     params: MotorParams,
     /// Cogging as `Σ_k C_k cos kx + S_k sin kx` (phases folded in), indexed by k.
     cogging: Vec<(f64, f64)>,
+    /// The same, padded to k = 0..=5, when no harmonic is above the 5th.
+    cogging_small: Option<[(f64, f64); 6]>,
     /// `2π/P` (rad/m).
     wavenumber: f64,
     /// `1/v_s` (s/m).
@@ -152,11 +161,17 @@ impl LinearMotor {
             e.0 += h.cos * c + h.sin * s;
             e.1 += h.sin * c - h.cos * s;
         }
+        let cogging_small = (cogging.len() <= 6).then(|| {
+            let mut h = [(0.0, 0.0); 6];
+            h[..cogging.len()].copy_from_slice(&cogging);
+            h
+        });
         let wavenumber = 2.0 * core::f64::consts::PI / params.pitch;
         let inv_vs = 1.0 / params.coulomb_velocity;
         Self {
             params,
             cogging,
+            cogging_small,
             wavenumber,
             inv_vs,
             disturbance: None,
@@ -170,31 +185,78 @@ impl LinearMotor {
         &self.params
     }
 
-    /// F_cog(y) from one sine/cosine pair and the angle-addition recurrence.
+    /// F_cog(y) from one sine/cosine pair (see [`Self::cogging_from`]).
+    #[cfg(test)]
     fn cogging_fast(&self, y: f64) -> f64 {
         let (s1, c1) = (self.wavenumber * y).sin_cos();
-        let h = &self.cogging;
-        if h.len() <= 6 {
-            // Up to the 5th harmonic: a shallow tree of double/sum angles
-            // (2 = 1 + 1, 3 = 2 + 1, 4 = 2 + 2, 5 = 3 + 2) instead of a serial chain.
+        self.cogging_from(s1, c1)
+    }
+
+    /// F_cog from `(sin x, cos x)`, `x = 2πy/P`: the harmonics from the angle
+    /// addition formulas. Up to the 5th harmonic a shallow tree of double and
+    /// sum angles (2 = 1 + 1, 3 = 2 + 1, 4 = 2 + 2, 5 = 3 + 2); beyond, a chain.
+    #[inline]
+    fn cogging_from(&self, s1: f64, c1: f64) -> f64 {
+        if let Some(h) = &self.cogging_small {
             let (c2, s2) = (c1 * c1 - s1 * s1, 2.0 * s1 * c1);
             let (c3, s3) = (c2 * c1 - s2 * s1, s2 * c1 + c2 * s1);
             let (c4, s4) = (c2 * c2 - s2 * s2, 2.0 * s2 * c2);
             let (c5, s5) = (c3 * c2 - s3 * s2, s3 * c2 + c3 * s2);
-            let cs = [(1.0, 0.0), (c1, s1), (c2, s2), (c3, s3), (c4, s4), (c5, s5)];
-            return h
-                .iter()
-                .zip(&cs)
-                .map(|(&(c, s), &(ck, sk))| c * ck + s * sk)
-                .sum();
+            return h[0].0
+                + (h[1].0 * c1 + h[1].1 * s1)
+                + (h[2].0 * c2 + h[2].1 * s2)
+                + (h[3].0 * c3 + h[3].1 * s3)
+                + (h[4].0 * c4 + h[4].1 * s4)
+                + (h[5].0 * c5 + h[5].1 * s5);
         }
         let (mut ck, mut sk) = (1.0, 0.0);
         let mut f = 0.0;
-        for &(c, s) in h {
+        for &(c, s) in &self.cogging {
             f += c * ck + s * sk;
             (ck, sk) = (ck * c1 - sk * s1, sk * c1 + ck * s1);
         }
         f
+    }
+
+    /// `(sin x, cos x)` at `x = 2πy/P`, rotated from those at a base point
+    /// `y0` of the same sample by `δ = 2π(y − y0)/P`: within a sample `|δ|` is
+    /// small, and the Taylor series of `sin δ`, `cos δ` to `δ¹¹`, `δ¹²` are then
+    /// exact to rounding (the first dropped terms are below `10⁻²⁰` for
+    /// `|δ| ≤ 0.1`; larger `δ` fall back to `sin_cos`). One `sin_cos` per
+    /// sample instead of one per right-hand-side evaluation.
+    #[inline]
+    fn phase(&self, y: f64, base: &Phase) -> (f64, f64) {
+        let d = self.wavenumber * (y - base.y);
+        if d.abs() > 0.1 {
+            return (self.wavenumber * y).sin_cos();
+        }
+        // sin δ = δ Σ_k (−δ²)^k/(2k+1)!, cos δ = Σ_k (−δ²)^k/(2k)!, k ≤ 5 resp. 6,
+        // as polynomials in δ² evaluated by Estrin's scheme (short dependency chains:
+        // the plant's right-hand side is latency-bound).
+        let d2 = d * d;
+        let d4 = d2 * d2;
+        let d8 = d4 * d4;
+        const S: [f64; 6] = [
+            1.0,
+            -1.0 / 6.0,
+            1.0 / 120.0,
+            -1.0 / 5040.0,
+            1.0 / 362_880.0,
+            -1.0 / 39_916_800.0,
+        ];
+        const C: [f64; 7] = [
+            1.0,
+            -0.5,
+            1.0 / 24.0,
+            -1.0 / 720.0,
+            1.0 / 40_320.0,
+            -1.0 / 3_628_800.0,
+            1.0 / 479_001_600.0,
+        ];
+        let sd = d * ((S[0] + S[1] * d2) + d4 * (S[2] + S[3] * d2) + d8 * (S[4] + S[5] * d2));
+        let cd =
+            (C[0] + C[1] * d2) + d4 * (C[2] + C[3] * d2) + d8 * ((C[4] + C[5] * d2) + d4 * C[6]);
+        (base.s * cd + base.c * sd, base.c * cd - base.s * sd)
     }
 
     /// Velocity ẏ (m/s).
@@ -202,12 +264,13 @@ impl LinearMotor {
         self.v
     }
 
-    /// ÿ for the input `w = u + d(t)` (V).
+    /// ÿ for the input `w = u + d(t)` (V); `base` is this sample's phase point.
     #[inline]
-    fn accel(&self, y: f64, v: f64, w: f64) -> f64 {
+    fn accel(&self, y: f64, v: f64, w: f64, base: &Phase) -> f64 {
         let p = &self.params;
         let friction = p.coulomb * (v * self.inv_vs).tanh();
-        p.b0 * (w - friction + self.cogging_fast(y)) - p.a1 * v
+        let (s1, c1) = self.phase(y, base);
+        p.b0 * (w - friction + self.cogging_from(s1, c1)) - p.a1 * v
     }
 }
 
@@ -221,16 +284,18 @@ impl Plant for LinearMotor {
         let dt = h / n as f64;
         let (mut y, mut v) = (self.y, self.v);
         let w = |s: f64| u + self.disturbance.as_ref().map_or(0.0, |f| f(s));
+        let (s0, c0) = (self.wavenumber * y).sin_cos();
+        let base = Phase { y, s: s0, c: c0 };
         for k in 0..n {
             let tk = t + k as f64 * dt;
             let (w1, w2, w4) = (w(tk), w(tk + 0.5 * dt), w(tk + dt));
-            let a1 = self.accel(y, v, w1);
+            let a1 = self.accel(y, v, w1, &base);
             let (y2, v2) = (y + 0.5 * dt * v, v + 0.5 * dt * a1);
-            let a2 = self.accel(y2, v2, w2);
+            let a2 = self.accel(y2, v2, w2, &base);
             let (y3, v3) = (y + 0.5 * dt * v2, v + 0.5 * dt * a2);
-            let a3 = self.accel(y3, v3, w2);
+            let a3 = self.accel(y3, v3, w2, &base);
             let (y4, v4) = (y + dt * v3, v + dt * a3);
-            let a4 = self.accel(y4, v4, w4);
+            let a4 = self.accel(y4, v4, w4, &base);
             y += dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
             v += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
         }
@@ -270,6 +335,48 @@ mod tests {
     #[test]
     fn fast_cogging_equals_the_definition() {
         let m = LinearMotor::new(MotorParams::default());
+        for i in 0..200 {
+            let y = -0.3 + 0.003 * i as f64;
+            let (a, b) = (m.cogging_fast(y), m.params.cogging_force(y));
+            assert!((a - b).abs() < 1e-15, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn rotated_phase_equals_sin_cos() {
+        // Against sin_cos directly, across the Taylor range and past the fallback.
+        // `2πy/P` itself is rounded (to half an ulp of the angle, 7e-15 at y = 0.5),
+        // and the rotation rounds `2πy0/P + 2π(y − y0)/P` instead: both are
+        // within a few ulps of the angle of the exact value.
+        let m = LinearMotor::new(MotorParams::default());
+        for &y0 in &[-0.37, 0.0, 0.123, 0.5] {
+            let (s, c) = (m.wavenumber * y0).sin_cos();
+            let base = Phase { y: y0, s, c };
+            for i in -300..=300 {
+                let y = y0 + i as f64 * 5e-6; // δ up to ±0.157 rad
+                let (got_s, got_c) = m.phase(y, &base);
+                let (s, c) = (m.wavenumber * y).sin_cos();
+                let tol = 1e-15 + 4.0 * f64::EPSILON * (m.wavenumber * y).abs();
+                assert!(
+                    (got_s - s).abs() < tol && (got_c - c).abs() < tol,
+                    "y0 = {y0}, y = {y}: ({got_s}, {got_c}) vs ({s}, {c})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn long_cogging_chain_equals_the_definition() {
+        // A 7th harmonic takes the chain instead of the tree.
+        let mut params = MotorParams::default();
+        params.cogging.push(Harmonic {
+            k: 7,
+            cos: 0.001,
+            sin: -0.002,
+            phase: 0.3,
+        });
+        let m = LinearMotor::new(params);
+        assert!(m.cogging_small.is_none());
         for i in 0..200 {
             let y = -0.3 + 0.003 * i as f64;
             let (a, b) = (m.cogging_fast(y), m.params.cogging_force(y));
