@@ -3,7 +3,9 @@
 //!
 //! Rows: `runtime/step` (law + projection + clamped θ̂ update + exact filter
 //! advance), `runtime/law` (the algebraic law only, as `arc eval` computes it)
-//! and `closed_form/law` (the hand-derived law, the flops the law needs).
+//! `specialised/step` and `specialised/law` (the compile-time specialised
+//! controller of `arc::derive::from_spec!`: the traced law as straight-line
+//! code) and `closed_form/law` (the hand-derived law, the flops the law needs).
 //! Run: `cargo bench --bench step`.
 #![allow(missing_docs)]
 
@@ -17,6 +19,8 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 #[allow(dead_code)]
 #[path = "../tests/it/motor_closed_form.rs"]
 mod motor_closed_form;
+
+arc::derive::from_spec!("examples/specs/motor.toml", name = motor_gen);
 
 use motor_closed_form::{motor_law_with, random_motor_state, MotorConstants, MotorGains};
 
@@ -68,6 +72,39 @@ fn motor_step(c: &mut Criterion) {
                     .law(black_box(s.t), black_box(s.y), black_box(&s.yr))
                     .map(|o| o.u),
             )
+        })
+    });
+    let specialised: Vec<_> = states
+        .iter()
+        .map(|s| {
+            let mut ctl = motor_gen::Controller::new();
+            ctl.eta = s.eta;
+            ctl.lambda = s.lambda;
+            ctl.psi = s.psi;
+            ctl.theta_hat = s.theta_hat;
+            ctl
+        })
+        .collect();
+    let mut i = 0;
+    group.bench_function("specialised/step", |b| {
+        b.iter_batched_ref(
+            || {
+                i = (i + 1) % states.len();
+                (specialised[i], states[i])
+            },
+            |(ctl, s)| black_box(ctl.step(black_box(s.t), black_box(s.y), black_box(&s.yr))),
+            BatchSize::SmallInput,
+        )
+    });
+    let mut i = 0;
+    group.bench_function("specialised/law", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let s = &states[i];
+            let inp = specialised[i].input(black_box(s.t), black_box(s.y), black_box(&s.yr));
+            let mut out = [0.0; motor_gen::OUT_LEN];
+            motor_gen::eval(&inp, &mut out);
+            black_box(out[0])
         })
     });
     let constants = MotorConstants::new(&MotorGains::practical());

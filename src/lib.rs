@@ -9,3 +9,4 @@
 pub use arc_codegen as codegen;
 pub use arc_core as core;
 pub use arc_core::{Basis, Controller, Design, DesignError, Dual, Scalar};
+pub use arc_derive as derive;

@@ -1,12 +1,17 @@
 //! # arc-codegen
 //!
 //! The user-facing side of ARC: the basis-expression language ([`expr`]), the
-//! spec file ([`spec`]) and the `arc` command-line tool.
+//! spec file ([`spec`]), code generation ([`emit`]: the traced law of
+//! [`graph`] printed as Rust or C99) and the `arc` command-line tool.
 #![warn(missing_docs)]
 
 pub mod check;
+pub mod emit;
 pub mod eval_io;
 pub mod expr;
+pub mod gen_cmd;
+pub use arc_graph as graph;
 pub mod report;
 pub mod sim_cmd;
 pub mod spec;
+pub use arc_graph::trace;

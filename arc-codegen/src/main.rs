@@ -6,12 +6,14 @@
 //! arc eval SPEC STATE       evaluate the algebraic law at the state(s) in STATE
 //!                           (a JSON object or JSON Lines; `-` reads standard input)
 //! arc sim SPEC [options]    closed-loop simulation against the plant of the class
+//! arc gen --lang rust|c SPEC --out DIR   generate the controller's code
 //! ```
 
 use std::io::{Read, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
+use arc_codegen::gen_cmd::{self, GenOptions, Lang};
 use arc_codegen::sim_cmd::{self, ReferenceChoice, SimOptions};
 use arc_codegen::{check, eval_io, spec::Spec};
 
@@ -48,6 +50,10 @@ const USAGE: &str = "usage:
       --distance D (0.4)      --v-max V (1)       --a-max A (12)        --jerk J (600)   --dwell S (0.5)
       --sample-time TS        --substeps N (10)   --quantum Q (0)       --theta-true a,b,...
       --out DIR (target/arc_sim)
+  arc gen --lang rust|c SPEC --out DIR [--sample-time TS] [--name NAME]
+                              generate the controller as a no_std Rust module (NAME.rs) or
+                              C99 (NAME.h, NAME.c); TS defaults to [controller] sample_time,
+                              NAME to the spec file's stem
   arc help                    this text";
 
 fn load(path: &str) -> Result<Spec, ExitCode> {
@@ -144,6 +150,114 @@ fn cmd_eval(args: &[String]) -> ExitCode {
     ExitCode::SUCCESS
 }
 
+/// `--flag value` or `--flag=value` pairs.
+fn flag_pairs(args: &[String]) -> Result<Vec<(String, String)>, ExitCode> {
+    let mut pairs = Vec::new();
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        if let Some((flag, value)) = arg.split_once('=') {
+            pairs.push((flag.to_string(), value.to_string()));
+        } else if let Some(value) = it.next() {
+            pairs.push((arg.clone(), value.clone()));
+        } else {
+            report!("error: {arg} needs a value\n{USAGE}");
+            return Err(ExitCode::from(2));
+        }
+    }
+    Ok(pairs)
+}
+
+fn cmd_gen(args: &[String]) -> ExitCode {
+    // The SPEC is the one argument that is neither a flag nor a flag's value.
+    let mut rest = Vec::new();
+    let mut spec_path = None;
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        if arg.starts_with("--") {
+            rest.push(arg.clone());
+            if !arg.contains('=') {
+                if let Some(v) = it.next() {
+                    rest.push(v.clone());
+                }
+            }
+        } else if spec_path.is_none() {
+            spec_path = Some(arg.clone());
+        } else {
+            report!("error: arc gen takes one SPEC (got `{arg}` too)\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    }
+    let Some(spec_path) = spec_path else {
+        report!("error: arc gen needs a SPEC\n{USAGE}");
+        return ExitCode::from(2);
+    };
+    let pairs = match flag_pairs(&rest) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let mut lang = None;
+    let mut o = GenOptions {
+        lang: Lang::C,
+        sample_time: None,
+        name: None,
+        out: "".into(),
+    };
+    let mut out = None;
+    for (flag, value) in &pairs {
+        match flag.as_str() {
+            "--lang" => {
+                lang = match value.as_str() {
+                    "rust" => Some(Lang::Rust),
+                    "c" => Some(Lang::C),
+                    other => {
+                        report!("error: --lang: `{other}` is not rust or c");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
+            "--sample-time" => match value.parse::<f64>() {
+                Ok(v) => o.sample_time = Some(v),
+                Err(_) => {
+                    report!("error: --sample-time: `{value}` is not a number");
+                    return ExitCode::from(2);
+                }
+            },
+            "--name" => o.name = Some(value.clone()),
+            "--out" => out = Some(value.clone()),
+            other => {
+                report!("error: unknown option {other}\n{USAGE}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let (Some(lang), Some(out)) = (lang, out) else {
+        report!("error: arc gen needs --lang rust|c and --out DIR\n{USAGE}");
+        return ExitCode::from(2);
+    };
+    o.lang = lang;
+    o.out = out.into();
+    let spec = match load(&spec_path) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    match gen_cmd::run(&spec, Path::new(&spec_path), &o) {
+        Ok(files) => {
+            let text: String = files
+                .iter()
+                .map(|f| format!("wrote {}\n", f.display()))
+                .collect();
+            match emit(&text) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(code) => code,
+            }
+        }
+        Err(e) => {
+            report!("error: {spec_path}: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
 fn cmd_sim(args: &[String]) -> ExitCode {
     let Some(spec_path) = args.first().filter(|a| !a.starts_with("--")) else {
         report!("error: arc sim takes a SPEC first\n{USAGE}");
@@ -157,19 +271,10 @@ fn cmd_sim(args: &[String]) -> ExitCode {
     let (mut amp, mut freq, mut fade) = (0.05, 1.0, 0.5);
     let (mut dist, mut vmax, mut amax, mut jerk, mut dwell) = (0.4, 1.0, 12.0, 600.0, 0.5);
     let mut p2p = false;
-    // `--flag value` or `--flag=value`.
-    let mut pairs: Vec<(String, String)> = Vec::new();
-    let mut it = args[1..].iter();
-    while let Some(arg) = it.next() {
-        if let Some((flag, value)) = arg.split_once('=') {
-            pairs.push((flag.to_string(), value.to_string()));
-        } else if let Some(value) = it.next() {
-            pairs.push((arg.clone(), value.clone()));
-        } else {
-            report!("error: {arg} needs a value\n{USAGE}");
-            return ExitCode::from(2);
-        }
-    }
+    let pairs = match flag_pairs(&args[1..]) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
     for (flag, value) in &pairs {
         let num = |v: &str| {
             v.parse::<f64>()
@@ -266,6 +371,7 @@ fn main() -> ExitCode {
         Some("check") => cmd_check(&args[1..]),
         Some("eval") => cmd_eval(&args[1..]),
         Some("sim") => cmd_sim(&args[1..]),
+        Some("gen") => cmd_gen(&args[1..]),
         Some("help" | "--help" | "-h") => match emit(&format!("{USAGE}\n")) {
             Ok(()) => ExitCode::SUCCESS,
             Err(code) => code,

@@ -8,7 +8,61 @@ use crate::error::StateError;
 use crate::limits::{MAX_RHO, MAX_THETA};
 use crate::stage::{eval_stage, Regressor, StageInput};
 use crate::theta::project;
-use crate::{Basis, Design};
+use crate::{Basis, Design, Scalar};
+
+/// The branch-free part of the law on any scalar: everything but the
+/// projection (which compares, so it is applied on `f64` only). Running it on
+/// a symbolic scalar records the whole law as an expression graph.
+#[derive(Clone, Copy, Debug)]
+pub struct Algebraic<S> {
+    /// The control `u = α_ρ − v_m,ρ+1`.
+    pub u: S,
+    /// `z_1..z_ρ`.
+    pub z: [S; MAX_RHO],
+    /// `α_1..α_ρ`.
+    pub alpha: [S; MAX_RHO],
+    /// `φ_1..φ_ρ`, each dim θ entries.
+    pub phi: [[S; MAX_THETA]; MAX_RHO],
+    /// `k_1s..k_ρs`.
+    pub k_s: [S; MAX_RHO],
+    /// `τ = Σ φ_j z_j` (summed in stage order).
+    pub tau: [S; MAX_THETA],
+}
+
+/// The branch-free part of the law at `x` (no checks: see [`evaluate`]).
+pub fn algebraic<S: Scalar, B: Basis>(
+    design: &Design,
+    basis: &B,
+    x: &StageInput<S>,
+) -> Algebraic<S> {
+    let rho = design.rho();
+    let dim = design.dim_theta();
+    let zero = S::zero();
+    let mut out = Algebraic {
+        u: zero,
+        z: [zero; MAX_RHO],
+        alpha: [zero; MAX_RHO],
+        phi: [[zero; MAX_THETA]; MAX_RHO],
+        k_s: [zero; MAX_RHO],
+        tau: [zero; MAX_THETA],
+    };
+    for i in 1..=rho {
+        let s = eval_stage::<S, B>(design, basis, i, x);
+        out.z[i - 1] = s.z;
+        out.alpha[i - 1] = s.alpha;
+        out.k_s[i - 1] = s.k_s;
+        out.phi[i - 1] = s.phi;
+        for j in 0..dim {
+            out.tau[j] += s.phi[j] * s.z;
+        }
+    }
+    out.u = if rho < design.n() {
+        out.alpha[rho - 1] - Regressor::new(design, x).v_m[rho]
+    } else {
+        out.alpha[rho - 1]
+    };
+    out
+}
 
 /// The law's outputs at one state (fixed capacity; `ρ` and `dim θ` entries used).
 #[derive(Clone, Copy, Debug)]
@@ -74,33 +128,17 @@ pub fn evaluate<B: Basis>(
     x: &StageInput<f64>,
 ) -> Result<LawOutput, StateError> {
     check_state(design, x)?;
-    let rho = design.rho();
     let dim = design.dim_theta();
+    let a = algebraic(design, basis, x);
     let mut out = LawOutput {
-        u: 0.0,
-        z: [0.0; MAX_RHO],
-        alpha: [0.0; MAX_RHO],
-        phi: [[0.0; MAX_THETA]; MAX_RHO],
-        k_s: [0.0; MAX_RHO],
-        tau: [0.0; MAX_THETA],
+        u: a.u,
+        z: a.z,
+        alpha: a.alpha,
+        phi: a.phi,
+        k_s: a.k_s,
+        tau: a.tau,
         theta_hat_dot: [0.0; MAX_THETA],
     };
-    for i in 1..=rho {
-        let s = eval_stage::<f64, B>(design, basis, i, x);
-        out.z[i - 1] = s.z;
-        out.alpha[i - 1] = s.alpha;
-        out.k_s[i - 1] = s.k_s;
-        out.phi[i - 1] = s.phi;
-        for j in 0..dim {
-            out.tau[j] += s.phi[j] * s.z;
-        }
-    }
-    let v_next = if rho < design.n() {
-        Regressor::new(design, x).v_m[rho]
-    } else {
-        0.0
-    };
-    out.u = out.alpha[rho - 1] - v_next;
     for j in 0..dim {
         out.theta_hat_dot[j] = project(
             x.theta[j],

@@ -1,0 +1,131 @@
+//! Emitters: the traced law plus the sampled loop as Rust or C99 source.
+//!
+//! Both targets print the same [`Program`](crate::graph::Program) — one
+//! `const` per live node, in schedule order — and the same sampled loop as
+//! [`arc_core::Controller::step`], with its constants baked in at generation:
+//! the exact ZOH matrices Φ, Γ_en, Γ_d for the chosen sample time, the bounds
+//! θ_min, θ_max, Γ, θ_init and the actuator limit. Per sample (DESIGN.md §4):
+//! `eval` at `(t, y, filters, θ̂, y_r…)`; reject non-finite inputs or outputs
+//! with the state untouched; saturate; `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`; advance
+//! η (input y), λ (the applied u), ψ_j (input q_j(y, t)) — every sum in the
+//! runtime's order, so the generated loop follows the runtime sample by sample.
+
+pub mod c;
+mod literal;
+pub mod rust;
+
+use arc_core::filter::Zoh;
+use arc_core::theta::ParamKind;
+use arc_core::{Basis, Design};
+
+use crate::graph::trace::{trace_law, TracedLaw};
+use crate::graph::ProgramBasis;
+
+/// Everything an emitter prints: the traced law and the loop's constants.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Name of the generated controller (an identifier).
+    pub name: String,
+    /// The traced law and basis.
+    pub traced: TracedLaw,
+    /// Sample time T_s (s).
+    pub sample_time: f64,
+    /// `Φ = e^(A0 T_s)`, row by row.
+    pub phi: Vec<Vec<f64>>,
+    /// `Γ_en`.
+    pub gamma_en: Vec<f64>,
+    /// `Γ_d`.
+    pub gamma_d: Vec<f64>,
+    /// θ_min.
+    pub theta_min: Vec<f64>,
+    /// θ_max.
+    pub theta_max: Vec<f64>,
+    /// θ_init.
+    pub theta_init: Vec<f64>,
+    /// Γ (zero on known parameters).
+    pub gamma: Vec<f64>,
+    /// Whether each parameter is known.
+    pub known: Vec<bool>,
+    /// Actuator limit, if any.
+    pub u_max: Option<f64>,
+    /// One line saying where this came from (printed in the header comment).
+    pub origin: String,
+}
+
+/// Why generation failed.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum GenError {
+    /// The name is not an identifier in both C and Rust.
+    #[error("--name {0:?}: a generated controller's name must match [A-Za-z_][A-Za-z0-9_]* and not be a C or Rust keyword")]
+    Name(String),
+    /// The sample time or the limit was rejected.
+    #[error("{0}")]
+    Design(#[from] arc_core::DesignError),
+    /// The trace failed.
+    #[error("tracing the law: {0}")]
+    Trace(String),
+}
+
+const KEYWORDS: &[&str] = &[
+    "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
+    "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register",
+    "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch", "typedef",
+    "union", "unsigned", "void", "volatile", "while", "as", "async", "await", "crate", "dyn",
+    "false", "fn", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref",
+    "self", "Self", "super", "trait", "true", "type", "unsafe", "use", "where", "abstract",
+    "become", "box", "final", "macro", "override", "priv", "try", "typeof", "unsized", "virtual",
+    "yield", "gen",
+];
+
+/// Whether `name` is usable as the generated controller's name.
+pub fn valid_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !KEYWORDS.contains(&name)
+        && name != "_"
+}
+
+impl Model {
+    /// Trace `design` with `basis` and collect the loop's constants for
+    /// sample time `sample_time` (s) and the optional limit `|u| ≤ u_max`.
+    pub fn new<B: Basis>(
+        name: &str,
+        design: &Design,
+        basis: &B,
+        sample_time: f64,
+        u_max: Option<f64>,
+        origin: &str,
+    ) -> Result<Self, GenError> {
+        if !valid_name(name) {
+            return Err(GenError::Name(name.to_string()));
+        }
+        if let Some(value) = u_max {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(arc_core::DesignError::UMax { value }.into());
+            }
+        }
+        let zoh = Zoh::new(design, sample_time)?;
+        let basis = ProgramBasis::trace(basis).map_err(GenError::Trace)?;
+        let traced = trace_law(design, &basis).map_err(GenError::Trace)?;
+        let n = design.n();
+        let dim = design.dim_theta();
+        Ok(Self {
+            name: name.to_string(),
+            traced,
+            sample_time,
+            phi: (0..n).map(|i| zoh.phi_row(i).to_vec()).collect(),
+            gamma_en: zoh.gamma_en().to_vec(),
+            gamma_d: zoh.gamma_d().to_vec(),
+            theta_min: design.theta_min().to_vec(),
+            theta_max: design.theta_max().to_vec(),
+            theta_init: design.theta_init().to_vec(),
+            gamma: design.gamma().to_vec(),
+            known: (0..dim)
+                .map(|j| design.kind(j) == ParamKind::Known)
+                .collect(),
+            u_max,
+            origin: origin.to_string(),
+        })
+    }
+}

@@ -1,0 +1,71 @@
+//! `arc gen --lang rust|c SPEC [--sample-time TS] [--name NAME] --out DIR`:
+//! trace the spec's law and write `NAME.rs`, or `NAME.h` + `NAME.c`.
+
+use std::path::{Path, PathBuf};
+
+use crate::emit::{c, rust, GenError, Model};
+use crate::spec::Spec;
+
+/// The target language.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lang {
+    /// A `no_std` Rust module.
+    Rust,
+    /// C99 header and source.
+    C,
+}
+
+/// Options of `arc gen`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GenOptions {
+    /// Target language.
+    pub lang: Lang,
+    /// Sample time (s); default the spec's `controller.sample_time`.
+    pub sample_time: Option<f64>,
+    /// Name; default the spec file's stem.
+    pub name: Option<String>,
+    /// Output directory.
+    pub out: PathBuf,
+}
+
+/// The model `arc gen` prints for `spec` (read from `path`).
+pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, String> {
+    let name = match &opts.name {
+        Some(n) => n.clone(),
+        None => path
+            .file_stem()
+            .map(|s| s.to_string_lossy().replace(['-', '.', ' '], "_"))
+            .unwrap_or_else(|| "controller".into()),
+    };
+    let ts = opts.sample_time.or(spec.sample_time).ok_or_else(|| {
+        "no sample time: give --sample-time TS or [controller] sample_time in the spec".to_string()
+    })?;
+    let origin = format!("From {} at sample time {ts:e} s.", path.display());
+    Model::new(&name, &spec.design, &spec.basis, ts, spec.u_max, &origin).map_err(|e| match e {
+        GenError::Name(_) if opts.name.is_none() => {
+            format!("{e} (the spec file's name {name:?} is not usable: give --name)")
+        }
+        e => e.to_string(),
+    })
+}
+
+/// Generate and write the files; returns their paths.
+pub fn run(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Vec<PathBuf>, String> {
+    let m = model(spec, path, opts)?;
+    std::fs::create_dir_all(&opts.out)
+        .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;
+    let files: Vec<(PathBuf, String)> = match opts.lang {
+        Lang::Rust => vec![(opts.out.join(format!("{}.rs", m.name)), rust::emit(&m)?)],
+        Lang::C => {
+            let src = c::emit(&m);
+            vec![
+                (opts.out.join(format!("{}.h", m.name)), src.header),
+                (opts.out.join(format!("{}.c", m.name)), src.source),
+            ]
+        }
+    };
+    for (p, text) in &files {
+        std::fs::write(p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+    }
+    Ok(files.into_iter().map(|(p, _)| p).collect())
+}

@@ -1,0 +1,111 @@
+//! [`ProgramBasis`]: a basis recorded once as straight-line code over
+//! `[t, y]`, then evaluated on any scalar by interpreting that code.
+//!
+//! This is how a user's basis (any [`Basis`]) reaches the law tracer as one
+//! concrete type: [`ProgramBasis::trace`] runs the basis on symbols (cheap:
+//! one instantiation) and [`trace`](crate::trace) evaluates the recording on
+//! the nested dual numbers of symbols the recursion needs. The interpreter
+//! uses [`Scalar::scale`] / [`Scalar::add_f64`] for an operation with a
+//! constant, as the basis-expression evaluator of `arc-codegen` does.
+
+use arc_core::{Basis, Scalar};
+
+use crate::{Binary, Graph, Instr, Operand, Program, Sym, Unary};
+
+/// A basis as a recorded program `[t, y] → q`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProgramBasis {
+    program: Program,
+}
+
+impl ProgramBasis {
+    /// Record `basis` on symbols. Errors if an output is a non-finite constant.
+    pub fn trace<B: Basis>(basis: &B) -> Result<Self, String> {
+        let g = Graph::new();
+        let mut q = vec![Sym::Const(0.0); basis.len()];
+        basis.eval(g.input(1), g.input(0), &mut q);
+        Ok(Self {
+            program: g.schedule(2, &q)?,
+        })
+    }
+
+    /// The recorded program (inputs `[t, y]`, outputs `q_1 … q_p`).
+    pub fn program(&self) -> &Program {
+        &self.program
+    }
+}
+
+fn apply_unary<S: Scalar>(op: Unary, a: S) -> S {
+    match op {
+        Unary::Neg => -a,
+        Unary::Sin => a.sin(),
+        Unary::Cos => a.cos(),
+        Unary::Tan => a.tan(),
+        Unary::Exp => a.exp(),
+        Unary::Ln => a.ln(),
+        Unary::Sqrt => a.sqrt(),
+        Unary::Tanh => a.tanh(),
+        Unary::Atan => a.atan(),
+    }
+}
+
+enum Val<S> {
+    C(f64),
+    V(S),
+}
+
+fn apply_binary<S: Scalar>(op: Binary, a: Val<S>, b: Val<S>) -> S {
+    match (a, b) {
+        (Val::C(x), Val::C(y)) => S::from_f64(op.apply(x, y)),
+        (Val::V(a), Val::C(c)) => match op {
+            Binary::Add => a.add_f64(c),
+            Binary::Sub => a.add_f64(-c),
+            Binary::Mul => a.scale(c),
+            Binary::Div => a / S::from_f64(c),
+        },
+        (Val::C(c), Val::V(b)) => match op {
+            Binary::Add => b.add_f64(c),
+            Binary::Sub => (-b).add_f64(c),
+            Binary::Mul => b.scale(c),
+            Binary::Div => S::from_f64(c) / b,
+        },
+        (Val::V(a), Val::V(b)) => match op {
+            Binary::Add => a + b,
+            Binary::Sub => a - b,
+            Binary::Mul => a * b,
+            Binary::Div => a / b,
+        },
+    }
+}
+
+impl Basis for ProgramBasis {
+    fn len(&self) -> usize {
+        self.program.outputs.len()
+    }
+
+    fn eval<S: Scalar>(&self, y: S, t: S, out: &mut [S]) {
+        let mut temps: Vec<S> = Vec::with_capacity(self.program.instrs.len());
+        let get = |temps: &Vec<S>, o: Operand| match o {
+            Operand::Input(0) => Val::V(t),
+            Operand::Input(_) => Val::V(y),
+            Operand::Const(c) => Val::C(c),
+            Operand::Temp(k) => Val::V(temps[k]),
+        };
+        for ins in &self.program.instrs {
+            let v = match *ins {
+                Instr::Unary(op, a) => match get(&temps, a) {
+                    Val::C(c) => S::from_f64(op.apply(c)),
+                    Val::V(a) => apply_unary(op, a),
+                },
+                Instr::Binary(op, a, b) => apply_binary(op, get(&temps, a), get(&temps, b)),
+            };
+            temps.push(v);
+        }
+        for (o, &r) in out.iter_mut().zip(&self.program.outputs) {
+            *o = match get(&temps, r) {
+                Val::C(c) => S::from_f64(c),
+                Val::V(v) => v,
+            };
+        }
+    }
+}
