@@ -186,8 +186,7 @@ fn c_step_follows_the_runtime_controller_sample_by_sample() {
     let model =
         Model::new("motor_step", &spec.design, &spec.basis, ts, umax, "test").expect("model");
     let Some(exe) = build(&model) else { return };
-    let mut runtime =
-        Controller::new(spec.design, spec.basis.clone(), ts, umax).expect("ctl");
+    let mut runtime = Controller::new(spec.design, spec.basis.clone(), ts, umax).expect("ctl");
     let mut plant = LinearMotor::new(MotorParams::default());
     let mut input = String::new();
     let mut want = Vec::new();
