@@ -18,8 +18,9 @@ use arc::core::{Controller, StateError};
 
 arc::derive::from_spec!("examples/specs/motor.toml", name = motor_gen);
 
-/// The specialised controller in the simulator's interface.
-struct Specialised(motor_gen::Controller);
+/// The specialised controller in the simulator's interface, with the spec's
+/// actuator limit (baked into the generated step) to report saturation.
+struct Specialised(motor_gen::Controller, f64);
 
 impl SampledController for Specialised {
     fn sample(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<ControlSample, StateError> {
@@ -36,7 +37,7 @@ impl SampledController for Specialised {
             })?;
         Ok(ControlSample {
             u,
-            saturated: u.abs() >= 10.0,
+            saturated: u.abs() >= self.1,
         })
     }
     fn theta_hat(&self) -> &[f64] {
@@ -48,17 +49,26 @@ fn run(spec: &Spec, samples: usize, specialised: bool) -> f64 {
     let mut runtime;
     let mut generated;
     let ctl: &mut dyn SampledController = if specialised {
-        generated = Specialised(motor_gen::Controller::new());
+        generated = Specialised(
+            motor_gen::Controller::new(),
+            spec.u_max.unwrap_or(f64::INFINITY),
+        );
         &mut generated
     } else {
-        runtime =
-            Controller::new(spec.design, spec.basis.clone(), 4e-4, Some(10.0)).expect("controller");
+        runtime = Controller::new(
+            spec.design,
+            spec.basis.clone(),
+            motor_gen::SAMPLE_TIME,
+            spec.u_max,
+        )
+        .expect("controller");
         &mut runtime
     };
     let mut plant = LinearMotor::new(MotorParams::default());
     let reference = FadedSine::new(0.05, 1.0, 0.5, 3).expect("reference");
     let cfg = SimConfig {
-        duration: samples as f64 * 4e-4,
+        duration: samples as f64 * motor_gen::SAMPLE_TIME,
+        sample_time: motor_gen::SAMPLE_TIME,
         record_every: 1000,
         ..SimConfig::default()
     };

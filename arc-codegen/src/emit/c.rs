@@ -16,8 +16,8 @@
 use std::fmt::Write;
 
 use super::literal::number;
-use super::Model;
-use crate::graph::{Instr, Operand, Program};
+use super::{print_program, Model, Syntax};
+use crate::graph::Program;
 
 /// The two generated files.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -28,36 +28,15 @@ pub struct CSource {
     pub source: String,
 }
 
-fn operand(o: Operand, input: &str) -> String {
-    match o {
-        Operand::Input(k) => format!("{input}[{k}]"),
-        Operand::Const(v) => number(v),
-        Operand::Temp(k) => format!("t{k}"),
-    }
-}
+/// C: one `const double` per temporary.
+const C: Syntax = Syntax {
+    temp: |k| format!("t{k}"),
+    assign: |k, rhs| format!("const double t{k} = {rhs};"),
+    function_prefix: "",
+};
 
-/// The statements of `program`, reading `input`, writing `output[offset + j]`.
 fn body(program: &Program, input: &str, output: &str, indent: &str) -> String {
-    let mut s = String::new();
-    for (k, ins) in program.instrs.iter().enumerate() {
-        let rhs = match *ins {
-            Instr::Unary(op, a) => match op.function() {
-                Some(f) => format!("{f}({})", operand(a, input)),
-                None => format!("-{}", operand(a, input)),
-            },
-            Instr::Binary(op, a, b) => format!(
-                "{} {} {}",
-                operand(a, input),
-                op.symbol(),
-                operand(b, input)
-            ),
-        };
-        let _ = writeln!(s, "{indent}const double t{k} = {rhs};");
-    }
-    for (j, &o) in program.outputs.iter().enumerate() {
-        let _ = writeln!(s, "{indent}{output}[{j}] = {};", operand(o, input));
-    }
-    s
+    print_program(&C, program, input, output, indent)
 }
 
 fn table(name: &str, values: &[f64]) -> String {

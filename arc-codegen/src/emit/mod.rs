@@ -18,8 +18,11 @@ use arc_core::filter::Zoh;
 use arc_core::theta::ParamKind;
 use arc_core::{Basis, Design};
 
+use std::fmt::Write;
+
 use crate::graph::trace::{trace_law, TracedLaw};
 use crate::graph::ProgramBasis;
+use crate::graph::{Instr, Operand, Program};
 
 /// Everything an emitter prints: the traced law and the loop's constants.
 #[derive(Clone, Debug)]
@@ -128,4 +131,45 @@ impl Model {
             origin: origin.to_string(),
         })
     }
+}
+
+/// How one target language spells the straight-line code of a [`Program`].
+pub(crate) struct Syntax {
+    /// Temporary `k` as an operand (`t12`, `t[12]`).
+    pub temp: fn(usize) -> String,
+    /// The statement assigning `rhs` to temporary `k`, without the newline.
+    pub assign: fn(usize, &str) -> String,
+    /// Prefix of the elementary functions (`""` for C's `<math.h>`, `"::libm::"`).
+    pub function_prefix: &'static str,
+}
+
+/// The statements of `program`: one per instruction, then `output[j] = …`,
+/// each line prefixed by `indent`; inputs are read as `input[k]`.
+pub(crate) fn print_program(
+    syntax: &Syntax,
+    program: &Program,
+    input: &str,
+    output: &str,
+    indent: &str,
+) -> String {
+    let operand = |o: Operand| match o {
+        Operand::Input(k) => format!("{input}[{k}]"),
+        Operand::Const(v) => literal::number(v),
+        Operand::Temp(k) => (syntax.temp)(k),
+    };
+    let mut s = String::new();
+    for (k, ins) in program.instrs.iter().enumerate() {
+        let rhs = match *ins {
+            Instr::Unary(op, a) => match op.function() {
+                Some(f) => format!("{}{f}({})", syntax.function_prefix, operand(a)),
+                None => format!("-{}", operand(a)),
+            },
+            Instr::Binary(op, a, b) => format!("{} {} {}", operand(a), op.symbol(), operand(b)),
+        };
+        let _ = writeln!(s, "{indent}{}", (syntax.assign)(k, &rhs));
+    }
+    for (j, &o) in program.outputs.iter().enumerate() {
+        let _ = writeln!(s, "{indent}{output}[{j}] = {};", operand(o));
+    }
+    s
 }

@@ -13,46 +13,25 @@
 //! [`items`] gives the items (for the derive, which wraps them in a module);
 //! [`emit`] a formatted file for `arc gen --lang rust`.
 
-use std::fmt::Write;
-
 use super::literal::number;
-use super::Model;
-use crate::graph::{Instr, Operand, Program};
+use super::{print_program, Model, Syntax};
+use crate::graph::Program;
 
-fn operand(o: Operand, input: &str) -> String {
-    match o {
-        Operand::Input(k) => format!("{input}[{k}]"),
-        Operand::Const(v) => number(v),
-        Operand::Temp(k) => format!("t[{k}]"),
-    }
-}
+/// Rust: temporaries in one array, not in one `let` each: every `let` opens a
+/// lexical scope, and ten thousand nested scopes (ρ = 4 laws have that many
+/// operations) overflow rustc's stack when it writes debug information.
+const RUST: Syntax = Syntax {
+    temp: |k| format!("t[{k}]"),
+    assign: |k, rhs| format!("t[{k}] = {rhs};"),
+    function_prefix: "::libm::",
+};
 
-/// The statements of `program`. Temporaries live in one array, not in one
-/// `let` each: every `let` opens a lexical scope, and ten thousand nested
-/// scopes overflow the compiler's stack when it writes debug information
-/// (ρ = 4 laws have that many operations). Constant indices let the
-/// optimiser keep the entries in registers.
 fn body(program: &Program, input: &str, output: &str) -> String {
-    let mut s = format!("let mut t = [0.0f64; {}];\n", program.instrs.len());
-    for (k, ins) in program.instrs.iter().enumerate() {
-        let rhs = match *ins {
-            Instr::Unary(op, a) => match op.function() {
-                Some(f) => format!("::libm::{f}({})", operand(a, input)),
-                None => format!("-{}", operand(a, input)),
-            },
-            Instr::Binary(op, a, b) => format!(
-                "{} {} {}",
-                operand(a, input),
-                op.symbol(),
-                operand(b, input)
-            ),
-        };
-        let _ = writeln!(s, "t[{k}] = {rhs};");
-    }
-    for (j, &o) in program.outputs.iter().enumerate() {
-        let _ = writeln!(s, "{output}[{j}] = {};", operand(o, input));
-    }
-    s
+    format!(
+        "let mut t = [0.0f64; {}];\n{}",
+        program.instrs.len(),
+        print_program(&RUST, program, input, output, "")
+    )
 }
 
 fn list(values: &[f64]) -> String {
