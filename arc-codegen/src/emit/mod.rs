@@ -1,6 +1,6 @@
 //! Emitters: the traced law plus the sampled loop as Rust or C99 source.
 //!
-//! Both targets print the same [`Program`](crate::graph::Program) — one
+//! Both targets print the same [`Program`] — one
 //! `const` per live node, in schedule order — and the same sampled loop as
 //! [`arc_core::Controller::step`], with its constants baked in at generation:
 //! the exact ZOH matrices Φ, Γ_en, Γ_d for the chosen sample time, the bounds
