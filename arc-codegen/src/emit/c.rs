@@ -33,6 +33,7 @@ const C: Syntax = Syntax {
     temp: |k| format!("t{k}"),
     assign: |k, rhs| format!("const double t{k} = {rhs};"),
     function_prefix: "",
+    sincos: None,
 };
 
 fn body(program: &Program, input: &str, output: &str, indent: &str) -> String {

@@ -141,6 +141,42 @@ pub(crate) struct Syntax {
     pub assign: fn(usize, &str) -> String,
     /// Prefix of the elementary functions (`""` for C's `<math.h>`, `"::libm::"`).
     pub function_prefix: &'static str,
+    /// The statement assigning `(sin a, cos a)` to temporaries `(s, c)` in one
+    /// call, `(s, c, a)`, where the target has one (C99 has no `sincos`).
+    pub sincos: Option<fn(usize, usize, &str) -> String>,
+}
+
+/// For each instruction, the partner of a `sin a` / `cos a` pair on the same
+/// operand: `Some(j)` on the first of the two (which then computes both) and
+/// `None` elsewhere; the second is marked in `skip`.
+fn sincos_pairs(program: &Program) -> (Vec<Option<usize>>, Vec<bool>) {
+    use crate::graph::Unary;
+    let n = program.instrs.len();
+    let (mut partner, mut skip) = (vec![None; n], vec![false; n]);
+    // Operands are compared by their bits (constants are folded, so `a` is an
+    // input or a temporary in practice).
+    let key = |o: Operand| match o {
+        Operand::Input(k) => (0u8, k as u64),
+        Operand::Const(v) => (1, v.to_bits()),
+        Operand::Temp(k) => (2, k as u64),
+    };
+    let mut first: std::collections::HashMap<((u8, u64), bool), usize> = Default::default();
+    for (k, ins) in program.instrs.iter().enumerate() {
+        let Instr::Unary(op @ (Unary::Sin | Unary::Cos), a) = *ins else {
+            continue;
+        };
+        let is_sin = op == Unary::Sin;
+        match first.remove(&(key(a), !is_sin)) {
+            Some(j) => {
+                partner[j] = Some(k);
+                skip[k] = true;
+            }
+            None => {
+                first.entry((key(a), is_sin)).or_insert(k);
+            }
+        }
+    }
+    (partner, skip)
 }
 
 /// The statements of `program`: one per instruction, then `output[j] = …`,
@@ -157,8 +193,27 @@ pub(crate) fn print_program(
         Operand::Const(v) => literal::number(v),
         Operand::Temp(k) => (syntax.temp)(k),
     };
+    let (partner, skip) = match syntax.sincos {
+        Some(_) => sincos_pairs(program),
+        None => (
+            vec![None; program.instrs.len()],
+            vec![false; program.instrs.len()],
+        ),
+    };
     let mut s = String::new();
     for (k, ins) in program.instrs.iter().enumerate() {
+        if skip[k] {
+            continue;
+        }
+        if let (Some(j), Some(both), Instr::Unary(op, a)) = (partner[k], syntax.sincos, *ins) {
+            let (sin, cos) = if op == crate::graph::Unary::Sin {
+                (k, j)
+            } else {
+                (j, k)
+            };
+            let _ = writeln!(s, "{indent}{}", both(sin, cos, &operand(a)));
+            continue;
+        }
         let rhs = match *ins {
             Instr::Unary(op, a) => match op.function() {
                 Some(f) => format!("{}{f}({})", syntax.function_prefix, operand(a)),

@@ -24,6 +24,8 @@ const RUST: Syntax = Syntax {
     temp: |k| format!("t[{k}]"),
     assign: |k, rhs| format!("t[{k}] = {rhs};"),
     function_prefix: "::libm::",
+    // One argument reduction for both (the same kernels as `sin` and `cos`).
+    sincos: Some(|s, c, a| format!("(t[{s}], t[{c}]) = ::libm::sincos({a});")),
 };
 
 fn body(program: &Program, input: &str, output: &str) -> String {

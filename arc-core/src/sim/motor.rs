@@ -119,11 +119,25 @@ impl MotorParams {
     }
 }
 
-/// `(sin, cos)` of the cogging angle at a base position.
-struct Phase {
-    y: f64,
-    s: f64,
-    c: f64,
+/// Degree of the per-sample Taylor expansion of F_cog (see [`Expansion`]).
+const DEGREE: usize = 12;
+
+/// Largest `k_max·2π|y − y0|/P` (rad) the expansion is used for: the first
+/// dropped term is then below `A·0.25¹³/13! ≈ 2.4·10⁻¹⁸·A`, under the rounding
+/// of F_cog itself. Farther points (a move of more than ~1 mm within one
+/// sample) take the direct formula.
+const REACH: f64 = 0.25;
+
+/// F_cog around this sample's start position `y0`:
+/// `F_cog(y0 + d) = Σ_{j ≤ 12} f_j d^j` for `|d| ≤ reach`, with
+/// `f_j = (2π/P)^j/j! · Σ_k k^j · d^j/dx^j [C_k cos kx + S_k sin kx]/k^j` at
+/// `x0 = 2πy0/P`. One `sin_cos` and ~13·k_max multiply-adds per sample buy a
+/// right-hand side of 13 multiply-adds with short dependency chains (the RK4
+/// stages are sequential, so the plant is latency-bound).
+struct Expansion {
+    y0: f64,
+    reach: f64,
+    f: [f64; DEGREE + 1],
 }
 
 /// The simulated motor: position and velocity, with an optional external
@@ -133,8 +147,6 @@ pub struct LinearMotor {
     params: MotorParams,
     /// Cogging as `Σ_k C_k cos kx + S_k sin kx` (phases folded in), indexed by k.
     cogging: Vec<(f64, f64)>,
-    /// The same, padded to k = 0..=5, when no harmonic is above the 5th.
-    cogging_small: Option<[(f64, f64); 6]>,
     /// `2π/P` (rad/m).
     wavenumber: f64,
     /// `1/v_s` (s/m).
@@ -161,17 +173,11 @@ impl LinearMotor {
             e.0 += h.cos * c + h.sin * s;
             e.1 += h.sin * c - h.cos * s;
         }
-        let cogging_small = (cogging.len() <= 6).then(|| {
-            let mut h = [(0.0, 0.0); 6];
-            h[..cogging.len()].copy_from_slice(&cogging);
-            h
-        });
         let wavenumber = 2.0 * core::f64::consts::PI / params.pitch;
         let inv_vs = 1.0 / params.coulomb_velocity;
         Self {
             params,
             cogging,
-            cogging_small,
             wavenumber,
             inv_vs,
             disturbance: None,
@@ -185,30 +191,10 @@ impl LinearMotor {
         &self.params
     }
 
-    /// F_cog(y) from one sine/cosine pair (see [`Self::cogging_from`]).
-    #[cfg(test)]
-    fn cogging_fast(&self, y: f64) -> f64 {
+    /// F_cog(y) from one `sin_cos` and the angle-addition chain
+    /// `(cos (k+1)x, sin (k+1)x) = (cos kx, sin kx)` rotated by `x`.
+    fn cogging_direct(&self, y: f64) -> f64 {
         let (s1, c1) = (self.wavenumber * y).sin_cos();
-        self.cogging_from(s1, c1)
-    }
-
-    /// F_cog from `(sin x, cos x)`, `x = 2πy/P`: the harmonics from the angle
-    /// addition formulas. Up to the 5th harmonic a shallow tree of double and
-    /// sum angles (2 = 1 + 1, 3 = 2 + 1, 4 = 2 + 2, 5 = 3 + 2); beyond, a chain.
-    #[inline]
-    fn cogging_from(&self, s1: f64, c1: f64) -> f64 {
-        if let Some(h) = &self.cogging_small {
-            let (c2, s2) = (c1 * c1 - s1 * s1, 2.0 * s1 * c1);
-            let (c3, s3) = (c2 * c1 - s2 * s1, s2 * c1 + c2 * s1);
-            let (c4, s4) = (c2 * c2 - s2 * s2, 2.0 * s2 * c2);
-            let (c5, s5) = (c3 * c2 - s3 * s2, s3 * c2 + c3 * s2);
-            return h[0].0
-                + (h[1].0 * c1 + h[1].1 * s1)
-                + (h[2].0 * c2 + h[2].1 * s2)
-                + (h[3].0 * c3 + h[3].1 * s3)
-                + (h[4].0 * c4 + h[4].1 * s4)
-                + (h[5].0 * c5 + h[5].1 * s5);
-        }
         let (mut ck, mut sk) = (1.0, 0.0);
         let mut f = 0.0;
         for &(c, s) in &self.cogging {
@@ -218,45 +204,56 @@ impl LinearMotor {
         f
     }
 
-    /// `(sin x, cos x)` at `x = 2πy/P`, rotated from those at a base point
-    /// `y0` of the same sample by `δ = 2π(y − y0)/P`: within a sample `|δ|` is
-    /// small, and the Taylor series of `sin δ`, `cos δ` to `δ¹¹`, `δ¹²` are then
-    /// exact to rounding (the first dropped terms are below `10⁻²⁰` for
-    /// `|δ| ≤ 0.1`; larger `δ` fall back to `sin_cos`). One `sin_cos` per
-    /// sample instead of one per right-hand-side evaluation.
-    #[inline]
-    fn phase(&self, y: f64, base: &Phase) -> (f64, f64) {
-        let d = self.wavenumber * (y - base.y);
-        if d.abs() > 0.1 {
-            return (self.wavenumber * y).sin_cos();
+    /// The Taylor coefficients of F_cog at `y0` (see [`Expansion`]).
+    fn expansion(&self, y0: f64) -> Expansion {
+        let (s1, c1) = (self.wavenumber * y0).sin_cos();
+        let mut f = [0.0; DEGREE + 1];
+        let (mut ck, mut sk) = (1.0, 0.0);
+        for (k, &(c, s)) in self.cogging.iter().enumerate() {
+            // g = F_k(x0), h = F_k'(x0)/k; F_k^(j) = k^j (g, h, −g, −h)[j mod 4].
+            let (g, h) = (c * ck + s * sk, s * ck - c * sk);
+            let mut kj = 1.0;
+            for (j, fj) in f.iter_mut().enumerate() {
+                let term = match j % 4 {
+                    0 => g,
+                    1 => h,
+                    2 => -g,
+                    _ => -h,
+                };
+                *fj += kj * term;
+                kj *= k as f64;
+            }
+            (ck, sk) = (ck * c1 - sk * s1, sk * c1 + ck * s1);
         }
-        // sin δ = δ Σ_k (−δ²)^k/(2k+1)!, cos δ = Σ_k (−δ²)^k/(2k)!, k ≤ 5 resp. 6,
-        // as polynomials in δ² evaluated by Estrin's scheme (short dependency chains:
-        // the plant's right-hand side is latency-bound).
+        let mut scale = 1.0;
+        for (j, fj) in f.iter_mut().enumerate() {
+            *fj *= scale;
+            scale *= self.wavenumber / (j + 1) as f64;
+        }
+        let kmax = self.cogging.len().saturating_sub(1).max(1) as f64;
+        Expansion {
+            y0,
+            reach: REACH / (kmax * self.wavenumber),
+            f,
+        }
+    }
+
+    /// F_cog(y) from this sample's expansion (Estrin's scheme), or directly
+    /// when `y` is out of its reach.
+    #[inline]
+    fn cogging_near(&self, y: f64, e: &Expansion) -> f64 {
+        let d = y - e.y0;
+        if d.abs() > e.reach {
+            return self.cogging_direct(y);
+        }
+        let f = &e.f;
         let d2 = d * d;
         let d4 = d2 * d2;
         let d8 = d4 * d4;
-        const S: [f64; 6] = [
-            1.0,
-            -1.0 / 6.0,
-            1.0 / 120.0,
-            -1.0 / 5040.0,
-            1.0 / 362_880.0,
-            -1.0 / 39_916_800.0,
-        ];
-        const C: [f64; 7] = [
-            1.0,
-            -0.5,
-            1.0 / 24.0,
-            -1.0 / 720.0,
-            1.0 / 40_320.0,
-            -1.0 / 3_628_800.0,
-            1.0 / 479_001_600.0,
-        ];
-        let sd = d * ((S[0] + S[1] * d2) + d4 * (S[2] + S[3] * d2) + d8 * (S[4] + S[5] * d2));
-        let cd =
-            (C[0] + C[1] * d2) + d4 * (C[2] + C[3] * d2) + d8 * ((C[4] + C[5] * d2) + d4 * C[6]);
-        (base.s * cd + base.c * sd, base.c * cd - base.s * sd)
+        (f[0] + f[1] * d)
+            + d2 * (f[2] + f[3] * d)
+            + d4 * ((f[4] + f[5] * d) + d2 * (f[6] + f[7] * d))
+            + d8 * ((f[8] + f[9] * d) + d2 * (f[10] + f[11] * d) + d4 * f[12])
     }
 
     /// Velocity ẏ (m/s).
@@ -264,13 +261,25 @@ impl LinearMotor {
         self.v
     }
 
-    /// ÿ for the input `w = u + d(t)` (V); `base` is this sample's phase point.
+    /// ÿ for the input `w = u + d(t)` (V); `e` is this sample's expansion.
     #[inline]
-    fn accel(&self, y: f64, v: f64, w: f64, base: &Phase) -> f64 {
+    fn accel(&self, y: f64, v: f64, w: f64, e: &Expansion) -> f64 {
         let p = &self.params;
-        let friction = p.coulomb * (v * self.inv_vs).tanh();
-        let (s1, c1) = self.phase(y, base);
-        p.b0 * (w - friction + self.cogging_from(s1, c1)) - p.a1 * v
+        p.b0 * (w - p.coulomb * saturated_tanh(v * self.inv_vs) + self.cogging_near(y, e))
+            - p.a1 * v
+    }
+}
+
+/// `tanh x`, returning `±1` without the call for `|x| ≥ 20`, where
+/// `1 − tanh|x| < 2e^(−40) ≈ 8.5·10⁻¹⁸` is below half an ulp of 1 — the
+/// correctly rounded value is ±1 there (the friction is saturated whenever the
+/// motor moves faster than 20 v_s).
+#[inline]
+fn saturated_tanh(x: f64) -> f64 {
+    if x.abs() >= 20.0 {
+        1.0f64.copysign(x)
+    } else {
+        x.tanh()
     }
 }
 
@@ -284,8 +293,7 @@ impl Plant for LinearMotor {
         let dt = h / n as f64;
         let (mut y, mut v) = (self.y, self.v);
         let w = |s: f64| u + self.disturbance.as_ref().map_or(0.0, |f| f(s));
-        let (s0, c0) = (self.wavenumber * y).sin_cos();
-        let base = Phase { y, s: s0, c: c0 };
+        let base = self.expansion(y);
         for k in 0..n {
             let tk = t + k as f64 * dt;
             let (w1, w2, w4) = (w(tk), w(tk + 0.5 * dt), w(tk + dt));
@@ -332,42 +340,19 @@ mod tests {
         );
     }
 
-    #[test]
-    fn fast_cogging_equals_the_definition() {
-        let m = LinearMotor::new(MotorParams::default());
-        for i in 0..200 {
-            let y = -0.3 + 0.003 * i as f64;
-            let (a, b) = (m.cogging_fast(y), m.params.cogging_force(y));
-            assert!((a - b).abs() < 1e-15, "{a} vs {b}");
-        }
+    /// The rounding of the definition itself: its angles `k·2πy/P + φ` carry a
+    /// few ulps each, times the harmonic's slope `k·|A_k|`.
+    fn tolerance(m: &LinearMotor, y: f64) -> f64 {
+        let slope: f64 = m
+            .params
+            .cogging
+            .iter()
+            .map(|h| h.k as f64 * (h.cos.abs() + h.sin.abs()))
+            .sum();
+        1e-15 + 4.0 * f64::EPSILON * (m.wavenumber * y).abs() * slope
     }
 
-    #[test]
-    fn rotated_phase_equals_sin_cos() {
-        // Against sin_cos directly, across the Taylor range and past the fallback.
-        // `2πy/P` itself is rounded (to half an ulp of the angle, 7e-15 at y = 0.5),
-        // and the rotation rounds `2πy0/P + 2π(y − y0)/P` instead: both are
-        // within a few ulps of the angle of the exact value.
-        let m = LinearMotor::new(MotorParams::default());
-        for &y0 in &[-0.37, 0.0, 0.123, 0.5] {
-            let (s, c) = (m.wavenumber * y0).sin_cos();
-            let base = Phase { y: y0, s, c };
-            for i in -300..=300 {
-                let y = y0 + i as f64 * 5e-6; // δ up to ±0.157 rad
-                let (got_s, got_c) = m.phase(y, &base);
-                let (s, c) = (m.wavenumber * y).sin_cos();
-                let tol = 1e-15 + 4.0 * f64::EPSILON * (m.wavenumber * y).abs();
-                assert!(
-                    (got_s - s).abs() < tol && (got_c - c).abs() < tol,
-                    "y0 = {y0}, y = {y}: ({got_s}, {got_c}) vs ({s}, {c})"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn long_cogging_chain_equals_the_definition() {
-        // A 7th harmonic takes the chain instead of the tree.
+    fn with_seventh() -> MotorParams {
         let mut params = MotorParams::default();
         params.cogging.push(Harmonic {
             k: 7,
@@ -375,12 +360,46 @@ mod tests {
             sin: -0.002,
             phase: 0.3,
         });
-        let m = LinearMotor::new(params);
-        assert!(m.cogging_small.is_none());
-        for i in 0..200 {
-            let y = -0.3 + 0.003 * i as f64;
-            let (a, b) = (m.cogging_fast(y), m.params.cogging_force(y));
-            assert!((a - b).abs() < 1e-15, "{a} vs {b}");
+        params
+    }
+
+    #[test]
+    fn direct_cogging_equals_the_definition() {
+        for params in [MotorParams::default(), with_seventh()] {
+            let m = LinearMotor::new(params);
+            for i in 0..400 {
+                let y = -0.6 + 0.003 * i as f64;
+                let (a, b) = (m.cogging_direct(y), m.params.cogging_force(y));
+                assert!((a - b).abs() < tolerance(&m, y), "y = {y}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn expansion_equals_the_definition_within_and_beyond_its_reach() {
+        // Around several base points, out to twice the reach (the fallback).
+        for params in [MotorParams::default(), with_seventh()] {
+            let m = LinearMotor::new(params);
+            for &y0 in &[-0.37, 0.0, 0.123, 0.5] {
+                let e = m.expansion(y0);
+                assert!(e.reach > 3e-4, "reach {}", e.reach); // ≈ 0.75 m/s at 2.5 kHz
+                for i in -400..=400 {
+                    let y = y0 + i as f64 * e.reach / 200.0;
+                    let (a, b) = (m.cogging_near(y, &e), m.params.cogging_force(y));
+                    assert!(
+                        (a - b).abs() < tolerance(&m, y),
+                        "y0 = {y0}, y = {y}: {a} vs {b}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn saturated_tanh_is_tanh_to_the_bit() {
+        for i in -40_000..=40_000 {
+            let x = i as f64 * 1e-3;
+            assert_eq!(saturated_tanh(x), x.tanh(), "x = {x}");
         }
     }
 
