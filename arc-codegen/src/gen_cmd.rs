@@ -1,10 +1,13 @@
-//! `arc gen --lang rust|c SPEC [--sample-time TS] [--name NAME] --out DIR`:
-//! trace the spec's law and write `NAME.rs`, or `NAME.h` + `NAME.c`.
+//! `arc gen --lang rust|c SPEC [--sample-time TS] [--name NAME] [--tuning baked|runtime] --out DIR`:
+//! trace the spec's law and write `NAME.rs`, or `NAME.h` + `NAME.c`. The
+//! tuning is baked in unless `--tuning runtime` (Rust only) makes the gains
+//! and bounds a `Tuning` value of the module.
 
 use std::path::{Path, PathBuf};
 
 use crate::emit::{c, rust, GenError, Model};
 use crate::spec::Spec;
+use crate::trace::TuningInputs;
 
 /// The target language.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,6 +29,8 @@ pub struct GenOptions {
     pub name: Option<String>,
     /// Output directory.
     pub out: PathBuf,
+    /// Baked gains, or runtime gains (Rust only).
+    pub tuning: TuningInputs,
 }
 
 /// The model `arc gen` prints for `spec` (read from `path`).
@@ -40,8 +45,20 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, Strin
     let ts = opts.sample_time.or(spec.sample_time).ok_or_else(|| {
         "no sample time: give --sample-time TS or [controller] sample_time in the spec".to_string()
     })?;
+    if opts.lang == Lang::C && opts.tuning == TuningInputs::Runtime {
+        return Err("--tuning runtime is for --lang rust: the C API (NAME_eval(in, out), NAME_step) has the tuning baked in".into());
+    }
     let origin = format!("From {} at sample time {ts:e} s.", path.display());
-    Model::new(&name, &spec.design, &spec.basis, ts, spec.u_max, &origin).map_err(|e| match e {
+    Model::new_with(
+        &name,
+        &spec.design,
+        &spec.basis,
+        ts,
+        spec.u_max,
+        &origin,
+        opts.tuning,
+    )
+    .map_err(|e| match e {
         GenError::Name(_) if opts.name.is_none() => {
             format!("{e} (the spec file's name {name:?} is not usable: give --name)")
         }

@@ -15,6 +15,7 @@ use std::process::ExitCode;
 
 use arc_codegen::gen_cmd::{self, GenOptions, Lang};
 use arc_codegen::sim_cmd::{self, ReferenceChoice, SimOptions};
+use arc_codegen::trace::TuningInputs;
 use arc_codegen::{check, eval_io, spec::Spec};
 
 /// `eprintln!` that cannot panic (a closed standard error is ignored).
@@ -50,10 +51,11 @@ const USAGE: &str = "usage:
       --distance D (0.4)      --v-max V (1)       --a-max A (12)        --jerk J (600)   --dwell S (0.5)
       --sample-time TS        --substeps N (10)   --quantum Q (0)       --theta-true a,b,...
       --out DIR (target/arc_sim)
-  arc gen --lang rust|c SPEC --out DIR [--sample-time TS] [--name NAME]
+  arc gen --lang rust|c SPEC --out DIR [--sample-time TS] [--name NAME] [--tuning baked|runtime]
                               generate the controller as a no_std Rust module (NAME.rs) or
                               C99 (NAME.h, NAME.c); TS defaults to [controller] sample_time,
-                              NAME to the spec file's stem
+                              NAME to the spec file's stem; --tuning runtime (Rust) makes the
+                              gains and bounds a run-time `Tuning` (default: baked in)
   arc help                    this text";
 
 fn load(path: &str) -> Result<Spec, ExitCode> {
@@ -201,6 +203,7 @@ fn cmd_gen(args: &[String]) -> ExitCode {
         sample_time: None,
         name: None,
         out: "".into(),
+        tuning: TuningInputs::Baked,
     };
     let mut out = None;
     for (flag, value) in &pairs {
@@ -223,6 +226,16 @@ fn cmd_gen(args: &[String]) -> ExitCode {
                 }
             },
             "--name" => o.name = Some(value.clone()),
+            "--tuning" => {
+                o.tuning = match value.as_str() {
+                    "baked" => TuningInputs::Baked,
+                    "runtime" => TuningInputs::Runtime,
+                    other => {
+                        report!("error: --tuning: `{other}` is not baked or runtime");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
             "--out" => out = Some(value.clone()),
             other => {
                 report!("error: unknown option {other}\n{USAGE}");

@@ -11,6 +11,7 @@ use crate::limits::{MAX_N, MAX_P, MAX_PSI, MAX_RHO, MAX_THETA};
 use crate::poly::{is_hurwitz, monic_from_roots, Complex};
 use crate::stage::dispatch::{max_uncertain_for, DirectionCount};
 use crate::theta::ParamKind;
+use crate::tuning::{Gains, Tuning};
 
 /// How the observer polynomial `det(sI − A0)` is given.
 #[derive(Clone, Copy, Debug)]
@@ -101,6 +102,8 @@ pub struct Design {
     pub(crate) theta_m_sq: f64,
     pub(crate) steps: [StepGains; MAX_RHO],
     pub(crate) directions: DirectionCount,
+    /// What the recursion multiplies by, derived from the above.
+    pub(crate) tuning: Tuning<f64>,
 }
 
 fn check_len(
@@ -222,6 +225,7 @@ impl Design {
                 c_theta: [0.0; MAX_THETA],
             }; MAX_RHO],
             directions: DirectionCount::default(),
+            tuning: Tuning::zeros(),
         };
         for j in 0..dim {
             let (min, max, init, gamma) = (
@@ -337,6 +341,7 @@ impl Design {
                 directions: design.n_uncertain + 2,
                 max_uncertain: max_uncertain_for(rho),
             })?;
+        design.tuning = Tuning::from_gains(&design, &design.gains());
         Ok(design)
     }
 
@@ -357,6 +362,7 @@ impl Design {
             }
             d.gamma[j] = if d.known[j] { 0.0 } else { g };
         }
+        d.tuning = Tuning::from_gains(&d, &d.gains());
         Ok(d)
     }
 
@@ -432,6 +438,24 @@ impl Design {
     /// `‖θ_M‖²`, over uncertain parameters.
     pub fn theta_m_sq(&self) -> f64 {
         self.theta_m_sq
+    }
+    /// The tuning as written (gains, rates, bounds; see [`Gains`]).
+    pub fn gains(&self) -> Gains<f64> {
+        let mut g = Gains::filled(0.0);
+        for i in 0..self.rho() {
+            let s = &self.steps[i];
+            (g.g[i], g.eps1[i], g.eps2[i]) = (s.g, s.eps1, s.eps2);
+            g.c_phi[i] = s.c_phi;
+            g.c_theta[i] = s.c_theta;
+        }
+        g.gamma = self.gamma;
+        g.theta_min = self.theta_min;
+        g.theta_max = self.theta_max;
+        g
+    }
+    /// What the recursion multiplies by ([`Tuning::from_gains`] of [`Self::gains`]).
+    pub fn tuning(&self) -> &Tuning<f64> {
+        &self.tuning
     }
     /// Gains of step `i` (1-based).
     ///

@@ -6,9 +6,9 @@
 
 use crate::error::StateError;
 use crate::limits::{MAX_RHO, MAX_THETA};
-use crate::stage::{eval_stage, Regressor, StageInput};
+use crate::stage::{eval_stage_with, Regressor, StageInput};
 use crate::theta::project;
-use crate::{Basis, Design, Scalar};
+use crate::{Basis, Design, Scalar, Tuning};
 
 /// The branch-free part of the law on any scalar: everything but the
 /// projection (which compares, so it is applied on `f64` only). Running it on
@@ -29,9 +29,21 @@ pub struct Algebraic<S> {
     pub tau: [S; MAX_THETA],
 }
 
-/// The branch-free part of the law at `x` (no checks: see [`evaluate`]).
-pub fn algebraic<S: Scalar, B: Basis>(
+/// The branch-free part of the law at `x` with the design's own tuning (no
+/// checks: see [`evaluate`]).
+pub fn algebraic<S: Scalar<Real = f64>, B: Basis>(
     design: &Design,
+    basis: &B,
+    x: &StageInput<S>,
+) -> Algebraic<S> {
+    algebraic_with(design, design.tuning(), basis, x)
+}
+
+/// The branch-free part of the law of `design`'s structure with `tuning` at
+/// `x`, on any scalar (the symbolic trace passes symbolic gains).
+pub fn algebraic_with<S: Scalar, B: Basis>(
+    design: &Design,
+    tuning: &Tuning<S::Real>,
     basis: &B,
     x: &StageInput<S>,
 ) -> Algebraic<S> {
@@ -47,7 +59,7 @@ pub fn algebraic<S: Scalar, B: Basis>(
         tau: [zero; MAX_THETA],
     };
     for i in 1..=rho {
-        let s = eval_stage::<S, B>(design, basis, i, x);
+        let s = eval_stage_with::<S, B>(design, tuning, basis, i, x);
         out.z[i - 1] = s.z;
         out.alpha[i - 1] = s.alpha;
         out.k_s[i - 1] = s.k_s;

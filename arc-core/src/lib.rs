@@ -41,6 +41,7 @@ pub mod sim;
 pub mod stage;
 pub mod theorem;
 pub mod theta;
+mod tuning;
 
 pub use basis::{Basis, NoBasis};
 pub use controller::{Controller, Sample};
@@ -50,6 +51,7 @@ pub use error::{DesignError, Field, StateError};
 pub use law::LawOutput;
 pub use poly::Complex;
 pub use scalar::{powi_by_squaring, Scalar};
+pub use tuning::{Gains, StepTuning, Tuning};
 
 /// Number of proptest cases: `base`, or `base × ARC_PROPTEST_SCALE` when that
 /// environment variable holds a positive integer (run more locally; CI uses the base).

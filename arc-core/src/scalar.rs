@@ -30,6 +30,15 @@ pub trait Scalar:
     + SubAssign
     + MulAssign
 {
+    /// The real numbers this scalar is built on: `f64` for `f64` and duals
+    /// over it, the symbol itself for a symbolic scalar. Gains and bounds
+    /// enter the law as `Real` values (see [`crate::Tuning`]), so a symbolic
+    /// trace can keep them as inputs instead of baking them in.
+    type Real: Scalar<Real = Self::Real>;
+    /// The real `r` as a constant of this scalar (derivative parts zero).
+    fn from_real(r: Self::Real) -> Self;
+    /// `self · r` for a real `r`; on duals, every part times `r`.
+    fn scale_real(self, r: Self::Real) -> Self;
     /// The constant `v` (infallible; derivative parts are zero).
     fn from_f64(v: f64) -> Self;
     /// `self · c` for a plain number `c`; cheaper than a full product on duals.
@@ -73,6 +82,15 @@ pub trait Scalar:
 }
 
 impl Scalar for f64 {
+    type Real = f64;
+    #[inline]
+    fn from_real(r: f64) -> Self {
+        r
+    }
+    #[inline]
+    fn scale_real(self, r: f64) -> Self {
+        self * r
+    }
     #[inline]
     fn from_f64(v: f64) -> Self {
         v

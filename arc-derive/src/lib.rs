@@ -17,9 +17,16 @@
 //! ```
 //!
 //! The path is relative to the invoking crate's `CARGO_MANIFEST_DIR`;
-//! `sample_time` (s) defaults to the spec's `[controller] sample_time`. Gains
-//! and bounds are baked into the expansion in this release (a tuning change
-//! recompiles); errors in the spec are reported at the path literal.
+//! `sample_time` (s) defaults to the spec's `[controller] sample_time`.
+//!
+//! Gains and bounds are runtime values: the module has a `Tuning` type (the
+//! spec's values as `Tuning::SPEC`, `Tuning::check`), `Controller::with_tuning`
+//! and `set_tuning`, and `eval_with(gains, in, out)` next to `eval` (the
+//! spec's tuning). A tuning change needs no recompilation; only the structure
+//! (orders, D(s), observer, basis, which parameters are known, the sample
+//! time) is compiled in. `bake = true` folds the spec's tuning into the code
+//! instead (fewer loads and multiplies, no `Tuning` type). Errors in the spec
+//! are reported at the path literal.
 
 use proc_macro::TokenStream;
 use syn::parse::{Parse, ParseStream};
@@ -27,11 +34,13 @@ use syn::{Ident, LitFloat, LitStr, Token};
 
 use arc_codegen::emit::{rust, Model};
 use arc_codegen::spec::Spec;
+use arc_codegen::trace::TuningInputs;
 
 struct Args {
     path: LitStr,
     name: Ident,
     sample_time: Option<LitFloat>,
+    bake: bool,
 }
 
 impl Parse for Args {
@@ -39,6 +48,7 @@ impl Parse for Args {
         let path: LitStr = input.parse()?;
         let mut name = None;
         let mut sample_time = None;
+        let mut bake = false;
         while !input.is_empty() {
             input.parse::<Token![,]>()?;
             if input.is_empty() {
@@ -49,10 +59,11 @@ impl Parse for Args {
             match key.to_string().as_str() {
                 "name" => name = Some(input.parse::<Ident>()?),
                 "sample_time" => sample_time = Some(input.parse::<LitFloat>()?),
+                "bake" => bake = input.parse::<syn::LitBool>()?.value,
                 other => {
                     return Err(syn::Error::new(
                         key.span(),
-                        format!("unknown argument `{other}`: expected `name = IDENT` or `sample_time = SECONDS`"),
+                        format!("unknown argument `{other}`: expected `name = IDENT`, `sample_time = SECONDS` or `bake = true|false`"),
                     ))
                 }
             }
@@ -67,6 +78,7 @@ impl Parse for Args {
             path,
             name,
             sample_time,
+            bake,
         })
     }
 }
@@ -97,8 +109,21 @@ fn expand(args: &Args) -> syn::Result<TokenStream> {
     };
     let name = args.name.to_string();
     let origin = format!("From {} at sample time {ts:e} s.", args.path.value());
-    let model = Model::new(&name, &spec.design, &spec.basis, ts, spec.u_max, &origin)
-        .map_err(|e| syn::Error::new(args.name.span(), e.to_string()))?;
+    let tuning = if args.bake {
+        TuningInputs::Baked
+    } else {
+        TuningInputs::Runtime
+    };
+    let model = Model::new_with(
+        &name,
+        &spec.design,
+        &spec.basis,
+        ts,
+        spec.u_max,
+        &origin,
+        tuning,
+    )
+    .map_err(|e| syn::Error::new(args.name.span(), e.to_string()))?;
     let items: proc_macro2::TokenStream = rust::items(&model).parse().map_err(|e| {
         syn::Error::new(
             args.path.span(),

@@ -131,6 +131,13 @@ impl<'g> Neg for Sym<'g> {
 }
 
 impl<'g> Scalar for Sym<'g> {
+    type Real = Sym<'g>;
+    fn from_real(r: Self) -> Self {
+        r
+    }
+    fn scale_real(self, r: Self) -> Self {
+        self * r
+    }
     fn from_f64(v: f64) -> Self {
         Sym::Const(v)
     }

@@ -11,9 +11,10 @@
 
 use std::time::Instant;
 
-use arc_core::law::algebraic;
+use arc_core::law::algebraic_with;
+use arc_core::limits::{MAX_RHO, MAX_THETA};
 use arc_core::stage::StageInput;
-use arc_core::{Basis, Design};
+use arc_core::{Basis, Design, Gains, Tuning};
 
 use crate::{Graph, Program, ProgramBasis, Sym};
 
@@ -81,6 +82,115 @@ impl Layout {
     }
 }
 
+/// Whether the traced law has its tuning baked in or reads it at run time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TuningInputs {
+    /// The design's gains and bounds are constants of the program (folded).
+    Baked,
+    /// They are inputs after the state: `program.inputs = in_len + gains_len`,
+    /// laid out by [`GainLayout`].
+    Runtime,
+}
+
+/// The flat layout of runtime gains (after the state inputs):
+/// `[g (ρ), ε1 (ρ), ε2 (ρ), C_φ (ρ rows of dim θ), C_θ (ρ rows of dim θ),
+/// Γ (dim θ), θ_min (dim θ), θ_max (dim θ)]` — the spec's fields, step by step.
+/// Entries the structure never reads (known parameters, step 1's C_θ) are
+/// slots all the same, so the layout depends on ρ and dim θ only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GainLayout {
+    /// Relative degree.
+    pub rho: usize,
+    /// dim θ.
+    pub dim: usize,
+}
+
+impl GainLayout {
+    /// Offset of `g_i` (`i` 1-based).
+    pub fn g(&self, i: usize) -> usize {
+        i - 1
+    }
+    /// Offset of `ε_i1`.
+    pub fn eps1(&self, i: usize) -> usize {
+        self.rho + i - 1
+    }
+    /// Offset of `ε_i2`.
+    pub fn eps2(&self, i: usize) -> usize {
+        2 * self.rho + i - 1
+    }
+    /// Offset of `C_φi,j`.
+    pub fn c_phi(&self, i: usize, j: usize) -> usize {
+        3 * self.rho + (i - 1) * self.dim + j
+    }
+    /// Offset of `C_θi,j`.
+    pub fn c_theta(&self, i: usize, j: usize) -> usize {
+        3 * self.rho + (self.rho + i - 1) * self.dim + j
+    }
+    /// Offset of `Γ_j`.
+    pub fn gamma(&self, j: usize) -> usize {
+        3 * self.rho + 2 * self.rho * self.dim + j
+    }
+    /// Offset of `θ_min,j`.
+    pub fn theta_min(&self, j: usize) -> usize {
+        self.gamma(self.dim) + j
+    }
+    /// Offset of `θ_max,j`.
+    pub fn theta_max(&self, j: usize) -> usize {
+        self.gamma(2 * self.dim) + j
+    }
+    /// Number of gain slots.
+    pub fn len(&self) -> usize {
+        self.gamma(3 * self.dim)
+    }
+    /// Whether there is none (never: ρ ≥ 1).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// `gains` flattened in this layout (the design's own: [`Design::gains`]).
+    pub fn flatten(&self, gains: &Gains<f64>) -> Vec<f64> {
+        let mut v = vec![0.0; self.len()];
+        self.for_each(|k, get| v[k] = get(gains));
+        v
+    }
+    /// Visit every slot with its offset and its accessor.
+    fn for_each(&self, mut f: impl FnMut(usize, &dyn Fn(&Gains<f64>) -> f64)) {
+        for i in 1..=self.rho {
+            f(self.g(i), &|g| g.g[i - 1]);
+            f(self.eps1(i), &|g| g.eps1[i - 1]);
+            f(self.eps2(i), &|g| g.eps2[i - 1]);
+            for j in 0..self.dim {
+                f(self.c_phi(i, j), &|g| g.c_phi[i - 1][j]);
+                f(self.c_theta(i, j), &|g| g.c_theta[i - 1][j]);
+            }
+        }
+        for j in 0..self.dim {
+            f(self.gamma(j), &|g| g.gamma[j]);
+            f(self.theta_min(j), &|g| g.theta_min[j]);
+            f(self.theta_max(j), &|g| g.theta_max[j]);
+        }
+    }
+    /// Gains whose every used slot is `slot(offset)`.
+    fn symbolic<'g>(&self, slot: impl Fn(usize) -> Sym<'g>) -> Gains<Sym<'g>> {
+        let mut g = Gains::filled(Sym::Const(0.0));
+        debug_assert!(self.rho <= MAX_RHO && self.dim <= MAX_THETA);
+        for i in 1..=self.rho {
+            g.g[i - 1] = slot(self.g(i));
+            g.eps1[i - 1] = slot(self.eps1(i));
+            g.eps2[i - 1] = slot(self.eps2(i));
+            for j in 0..self.dim {
+                g.c_phi[i - 1][j] = slot(self.c_phi(i, j));
+                g.c_theta[i - 1][j] = slot(self.c_theta(i, j));
+            }
+        }
+        for j in 0..self.dim {
+            g.gamma[j] = slot(self.gamma(j));
+            g.theta_min[j] = slot(self.theta_min(j));
+            g.theta_max[j] = slot(self.theta_max(j));
+        }
+        g
+    }
+}
+
 /// Sizes and timings of one trace (the scaling report's columns).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TraceStats {
@@ -100,9 +210,11 @@ pub struct TraceStats {
 pub struct TracedLaw {
     /// Dimensions and layouts.
     pub layout: Layout,
-    /// `in → [u, z (ρ), α (ρ), τ (dim θ)]` (θ̂' is the projection of Γτ, emitted
-    /// separately).
+    /// `in (++ gains) → [u, z (ρ), α (ρ), τ (dim θ)]` (θ̂' is the projection of
+    /// Γτ, emitted separately).
     pub law: Program,
+    /// The layout of the gains after `in`, when they are runtime inputs.
+    pub gains: Option<GainLayout>,
     /// `[t, y] → q (p)` (the basis as traced by [`ProgramBasis::trace`]).
     pub basis: Program,
     /// Sizes and timing.
@@ -113,10 +225,19 @@ pub struct TracedLaw {
 /// nested duals of `f64` (see `arc_core::stage`'s stack table).
 const TRACE_STACK: usize = 64 << 20;
 
-/// Trace `design`'s law with `basis` (run on a thread with a large stack).
-/// Errors if the basis has not `p` functions or the law contains a
-/// non-finite constant.
+/// Trace `design`'s law with `basis`, its tuning baked in (see [`trace_law_with`]).
 pub fn trace_law(design: &Design, basis: &ProgramBasis) -> Result<TracedLaw, String> {
+    trace_law_with(design, basis, TuningInputs::Baked)
+}
+
+/// Trace `design`'s law with `basis` and the tuning as `tuning` says (run on a
+/// thread with a large stack). Errors if the basis has not `p` functions or
+/// the law contains a non-finite constant.
+pub fn trace_law_with(
+    design: &Design,
+    basis: &ProgramBasis,
+    tuning: TuningInputs,
+) -> Result<TracedLaw, String> {
     if basis.len() != design.p() {
         return Err(format!(
             "the basis has {} functions, the design's p is {}",
@@ -127,14 +248,18 @@ pub fn trace_law(design: &Design, basis: &ProgramBasis) -> Result<TracedLaw, Str
     std::thread::scope(|s| {
         std::thread::Builder::new()
             .stack_size(TRACE_STACK)
-            .spawn_scoped(s, || trace_on_this_thread(design, basis))
+            .spawn_scoped(s, || trace_on_this_thread(design, basis, tuning))
             .map_err(|e| format!("cannot start the trace thread: {e}"))?
             .join()
             .map_err(|_| "the trace thread panicked".to_string())?
     })
 }
 
-fn trace_on_this_thread(design: &Design, basis: &ProgramBasis) -> Result<TracedLaw, String> {
+fn trace_on_this_thread(
+    design: &Design,
+    basis: &ProgramBasis,
+    mode: TuningInputs,
+) -> Result<TracedLaw, String> {
     let start = Instant::now();
     let layout = Layout::of(design);
     let (n, p, dim, rho) = (layout.n, layout.p, layout.dim, layout.rho);
@@ -155,12 +280,21 @@ fn trace_on_this_thread(design: &Design, basis: &ProgramBasis) -> Result<TracedL
     for k in 0..=rho {
         x.yr[k] = g.input(layout.yr() + k);
     }
-    let a = algebraic(design, basis, &x);
+    let gain_layout = GainLayout { rho, dim };
+    let (gains, inputs) = match mode {
+        TuningInputs::Baked => (design.gains().map(Sym::Const), layout.in_len()),
+        TuningInputs::Runtime => (
+            gain_layout.symbolic(|k| g.input(layout.in_len() + k)),
+            layout.in_len() + gain_layout.len(),
+        ),
+    };
+    let tuning = Tuning::from_gains(design, &gains);
+    let a = algebraic_with(design, &tuning, basis, &x);
     let mut outputs = vec![a.u];
     outputs.extend_from_slice(&a.z[..rho]);
     outputs.extend_from_slice(&a.alpha[..rho]);
     outputs.extend_from_slice(&a.tau[..dim]);
-    let law = g.schedule(layout.in_len(), &outputs)?;
+    let law = g.schedule(inputs, &outputs)?;
 
     let basis_program = basis.program().clone();
 
@@ -173,6 +307,7 @@ fn trace_on_this_thread(design: &Design, basis: &ProgramBasis) -> Result<TracedL
     Ok(TracedLaw {
         layout,
         law,
+        gains: (mode == TuningInputs::Runtime).then_some(gain_layout),
         basis: basis_program,
         stats,
     })

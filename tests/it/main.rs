@@ -7,6 +7,7 @@ mod filters;
 mod generated;
 mod generated_c;
 mod generated_rust;
+mod generated_tuning;
 mod motor_closed_form;
 mod motor_closed_form_checks;
 mod motor_law;

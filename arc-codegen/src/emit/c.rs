@@ -36,7 +36,7 @@ const C: Syntax = Syntax {
     sincos: None,
 };
 
-fn body(program: &Program, input: &str, output: &str, indent: &str) -> String {
+fn body(program: &Program, input: &dyn Fn(usize) -> String, output: &str, indent: &str) -> String {
     print_program(&C, program, input, output, indent)
 }
 
@@ -60,6 +60,16 @@ pub fn emit(model: &Model) -> CSource {
     let l = model.traced.layout;
     let (n, p, dim, rho) = (l.n, l.p, l.dim, l.rho);
     let psi_len = (p * n).max(1);
+    // A model traced with runtime gains reads them from a table of the spec's
+    // values (C keeps its tuning baked in).
+    let in_len = l.in_len();
+    let law_input = |k: usize| {
+        if k < in_len {
+            format!("in[{k}]")
+        } else {
+            format!("arc_gains[{}]", k - in_len)
+        }
+    };
     let mut h = String::new();
     let _ = write!(
         h,
@@ -107,6 +117,9 @@ pub fn emit(model: &Model) -> CSource {
     c += &table("arc_theta_max", &model.theta_max);
     c += &table("arc_theta_init", &model.theta_init);
     c += &table("arc_gamma", &model.gamma);
+    if model.traced.gains.is_some() {
+        c += &table("arc_gains", &model.gains);
+    }
     let known: Vec<&str> = model
         .known
         .iter()
@@ -127,7 +140,7 @@ pub fn emit(model: &Model) -> CSource {
          for (j = 0; j < {dim}; ++j) {{\n        \
          out[{td} + j] = arc_project(in[{th} + j], arc_theta_min[j], arc_theta_max[j], arc_known[j], arc_gamma[j] * out[{tau} + j]);\n    \
          }}\n}}\n\n",
-        body(&model.traced.law, "in", "out", "    "),
+        body(&model.traced.law, &law_input, "out", "    "),
         td = l.theta_dot(),
         th = l.theta(),
         tau = l.tau(),
@@ -137,7 +150,7 @@ pub fn emit(model: &Model) -> CSource {
             c,
             "/* q(y, t). */\nstatic void arc_basis(double t, double y, double *q)\n{{\n    \
              const double ty[2] = {{t, y}};\n{}}}\n\n",
-            body(&model.traced.basis, "ty", "q", "    ")
+            body(&model.traced.basis, &|k| format!("ty[{k}]"), "q", "    ")
         );
     }
     let _ = write!(

@@ -20,7 +20,7 @@ use arc_core::{Basis, Design};
 
 use std::fmt::Write;
 
-use crate::graph::trace::{trace_law, TracedLaw};
+use crate::graph::trace::{trace_law_with, GainLayout, TracedLaw, TuningInputs};
 use crate::graph::ProgramBasis;
 use crate::graph::{Instr, Operand, Program};
 
@@ -49,6 +49,9 @@ pub struct Model {
     pub gamma: Vec<f64>,
     /// Whether each parameter is known.
     pub known: Vec<bool>,
+    /// The design's gains flattened in [`GainLayout`] order (the runtime
+    /// gains' defaults when the law reads them at run time).
+    pub gains: Vec<f64>,
     /// Actuator limit, if any.
     pub u_max: Option<f64>,
     /// One line saying where this came from (printed in the header comment).
@@ -90,8 +93,9 @@ pub fn valid_name(name: &str) -> bool {
 }
 
 impl Model {
-    /// Trace `design` with `basis` and collect the loop's constants for
-    /// sample time `sample_time` (s) and the optional limit `|u| ≤ u_max`.
+    /// Trace `design` with `basis`, its tuning baked in, and collect the
+    /// loop's constants for sample time `sample_time` (s) and the optional
+    /// limit `|u| ≤ u_max`.
     pub fn new<B: Basis>(
         name: &str,
         design: &Design,
@@ -99,6 +103,29 @@ impl Model {
         sample_time: f64,
         u_max: Option<f64>,
         origin: &str,
+    ) -> Result<Self, GenError> {
+        Self::new_with(
+            name,
+            design,
+            basis,
+            sample_time,
+            u_max,
+            origin,
+            TuningInputs::Baked,
+        )
+    }
+
+    /// As [`Model::new`], with the gains and bounds baked in or read at run
+    /// time as `tuning` says (the Rust emitter then generates a `Tuning`
+    /// type; the C emitter reads them from a table of the design's values).
+    pub fn new_with<B: Basis>(
+        name: &str,
+        design: &Design,
+        basis: &B,
+        sample_time: f64,
+        u_max: Option<f64>,
+        origin: &str,
+        tuning: TuningInputs,
     ) -> Result<Self, GenError> {
         if !valid_name(name) {
             return Err(GenError::Name(name.to_string()));
@@ -110,7 +137,7 @@ impl Model {
         }
         let zoh = Zoh::new(design, sample_time)?;
         let basis = ProgramBasis::trace(basis).map_err(GenError::Trace)?;
-        let traced = trace_law(design, &basis).map_err(GenError::Trace)?;
+        let traced = trace_law_with(design, &basis, tuning).map_err(GenError::Trace)?;
         let n = design.n();
         let dim = design.dim_theta();
         Ok(Self {
@@ -127,6 +154,11 @@ impl Model {
             known: (0..dim)
                 .map(|j| design.kind(j) == ParamKind::Known)
                 .collect(),
+            gains: GainLayout {
+                rho: design.rho(),
+                dim,
+            }
+            .flatten(&design.gains()),
             u_max,
             origin: origin.to_string(),
         })
@@ -180,16 +212,16 @@ fn sincos_pairs(program: &Program) -> (Vec<Option<usize>>, Vec<bool>) {
 }
 
 /// The statements of `program`: one per instruction, then `output[j] = …`,
-/// each line prefixed by `indent`; inputs are read as `input[k]`.
+/// each line prefixed by `indent`; input slot `k` is read as `input(k)`.
 pub(crate) fn print_program(
     syntax: &Syntax,
     program: &Program,
-    input: &str,
+    input: &dyn Fn(usize) -> String,
     output: &str,
     indent: &str,
 ) -> String {
     let operand = |o: Operand| match o {
-        Operand::Input(k) => format!("{input}[{k}]"),
+        Operand::Input(k) => input(k),
         Operand::Const(v) => literal::number(v),
         Operand::Temp(k) => (syntax.temp)(k),
     };

@@ -15,6 +15,7 @@
 
 use super::literal::number;
 use super::{print_program, Model, Syntax};
+use crate::graph::trace::GainLayout;
 use crate::graph::Program;
 
 /// Rust: temporaries in one array, not in one `let` each: every `let` opens a
@@ -28,7 +29,7 @@ const RUST: Syntax = Syntax {
     sincos: Some(|s, c, a| format!("(t[{s}], t[{c}]) = ::libm::sincos({a});")),
 };
 
-fn body(program: &Program, input: &str, output: &str) -> String {
+fn body(program: &Program, input: &dyn Fn(usize) -> String, output: &str) -> String {
     format!(
         "let mut t = [0.0f64; {}];\n{}",
         program.instrs.len(),
@@ -55,7 +56,7 @@ pub fn items(model: &Model) -> String {
     let basis = if p > 0 {
         format!(
             "fn basis(t: f64, y: f64, q: &mut [f64; P]) {{ let ty = [t, y]; {} }}",
-            body(&model.traced.basis, "ty", "q")
+            body(&model.traced.basis, &|k| format!("ty[{k}]"), "q")
         )
     } else {
         "fn basis(_t: f64, _y: f64, _q: &mut [f64; P]) {}".to_string()
@@ -67,6 +68,20 @@ pub fn items(model: &Model) -> String {
         ),
         None => "let u = u_law;".to_string(),
     };
+    let runtime = model.traced.gains.is_some();
+    let in_len = l.in_len();
+    let law = body(
+        &model.traced.law,
+        &|k| {
+            if k < in_len {
+                format!("inp[{k}]")
+            } else {
+                format!("gains[{}]", k - in_len)
+            }
+        },
+        "out",
+    );
+    let t = Tunable::new(model, runtime);
     format!(
         r#"
 /// Order n (deg A).
@@ -92,14 +107,8 @@ const THETA_INIT: [f64; DIM_THETA] = {tinit};
 const GAMMA: [f64; DIM_THETA] = {gamma};
 const KNOWN: [bool; DIM_THETA] = [{known}];
 
-/// The algebraic law at one instant (no state is advanced).
-pub fn eval(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
-    {law}
-    for j in 0..DIM_THETA {{
-        out[{td} + j] = project(inp[{th} + j], THETA_MIN[j], THETA_MAX[j], KNOWN[j], GAMMA[j] * out[{tau} + j]);
-    }}
-}}
-
+{eval}
+{tuning_items}
 /// `q(y, t)`.
 {basis}
 
@@ -142,7 +151,7 @@ pub struct Controller {{
     /// ψ_1 … ψ_p.
     pub psi: [[f64; N]; P],
     /// θ̂.
-    pub theta_hat: [f64; DIM_THETA],
+    pub theta_hat: [f64; DIM_THETA],{ctl_fields}
 }}
 
 impl Default for Controller {{
@@ -154,8 +163,9 @@ impl Default for Controller {{
 impl Controller {{
     /// Filters at zero, θ̂ at θ_init.
     pub const fn new() -> Self {{
-        Self {{ eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: THETA_INIT }}
+        Self {{ eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: THETA_INIT{ctl_init} }}
     }}
+{ctl_methods}
 
     /// `eval`'s input at `(t, y, yr)` from the current state.
     pub fn input(&self, t: f64, y: f64, yr: &[f64; RHO + 1]) -> [f64; IN_LEN] {{
@@ -187,7 +197,7 @@ impl Controller {{
             return Err(StepError::NonFiniteInput);
         }}
         let mut out = [0.0; OUT_LEN];
-        eval(&self.input(t, y, yr), &mut out);
+        {eval_call}
         let u_law = out[0];
         if !u_law.is_finite() || out[{td}..].iter().any(|v| !v.is_finite()) {{
             return Err(StepError::NonFiniteLaw);
@@ -200,7 +210,8 @@ impl Controller {{
         }}
         for j in 0..DIM_THETA {{
             let next = self.theta_hat[j] + SAMPLE_TIME * out[{td} + j];
-            self.theta_hat[j] = if next > THETA_MAX[j] {{ THETA_MAX[j] }} else if next < THETA_MIN[j] {{ THETA_MIN[j] }} else {{ next }};
+            let (lo, hi) = ({lo_j}, {hi_j});
+            self.theta_hat[j] = if next > hi {{ hi }} else if next < lo {{ lo }} else {{ next }};
         }}
         advance(&mut self.eta, y, &GAMMA_EN);
         advance(&mut self.lambda, u, &GAMMA_EN);
@@ -222,10 +233,16 @@ impl Controller {{
         tinit = list(&model.theta_init),
         gamma = list(&model.gamma),
         known = known.join(", "),
-        law = body(&model.traced.law, "inp", "out"),
+        eval = t.eval(&law, l.theta_dot(), l.theta(), l.tau()),
+        tuning_items = t.items,
+        ctl_fields = t.ctl_fields,
+        ctl_init = t.ctl_init,
+        ctl_methods = t.ctl_methods,
+        eval_call = t.eval_call,
+        lo_j = t.lo_j,
+        hi_j = t.hi_j,
         td = l.theta_dot(),
         th = l.theta(),
-        tau = l.tau(),
         eta = l.eta(),
         lam = l.lambda(),
         psi = l.psi(),
@@ -254,4 +271,295 @@ pub fn emit(model: &Model) -> Result<String, String> {
     );
     let file = syn::parse_file(&src).map_err(|e| format!("generated Rust does not parse: {e}"))?;
     Ok(prettyplease::unparse(&file))
+}
+
+/// The pieces of the module that differ between baked and runtime tuning.
+struct Tunable {
+    runtime: bool,
+    items: String,
+    ctl_fields: &'static str,
+    ctl_init: &'static str,
+    ctl_methods: String,
+    eval_call: &'static str,
+    lo_j: &'static str,
+    hi_j: &'static str,
+}
+
+impl Tunable {
+    fn new(model: &Model, runtime: bool) -> Self {
+        if !runtime {
+            return Self {
+                runtime,
+                items: String::new(),
+                ctl_fields: "",
+                ctl_init: "",
+                ctl_methods: String::new(),
+                eval_call: "eval(&self.input(t, y, yr), &mut out);",
+                lo_j: "THETA_MIN[j]",
+                hi_j: "THETA_MAX[j]",
+            };
+        }
+        let l = model.traced.layout;
+        let (rho, dim) = (l.rho, l.dim);
+        let gl = model.traced.gains.unwrap_or(GainLayout { rho, dim });
+        let rows = |f: &dyn Fn(usize, usize) -> usize| {
+            (1..=rho)
+                .map(|i| {
+                    let row: Vec<f64> = (0..dim).map(|j| model.gains[f(i, j)]).collect();
+                    list(&row)
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let per_step = |f: &dyn Fn(usize) -> usize| {
+            list(&(1..=rho).map(|i| model.gains[f(i)]).collect::<Vec<_>>())
+        };
+        let per_param = |f: &dyn Fn(usize) -> usize| {
+            list(&(0..dim).map(|j| model.gains[f(j)]).collect::<Vec<_>>())
+        };
+        let items = format!(
+            r#"
+/// Number of gain slots of [`Tuning::flat`]: `[g (ρ), ε1 (ρ), ε2 (ρ), C_φ (ρ × dim θ),
+/// C_θ (ρ × dim θ), Γ, θ_min, θ_max]`.
+pub const GAINS_LEN: usize = {glen};
+const C_PHI_AT: usize = {c_phi};
+const C_THETA_AT: usize = {c_theta};
+const GAMMA_AT: usize = {gamma_at};
+const THETA_MIN_AT: usize = {tmin_at};
+const THETA_MAX_AT: usize = {tmax_at};
+/// The spec's tuning, flattened.
+const SPEC_GAINS: [f64; GAINS_LEN] = {spec_gains};
+
+/// The tuning: gains, rates and bounds, read at run time (changing them needs
+/// no recompilation). Which parameters are known (θ_min = θ_max) is part of
+/// the generated structure and may not change; Theorem 1's condition is not
+/// checked here (`arc check` reports it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tuning {{
+    /// `g_i` of each step (> 0).
+    pub g: [f64; RHO],
+    /// `ε_i1` of each step (> 0).
+    pub eps1: [f64; RHO],
+    /// `ε_i2` of each step (> 0).
+    pub eps2: [f64; RHO],
+    /// `C_φi` diagonal of each step (≥ 0).
+    pub c_phi: [[f64; DIM_THETA]; RHO],
+    /// `C_θi` diagonal of each step (> 0 on uncertain parameters from step 2; step 1's is unused).
+    pub c_theta: [[f64; DIM_THETA]; RHO],
+    /// Diagonal of Γ (≥ 0).
+    pub gamma: [f64; DIM_THETA],
+    /// θ_min (θ_min,n = b_min > 0).
+    pub theta_min: [f64; DIM_THETA],
+    /// θ_max.
+    pub theta_max: [f64; DIM_THETA],
+    /// θ̂(0), within the bounds.
+    pub theta_init: [f64; DIM_THETA],
+}}
+
+/// Which rule a [`Tuning`] breaks: the field and the index (step `i` is 0-based).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TuningError {{
+    /// An entry is not finite.
+    NotFinite {{ /** The field. */ field: &'static str, /** The entry (step or parameter). */ index: usize }},
+    /// An entry must be > 0.
+    NotPositive {{ /** The field. */ field: &'static str, /** The entry (step or parameter). */ index: usize }},
+    /// An entry must be ≥ 0.
+    Negative {{ /** The field. */ field: &'static str, /** The parameter. */ index: usize }},
+    /// θ_min > θ_max.
+    Bounds {{ /** The parameter. */ index: usize }},
+    /// The parameter was generated as known (θ_min = θ_max) or uncertain and the tuning changes that.
+    Structure {{ /** The parameter. */ index: usize }},
+    /// θ_init (or the controller's current θ̂) is outside the bounds.
+    OutOfBounds {{ /** `theta_init` or `theta_hat`. */ field: &'static str, /** The parameter. */ index: usize }},
+    /// 1/(4ε) or ‖θ_M‖² overflows.
+    Overflow {{ /** The field. */ field: &'static str, /** The step (0 for θ_max). */ index: usize }},
+}}
+
+impl Tuning {{
+    /// The spec's tuning.
+    pub const SPEC: Tuning = Tuning {{
+        g: {g}, eps1: {eps1}, eps2: {eps2},
+        c_phi: [{c_phi_rows}], c_theta: [{c_theta_rows}],
+        gamma: {gamma}, theta_min: {tmin}, theta_max: {tmax}, theta_init: {tinit},
+    }};
+
+    /// Check every rule the spec reader checks on these fields.
+    pub fn check(&self) -> Result<(), TuningError> {{
+        let lists: [(&'static str, &[f64]); 5] = [("g", &self.g), ("eps1", &self.eps1), ("eps2", &self.eps2), ("gamma", &self.gamma), ("theta_init", &self.theta_init)];
+        for (field, list) in lists {{
+            if let Some(index) = list.iter().position(|v| !v.is_finite()) {{
+                return Err(TuningError::NotFinite {{ field, index }});
+            }}
+        }}
+        for (field, rows) in [("c_phi", &self.c_phi), ("c_theta", &self.c_theta)] {{
+            for row in rows.iter() {{
+                if let Some(index) = row.iter().position(|v| !v.is_finite()) {{
+                    return Err(TuningError::NotFinite {{ field, index }});
+                }}
+            }}
+        }}
+        for (field, list) in [("theta_min", &self.theta_min), ("theta_max", &self.theta_max)] {{
+            if let Some(index) = list.iter().position(|v| !v.is_finite()) {{
+                return Err(TuningError::NotFinite {{ field, index }});
+            }}
+        }}
+        for i in 0..RHO {{
+            for (field, v) in [("g", self.g[i]), ("eps1", self.eps1[i]), ("eps2", self.eps2[i])] {{
+                if !(v > 0.0) {{
+                    return Err(TuningError::NotPositive {{ field, index: i }});
+                }}
+            }}
+            for (field, v) in [("eps1", self.eps1[i]), ("eps2", self.eps2[i])] {{
+                if !(1.0 / (4.0 * v)).is_finite() {{
+                    return Err(TuningError::Overflow {{ field, index: i }});
+                }}
+            }}
+        }}
+        let mut width_sq = 0.0;
+        for j in 0..DIM_THETA {{
+            let (lo, hi) = (self.theta_min[j], self.theta_max[j]);
+            if lo > hi {{
+                return Err(TuningError::Bounds {{ index: j }});
+            }}
+            if (lo == hi) != KNOWN[j] {{
+                return Err(TuningError::Structure {{ index: j }});
+            }}
+            if self.theta_init[j] < lo || self.theta_init[j] > hi {{
+                return Err(TuningError::OutOfBounds {{ field: "theta_init", index: j }});
+            }}
+            if self.gamma[j] < 0.0 {{
+                return Err(TuningError::Negative {{ field: "gamma", index: j }});
+            }}
+            for i in 0..RHO {{
+                if self.c_phi[i][j] < 0.0 {{
+                    return Err(TuningError::Negative {{ field: "c_phi", index: j }});
+                }}
+                if i > 0 && !KNOWN[j] && !(self.c_theta[i][j] > 0.0) {{
+                    return Err(TuningError::NotPositive {{ field: "c_theta", index: j }});
+                }}
+            }}
+            if !KNOWN[j] {{
+                width_sq += (hi - lo) * (hi - lo);
+            }}
+        }}
+        if !(self.theta_min[N] > 0.0) {{
+            return Err(TuningError::NotPositive {{ field: "theta_min", index: N }});
+        }}
+        if !width_sq.is_finite() {{
+            return Err(TuningError::Overflow {{ field: "theta_max", index: 0 }});
+        }}
+        Ok(())
+    }}
+
+    /// The flat gains `eval_with` reads.
+    pub fn flat(&self) -> [f64; GAINS_LEN] {{
+        let mut f = [0.0; GAINS_LEN];
+        for i in 0..RHO {{
+            f[i] = self.g[i];
+            f[RHO + i] = self.eps1[i];
+            f[2 * RHO + i] = self.eps2[i];
+            for j in 0..DIM_THETA {{
+                f[C_PHI_AT + i * DIM_THETA + j] = self.c_phi[i][j];
+                f[C_THETA_AT + i * DIM_THETA + j] = self.c_theta[i][j];
+            }}
+        }}
+        for j in 0..DIM_THETA {{
+            // Known parameters have no adaptation, whatever Γ says (as arc_core::Design).
+            f[GAMMA_AT + j] = if KNOWN[j] {{ 0.0 }} else {{ self.gamma[j] }};
+            f[THETA_MIN_AT + j] = self.theta_min[j];
+            f[THETA_MAX_AT + j] = self.theta_max[j];
+        }}
+        f
+    }}
+}}
+"#,
+            glen = gl.len(),
+            c_phi = gl.c_phi(1, 0),
+            c_theta = gl.c_theta(1, 0),
+            gamma_at = gl.gamma(0),
+            tmin_at = gl.theta_min(0),
+            tmax_at = gl.theta_max(0),
+            spec_gains = list(&model.gains),
+            g = per_step(&|i| gl.g(i)),
+            eps1 = per_step(&|i| gl.eps1(i)),
+            eps2 = per_step(&|i| gl.eps2(i)),
+            c_phi_rows = rows(&|i, j| gl.c_phi(i, j)),
+            c_theta_rows = rows(&|i, j| gl.c_theta(i, j)),
+            gamma = per_param(&|j| gl.gamma(j)),
+            tmin = per_param(&|j| gl.theta_min(j)),
+            tmax = per_param(&|j| gl.theta_max(j)),
+            tinit = list(&model.theta_init),
+        );
+        let ctl_methods = r#"
+    /// Filters at zero, θ̂ at `tuning.theta_init`, after checking `tuning`.
+    pub fn with_tuning(tuning: &Tuning) -> Result<Self, TuningError> {
+        tuning.check()?;
+        Ok(Self { eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: tuning.theta_init, gains: tuning.flat() })
+    }
+
+    /// Change the tuning between samples (filters and θ̂ kept). Refused, with
+    /// the controller untouched, if `tuning` breaks a rule or the current θ̂
+    /// is outside its bounds.
+    pub fn set_tuning(&mut self, tuning: &Tuning) -> Result<(), TuningError> {
+        tuning.check()?;
+        for j in 0..DIM_THETA {
+            if self.theta_hat[j] < tuning.theta_min[j] || self.theta_hat[j] > tuning.theta_max[j] {
+                return Err(TuningError::OutOfBounds { field: "theta_hat", index: j });
+            }
+        }
+        self.gains = tuning.flat();
+        Ok(())
+    }
+
+    /// The flat gains in use (see [`Tuning::flat`]).
+    pub fn gains(&self) -> &[f64; GAINS_LEN] {
+        &self.gains
+    }
+"#
+        .to_string();
+        Self {
+            runtime,
+            items,
+            ctl_fields: "
+    gains: [f64; GAINS_LEN],",
+            ctl_init: ", gains: SPEC_GAINS",
+            ctl_methods,
+            eval_call: "eval_with(&self.gains, &self.input(t, y, yr), &mut out);",
+            lo_j: "self.gains[THETA_MIN_AT + j]",
+            hi_j: "self.gains[THETA_MAX_AT + j]",
+        }
+    }
+
+    /// `eval` (and `eval_with` for runtime gains).
+    fn eval(&self, law: &str, td: usize, th: usize, tau: usize) -> String {
+        if !self.runtime {
+            return format!(
+                r#"
+/// The algebraic law at one instant (no state is advanced).
+pub fn eval(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
+    {law}
+    for j in 0..DIM_THETA {{
+        out[{td} + j] = project(inp[{th} + j], THETA_MIN[j], THETA_MAX[j], KNOWN[j], GAMMA[j] * out[{tau} + j]);
+    }}
+}}
+"#
+            );
+        }
+        format!(
+            r#"
+/// The algebraic law at one instant with the spec's tuning (no state is advanced).
+pub fn eval(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
+    eval_with(&SPEC_GAINS, inp, out)
+}}
+
+/// The algebraic law at one instant with the flat `gains` of [`Tuning::flat`].
+pub fn eval_with(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
+    {law}
+    for j in 0..DIM_THETA {{
+        out[{td} + j] = project(inp[{th} + j], gains[THETA_MIN_AT + j], gains[THETA_MAX_AT + j], KNOWN[j], gains[GAMMA_AT + j] * out[{tau} + j]);
+    }}
+}}
+"#
+        )
+    }
 }

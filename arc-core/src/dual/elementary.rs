@@ -6,6 +6,22 @@ use super::Dual;
 use crate::Scalar;
 
 impl<T: Scalar, const K: usize> Scalar for Dual<T, K> {
+    type Real = T::Real;
+    #[inline]
+    fn from_real(r: T::Real) -> Self {
+        Self::constant(T::from_real(r))
+    }
+    #[inline]
+    fn scale_real(self, r: T::Real) -> Self {
+        let mut eps = self.eps;
+        for e in eps.iter_mut() {
+            *e = e.scale_real(r);
+        }
+        Self {
+            re: self.re.scale_real(r),
+            eps,
+        }
+    }
     #[inline]
     fn from_f64(v: f64) -> Self {
         Self::constant(T::from_f64(v))

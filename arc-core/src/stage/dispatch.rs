@@ -34,7 +34,7 @@
 use super::next::differentiate;
 use super::{First, Level, Next, Regressor, StageInput, StageOut};
 use crate::limits::MAX_THETA;
-use crate::{Basis, Design, Scalar};
+use crate::{Basis, Design, Scalar, Tuning};
 
 /// The number of dual directions a design's recursion is instantiated with.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -108,8 +108,13 @@ pub struct Jet {
 /// dispatch function would inline every depth and reserve (and probe, page by
 /// page) the stack of the deepest one on every call.
 #[inline(never)]
-fn run<L: Level, S: Scalar, B: Basis>(d: &Design, b: &B, x: &StageInput<S>) -> StageOut<S> {
-    L::eval(d, b, x)
+fn run<L: Level, S: Scalar, B: Basis>(
+    d: &Design,
+    t: &Tuning<S::Real>,
+    b: &B,
+    x: &StageInput<S>,
+) -> StageOut<S> {
+    L::eval(d, t, b, x)
 }
 
 #[inline(never)]
@@ -119,16 +124,18 @@ fn run_jet<L: Level, B: Basis, const K: usize>(
     x: &StageInput<f64>,
     reg: &Regressor<f64>,
 ) -> super::next::Derivatives<f64> {
-    differentiate::<L, f64, B, K>(d, b, x, reg)
+    differentiate::<L, f64, B, K>(d, d.tuning(), b, x, reg)
 }
 
 macro_rules! per_k {
     ($eval:ident, $jet:ident, $k:literal,
      eval: [$($depth:literal => $ty:ty),*], jet: [$($jdepth:literal => $jty:ty),*]) => {
-        fn $eval<S: Scalar, B: Basis>(d: &Design, b: &B, i: usize, x: &StageInput<S>) -> StageOut<S> {
+        fn $eval<S: Scalar, B: Basis>(
+            d: &Design, t: &Tuning<S::Real>, b: &B, i: usize, x: &StageInput<S>,
+        ) -> StageOut<S> {
             match i {
-                1 => First::eval(d, b, x),
-                $($depth => run::<$ty, S, B>(d, b, x),)*
+                1 => First::eval(d, t, b, x),
+                $($depth => run::<$ty, S, B>(d, t, b, x),)*
                 _ => unreachable!("stage {i} is not instantiated for K = {}", $k),
             }
         }
@@ -169,26 +176,43 @@ per_k!(eval8, jet8, 8,
 per_k!(eval12, jet12, 12, eval: [2 => L2<12>, 3 => L3<12>], jet: [1 => First, 2 => L2<12>]);
 per_k!(eval17, jet17, 17, eval: [2 => L2<17>, 3 => L3<17>], jet: [1 => First, 2 => L2<17>]);
 
-/// Evaluate stage `i` (1 ≤ i ≤ ρ) of `design` at `x`, on any scalar.
+/// Evaluate stage `i` (1 ≤ i ≤ ρ) of `design` at `x` with the design's own
+/// tuning, on any scalar over `f64`.
 ///
 /// # Panics
 /// If `i` is 0 or above ρ (a programmer error).
-pub fn eval_stage<S: Scalar, B: Basis>(
+pub fn eval_stage<S: Scalar<Real = f64>, B: Basis>(
     design: &Design,
     basis: &B,
     i: usize,
     x: &StageInput<S>,
 ) -> StageOut<S> {
+    eval_stage_with(design, design.tuning(), basis, i, x)
+}
+
+/// Evaluate stage `i` (1 ≤ i ≤ ρ) of `design`'s structure with `tuning` at
+/// `x`, on any scalar (a symbolic trace passes a symbolic tuning).
+///
+/// # Panics
+/// If `i` is 0 or above ρ (a programmer error).
+pub fn eval_stage_with<S: Scalar, B: Basis>(
+    design: &Design,
+    tuning: &Tuning<S::Real>,
+    basis: &B,
+    i: usize,
+    x: &StageInput<S>,
+) -> StageOut<S> {
     assert!(i >= 1 && i <= design.rho(), "stage {i} outside 1..=ρ");
+    let t = tuning;
     match design.directions {
-        DirectionCount::K3 => eval3(design, basis, i, x),
-        DirectionCount::K4 => eval4(design, basis, i, x),
-        DirectionCount::K5 => eval5(design, basis, i, x),
-        DirectionCount::K6 => eval6(design, basis, i, x),
-        DirectionCount::K8 => eval8(design, basis, i, x),
-        DirectionCount::K10 => eval10(design, basis, i, x),
-        DirectionCount::K12 => eval12(design, basis, i, x),
-        DirectionCount::K17 => eval17(design, basis, i, x),
+        DirectionCount::K3 => eval3(design, t, basis, i, x),
+        DirectionCount::K4 => eval4(design, t, basis, i, x),
+        DirectionCount::K5 => eval5(design, t, basis, i, x),
+        DirectionCount::K6 => eval6(design, t, basis, i, x),
+        DirectionCount::K8 => eval8(design, t, basis, i, x),
+        DirectionCount::K10 => eval10(design, t, basis, i, x),
+        DirectionCount::K12 => eval12(design, t, basis, i, x),
+        DirectionCount::K17 => eval17(design, t, basis, i, x),
     }
 }
 

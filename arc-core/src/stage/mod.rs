@@ -34,12 +34,12 @@ mod input;
 mod next;
 mod regressor;
 
-pub use dispatch::{eval_stage, stage_jet, Jet};
+pub use dispatch::{eval_stage, eval_stage_with, stage_jet, Jet};
 pub use input::StageInput;
 pub use regressor::Regressor;
 
 use crate::limits::MAX_THETA;
-use crate::{Basis, Design, Scalar};
+use crate::{Basis, Design, Scalar, Tuning};
 
 /// What stage `i` produces.
 #[derive(Clone, Copy, Debug)]
@@ -59,7 +59,12 @@ pub trait Level {
     /// The (1-based) stage this level computes.
     const INDEX: usize;
     /// Evaluate stage `INDEX` at `x`.
-    fn eval<S: Scalar, B: Basis>(design: &Design, basis: &B, x: &StageInput<S>) -> StageOut<S>;
+    fn eval<S: Scalar, B: Basis>(
+        design: &Design,
+        tuning: &Tuning<S::Real>,
+        basis: &B,
+        x: &StageInput<S>,
+    ) -> StageOut<S>;
 }
 
 pub use first::First;

@@ -6,7 +6,7 @@ use super::first::robust_sums;
 use super::{Level, Regressor, StageInput, StageOut};
 use crate::filter::a0_mul;
 use crate::limits::{MAX_N, MAX_P, MAX_RHO, MAX_THETA};
-use crate::{Basis, Design, Dual, Scalar};
+use crate::{Basis, Design, Dual, Scalar, Tuning};
 
 /// Stage `P::INDEX + 1`, differentiating stage `P` with `K` dual directions
 /// (`K ≥ 2 + #uncertain`; unused directions stay zero).
@@ -33,6 +33,7 @@ pub(crate) struct Derivatives<S> {
 /// `q + 1`), then evaluate `P` there and read the derivatives off.
 pub(crate) fn differentiate<P: Level, S: Scalar, B: Basis, const K: usize>(
     design: &Design,
+    tuning: &Tuning<S::Real>,
     basis: &B,
     x: &StageInput<S>,
     reg: &Regressor<S>,
@@ -99,7 +100,7 @@ pub(crate) fn differentiate<P: Level, S: Scalar, B: Basis, const K: usize>(
         }
     }
 
-    let prev = P::eval::<Dual<S, K>, B>(design, basis, &xd);
+    let prev = P::eval::<Dual<S, K>, B>(design, tuning, basis, &xd);
     let mut d_theta = [S::zero(); MAX_THETA];
     for (slot, &r) in design.uncertain().iter().enumerate() {
         d_theta[r] = prev.alpha.eps[1 + slot];
@@ -116,12 +117,17 @@ pub(crate) fn differentiate<P: Level, S: Scalar, B: Basis, const K: usize>(
 impl<P: Level, const K: usize> Level for Next<P, K> {
     const INDEX: usize = P::INDEX + 1;
 
-    fn eval<S: Scalar, B: Basis>(design: &Design, basis: &B, x: &StageInput<S>) -> StageOut<S> {
+    fn eval<S: Scalar, B: Basis>(
+        design: &Design,
+        tuning: &Tuning<S::Real>,
+        basis: &B,
+        x: &StageInput<S>,
+    ) -> StageOut<S> {
         let i = Self::INDEX;
         let n = design.n;
         let reg = Regressor::new(design, x);
-        let der = differentiate::<P, S, B, K>(design, basis, x, &reg);
-        let step = &design.steps[i - 1];
+        let der = differentiate::<P, S, B, K>(design, tuning, basis, x, &reg);
+        let step = &tuning.steps[i - 1];
         // z_i = v_m,i − α_(i−1)
         let z = reg.v_m[i - 1] - der.alpha;
         let feedback = reg.v_m[0].scale(design.k[i - 1]) + der.dot_c;
@@ -139,14 +145,12 @@ impl<P: Level, const K: usize> Level for Next<P, K> {
         if i == 2 {
             phi[n] += der.z_prev;
         }
-        let mut base = S::from_f64(step.g);
+        let mut base = S::from_real(step.g);
         for &r in design.uncertain() {
-            base += der.d_theta[r].scale(step.c_theta[r]).square();
+            base += der.d_theta[r].scale_real(step.c_theta[r]).square();
         }
-        let (k_s, h) = robust_sums(design, &step.c_phi, &phi, base);
-        let gain = k_s
-            + h.scale(1.0 / (4.0 * step.eps1))
-            + der.d_y.square().scale(1.0 / (4.0 * step.eps2));
+        let (k_s, h) = robust_sums(design, tuning, &step.c_phi_gamma, &phi, base);
+        let gain = k_s + h.scale_real(step.inv_4eps1) + der.d_y.square().scale_real(step.inv_4eps2);
         let alpha = alpha_a - gain * z;
         StageOut { alpha, z, k_s, phi }
     }

@@ -1,0 +1,148 @@
+//! The tuning: the gains and bounds the law reads, on any real type.
+//!
+//! The design's *structure* — orders, D(s), observer, which parameters are
+//! known (θ_min = θ_max) and which uncertain — fixes the shape of the stage
+//! recursion. Its *tuning* — the step gains g_i, ε_i1, ε_i2, C_φi, C_θi, the
+//! rates Γ and the bounds θ_min, θ_max — only enters as numbers. [`Gains`]
+//! holds the tuning as the spec writes it; [`Tuning`] the quantities the
+//! recursion multiplies by, derived from it by [`Tuning::from_gains`]:
+//!
+//! ```text
+//! 1/b_min = 1/θ_min[n]                      (stage 1's α_1 = α_1a − k_1 z_1 / b_min)
+//! ‖θ_M‖²  = Σ_uncertain (θ_max,r − θ_min,r)²   (h_i = ‖θ_M‖² ‖φ_i‖²)
+//! 1/(4ε_i1), 1/(4ε_i2)
+//! w_i,r   = C_φi,r Γ_r                        (k_is ∋ (w_i,r φ_i,r)²)
+//! C_θi,r
+//! ```
+//!
+//! Both are generic over the real type `R` of a [`Scalar`] (its
+//! [`Scalar::Real`]): `f64` at run time — [`crate::Design`] keeps a
+//! `Tuning<f64>` computed once — and a graph input in the symbolic trace, so
+//! generated code can take its gains at run time: a tuning change does not
+//! regenerate or recompile anything.
+
+use crate::limits::{MAX_RHO, MAX_THETA};
+use crate::{Design, Scalar};
+
+/// The tuning as written in a spec, on real type `R` (fixed capacity; `ρ`
+/// steps and `dim θ` entries used). Entries of known parameters are ignored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gains<R> {
+    /// `g_i` of each step.
+    pub g: [R; MAX_RHO],
+    /// `ε_i1` of each step.
+    pub eps1: [R; MAX_RHO],
+    /// `ε_i2` of each step.
+    pub eps2: [R; MAX_RHO],
+    /// `C_φi` diagonal of each step.
+    pub c_phi: [[R; MAX_THETA]; MAX_RHO],
+    /// `C_θi` diagonal of each step (unused for step 1).
+    pub c_theta: [[R; MAX_THETA]; MAX_RHO],
+    /// Diagonal of Γ.
+    pub gamma: [R; MAX_THETA],
+    /// Lower bounds θ_min.
+    pub theta_min: [R; MAX_THETA],
+    /// Upper bounds θ_max.
+    pub theta_max: [R; MAX_THETA],
+}
+
+impl<R: Copy> Gains<R> {
+    /// Every entry `v`.
+    pub fn filled(v: R) -> Self {
+        Self {
+            g: [v; MAX_RHO],
+            eps1: [v; MAX_RHO],
+            eps2: [v; MAX_RHO],
+            c_phi: [[v; MAX_THETA]; MAX_RHO],
+            c_theta: [[v; MAX_THETA]; MAX_RHO],
+            gamma: [v; MAX_THETA],
+            theta_min: [v; MAX_THETA],
+            theta_max: [v; MAX_THETA],
+        }
+    }
+
+    /// Each entry mapped by `f`.
+    pub fn map<T: Copy>(&self, f: impl Fn(R) -> T) -> Gains<T> {
+        let row = |r: &[R; MAX_THETA]| r.map(&f);
+        Gains {
+            g: self.g.map(&f),
+            eps1: self.eps1.map(&f),
+            eps2: self.eps2.map(&f),
+            c_phi: self.c_phi.each_ref().map(row),
+            c_theta: self.c_theta.each_ref().map(row),
+            gamma: self.gamma.map(&f),
+            theta_min: self.theta_min.map(&f),
+            theta_max: self.theta_max.map(&f),
+        }
+    }
+}
+
+/// What stage `i` multiplies by (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepTuning<R> {
+    /// `g_i`.
+    pub g: R,
+    /// `1/(4ε_i1)`.
+    pub inv_4eps1: R,
+    /// `1/(4ε_i2)`.
+    pub inv_4eps2: R,
+    /// `w_i,r = C_φi,r Γ_r` on uncertain parameters (zero elsewhere, unused).
+    pub c_phi_gamma: [R; MAX_THETA],
+    /// `C_θi,r` on uncertain parameters (zero elsewhere and for step 1, unused).
+    pub c_theta: [R; MAX_THETA],
+}
+
+/// The numbers the stage recursion reads (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tuning<R> {
+    /// `1/b_min = 1/θ_min[n]`.
+    pub inv_b_min: R,
+    /// `‖θ_M‖² = Σ_uncertain (θ_max − θ_min)²`.
+    pub theta_m_sq: R,
+    /// Per step, `i = 1..ρ`.
+    pub steps: [StepTuning<R>; MAX_RHO],
+}
+
+impl<R: Scalar> Tuning<R> {
+    /// All zeros (a placeholder, not a valid tuning).
+    pub fn zeros() -> Self {
+        let zero = R::zero();
+        let step = StepTuning {
+            g: zero,
+            inv_4eps1: zero,
+            inv_4eps2: zero,
+            c_phi_gamma: [zero; MAX_THETA],
+            c_theta: [zero; MAX_THETA],
+        };
+        Tuning {
+            inv_b_min: zero,
+            theta_m_sq: zero,
+            steps: [step; MAX_RHO],
+        }
+    }
+
+    /// The derived quantities of `gains` for `design`'s structure, each by
+    /// the formula of the module docs in that order of operations (so the
+    /// runtime's `f64` tuning and a symbolic trace agree to the bit).
+    pub fn from_gains(design: &Design, gains: &Gains<R>) -> Self {
+        let mut t = Self::zeros();
+        t.inv_b_min = R::one() / gains.theta_min[design.n()];
+        for &r in design.uncertain() {
+            let width = gains.theta_max[r] - gains.theta_min[r];
+            t.theta_m_sq += width * width;
+        }
+        for i in 0..design.rho() {
+            let s = &mut t.steps[i];
+            s.g = gains.g[i];
+            s.inv_4eps1 = R::one() / (R::from_f64(4.0) * gains.eps1[i]);
+            s.inv_4eps2 = R::one() / (R::from_f64(4.0) * gains.eps2[i]);
+            for &r in design.uncertain() {
+                s.c_phi_gamma[r] = gains.c_phi[i][r] * gains.gamma[r];
+                if i > 0 {
+                    s.c_theta[r] = gains.c_theta[i][r];
+                }
+            }
+        }
+        t
+    }
+}
