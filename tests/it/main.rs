@@ -3,6 +3,7 @@
 mod bad_specs;
 mod closed_loop;
 mod common;
+mod derived_plant;
 mod filters;
 mod generated;
 mod generated_c;

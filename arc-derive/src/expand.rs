@@ -1,0 +1,78 @@
+//! The one expansion both macros share: trace the law with `arc-codegen` and
+//! wrap the emitted items (`arc_codegen::emit::rust::items`, what `arc gen
+//! --lang rust` writes) in a module. An option added here applies to both.
+
+use proc_macro2::TokenStream;
+use quote::quote;
+use syn::{Attribute, Ident, Visibility};
+
+use arc_codegen::emit::{rust, GenError, Model};
+use arc_core::{Basis, Design, DesignError};
+
+/// The module to generate.
+pub(crate) struct Target<'a> {
+    /// Outer attributes (doc comments) for the module.
+    pub attrs: &'a [Attribute],
+    /// Its visibility.
+    pub vis: &'a Visibility,
+    /// Its name (also the controller's name in the generated docs).
+    pub name: &'a Ident,
+    /// The module's doc line when `attrs` holds none.
+    pub default_doc: String,
+}
+
+/// The specialised controller module for `design` and `basis` at sample time
+/// `sample_time` (s) with the optional limit `u_max`. `origin` says where the
+/// plant came from; `extra` is appended inside the module; `design_error`
+/// locates a rejected sample time or limit.
+pub(crate) fn expand_model<B: Basis>(
+    target: &Target<'_>,
+    design: &Design,
+    basis: &B,
+    sample_time: f64,
+    u_max: Option<f64>,
+    origin: &str,
+    extra: TokenStream,
+    design_error: &dyn Fn(&DesignError) -> syn::Error,
+) -> syn::Result<TokenStream> {
+    let name = target.name;
+    let model =
+        Model::new(&name.to_string(), design, basis, sample_time, u_max, origin).map_err(|e| {
+            match e {
+                GenError::Design(d) => design_error(&d),
+                GenError::Name(_) => syn::Error::new_spanned(
+                    name,
+                    format!("`{name}` cannot name a generated controller: it must match [A-Za-z_][A-Za-z0-9_]* and be neither a Rust nor a C keyword"),
+                ),
+                other => syn::Error::new_spanned(name, other.to_string()),
+            }
+        })?;
+    let items: TokenStream = rust::items(&model).parse().map_err(|e| {
+        syn::Error::new_spanned(name, format!("internal: generated code does not lex: {e}"))
+    })?;
+    let attrs = target.attrs;
+    let doc = if attrs.iter().any(|a| a.path().is_ident("doc")) {
+        quote!()
+    } else {
+        let d = &target.default_doc;
+        quote!(#[doc = #d])
+    };
+    let vis = target.vis;
+    Ok(quote! {
+        #(#attrs)*
+        #doc
+        #[allow(
+            clippy::all,
+            clippy::pedantic,
+            unused_parens,
+            unused_mut,
+            unused_variables,
+            non_snake_case,
+            dead_code
+        )]
+        #vis mod #name {
+            #items
+            #extra
+        }
+    })
+}

@@ -1,0 +1,125 @@
+//! `from_spec!("path.toml", name = IDENT [, sample_time = SECONDS])`.
+
+use proc_macro2::TokenStream;
+use quote::quote;
+use syn::parse::{Parse, ParseStream};
+use syn::{Ident, Lit, LitStr, Token, Visibility};
+
+use arc_codegen::spec::Spec;
+
+use crate::basis::literal;
+use crate::expand::{expand_model, Target};
+
+/// The macro's arguments.
+pub(crate) struct Args {
+    path: LitStr,
+    name: Ident,
+    sample_time: Option<(Lit, f64)>,
+}
+
+impl Parse for Args {
+    fn parse(input: ParseStream<'_>) -> syn::Result<Self> {
+        let path: LitStr = input.parse().map_err(|e| {
+            syn::Error::new(
+                e.span(),
+                "expected the spec file's path as a string literal: `from_spec!(\"path/spec.toml\", name = IDENT)`",
+            )
+        })?;
+        let mut name: Option<Ident> = None;
+        let mut sample_time = None;
+        while !input.is_empty() {
+            input.parse::<Token![,]>()?;
+            if input.is_empty() {
+                break;
+            }
+            let key: Ident = input.parse()?;
+            let known = matches!(key.to_string().as_str(), "name" | "sample_time");
+            if !known {
+                return Err(syn::Error::new(
+                    key.span(),
+                    format!("unknown argument `{key}`: expected `name = IDENT` or `sample_time = SECONDS`"),
+                ));
+            }
+            input.parse::<Token![=]>()?;
+            let twice = || syn::Error::new(key.span(), format!("`{key}` is given twice"));
+            if key == "name" {
+                if name.is_some() {
+                    return Err(twice());
+                }
+                name = Some(input.parse()?);
+            } else {
+                if sample_time.is_some() {
+                    return Err(twice());
+                }
+                let lit: Lit = input.parse()?;
+                let v = literal(&lit, false)?;
+                sample_time = Some((lit, v));
+            }
+        }
+        let name = name.ok_or_else(|| {
+            syn::Error::new(
+                path.span(),
+                "missing `name = IDENT` (the generated module's name)",
+            )
+        })?;
+        Ok(Args {
+            path,
+            name,
+            sample_time,
+        })
+    }
+}
+
+/// Read, validate and expand.
+pub(crate) fn expand(args: &Args) -> syn::Result<TokenStream> {
+    let rel = args.path.value();
+    let dir = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| ".".into());
+    let path = std::path::Path::new(&dir).join(&rel);
+    let src = std::fs::read_to_string(&path).map_err(|e| {
+        syn::Error::new(
+            args.path.span(),
+            format!("cannot read the spec file `{rel}` (a path relative to the crate's root, CARGO_MANIFEST_DIR): {e}"),
+        )
+    })?;
+    let spec = Spec::parse(&src).map_err(|mut e| {
+        e.file = Some(rel.clone());
+        syn::Error::new(args.path.span(), e.to_string())
+    })?;
+    let ts = match &args.sample_time {
+        Some((_, v)) => *v,
+        None => spec.sample_time.ok_or_else(|| {
+            syn::Error::new(
+                args.path.span(),
+                "no sample time: add `sample_time = SECONDS` here or `[controller] sample_time` to the spec",
+            )
+        })?,
+    };
+    let name = &args.name;
+    let target = Target {
+        attrs: &[],
+        vis: &Visibility::Public(Default::default()),
+        name,
+        default_doc: format!(" `{name}`: the controller of `{rel}`, specialised at compile time."),
+    };
+    // Recompile when the spec changes.
+    let abs = path.display().to_string();
+    let track = quote!(
+        const _: &str = ::core::include_str!(#abs);
+    );
+    let at = |e: &arc_core::DesignError| match (&args.sample_time, e.location().0) {
+        (Some((lit, _)), arc_core::Field::SampleTime) => {
+            syn::Error::new_spanned(lit, format!("sample_time: {e}"))
+        }
+        _ => syn::Error::new(args.path.span(), format!("{rel}: {e}")),
+    };
+    expand_model(
+        &target,
+        &spec.design,
+        &spec.basis,
+        ts,
+        spec.u_max,
+        &format!("From {rel} at sample time {ts:e} s."),
+        track,
+        &at,
+    )
+}
