@@ -54,7 +54,10 @@ const SECTIONS: &[(&str, &[(&str, &str)])] = &[
         &[
             ("sample_time", "`sample_time = SECONDS;`"),
             ("u_max", "`u_max = NUMBER;` (optional actuator limit)"),
-            ("bake", "`bake = true;` (optional: fold the tuning into the code)"),
+            (
+                "bake",
+                "`bake = true;` (optional: fold the tuning into the code)",
+            ),
         ],
     ),
 ];
