@@ -1,0 +1,458 @@
+//! The flagship motor's control sample (`examples/specs/motor.toml`, ρ = 2,
+//! 6 uncertain parameters) in one criterion group, the baselines in the same
+//! run, so the ratios of medians are the result.
+//!
+//! Rows — `*/step` is the whole sample (law u, τ, Proj(Γτ); saturation; the
+//! clamped θ̂ update; the exact ZOH advance of η, λ and the four ψ), `*/law` the
+//! algebraic law alone (u, z, α, τ, Proj(Γτ) at one instant, no filter
+//! advance, as `arc eval` computes it):
+//!
+//! | row | what |
+//! |---|---|
+//! | `runtime/step`, `runtime/law` | [`arc::core::Controller`] built from the spec at run time (the generic recursion on dual numbers) |
+//! | `specialised/step`, `specialised/law` | `arc::derive::from_spec!`: the traced law as straight-line Rust |
+//! | `c/step`, `c/law` | the same spec through `arc gen --lang c` (build.rs), compiled with `cc -O3`, called through FFI |
+//! | `closed_form/law` | the hand-derived, hand-optimised law of `paper/MOTOR-RHO2.md` (`tests/it/motor_closed_form.rs`): the flops the law needs |
+//! | `closed_form/step` | that law inside a hand-written sampled loop (this file): the generated loop's checks, saturation, clamp and 2×2 ZOH advance written out with the library's Φ, Γ_en, Γ_d |
+//!
+//! The C rows need a C compiler at build time; without one (or with
+//! `ARC_SKIP_C` set) the build goes on and this bench says that they were
+//! skipped.
+//!
+//! Set-up is outside the timed closures: 64 seeded states (the closed form's
+//! `random_motor_state`), each loaded into every variant's controller and
+//! checked to give the same `u` before anything is timed. `*/law` rows cycle
+//! through the states; `*/step` rows step fresh copies of the seeded
+//! controllers in batches of 64 (the copies are made outside the timing), so
+//! every timed sample starts from a seeded state. Inputs and outputs go
+//! through `black_box`.
+//!
+//! Run: `cargo bench --bench motor`. After the group a table prints the
+//! medians and the ratios the benchmark issue sets targets for (specialised ≤
+//! 1.3× closed form, runtime ≤ 4× specialised, C ≤ 1.2× specialised).
+#![allow(missing_docs)]
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::SystemTime;
+
+use arc::codegen::spec::Spec;
+use arc::core::Controller;
+use criterion::{BatchSize, Criterion};
+
+mod support;
+
+#[allow(dead_code)]
+#[path = "../tests/it/motor_closed_form.rs"]
+mod motor_closed_form;
+
+arc::derive::from_spec!("examples/specs/motor.toml", name = motor_gen);
+
+use motor_closed_form::{
+    motor_law_with, random_motor_state, MotorConstants, MotorGains, MotorState,
+};
+
+/// The generated C (`OUT_DIR/motor_c/motor.{h,c}`, see build.rs), called through FFI.
+#[cfg(arc_bench_c)]
+#[allow(unsafe_code)]
+mod motor_c {
+    use std::os::raw::c_int;
+
+    /// `MOTOR_IN_LEN`, `MOTOR_OUT_LEN`, … read from the generated header by build.rs.
+    pub mod dims {
+        include!(concat!(env!("OUT_DIR"), "/motor_c/dims.rs"));
+    }
+
+    /// `motor_state` of `motor.h` (four arrays of double, in this order).
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug)]
+    pub struct State {
+        pub eta: [f64; dims::N],
+        pub lambda: [f64; dims::N],
+        pub psi: [f64; dims::N * dims::P],
+        pub theta_hat: [f64; dims::DIM_THETA],
+    }
+
+    extern "C" {
+        fn motor_eval(inp: *const f64, out: *mut f64);
+        fn motor_init(s: *mut State);
+        fn motor_step(s: *mut State, t: f64, y: f64, yr: *const f64, u: *mut f64) -> c_int;
+    }
+
+    /// `motor_eval`.
+    #[inline]
+    pub fn eval(inp: &[f64; dims::IN_LEN], out: &mut [f64; dims::OUT_LEN]) {
+        // SAFETY: `motor_eval` reads MOTOR_IN_LEN doubles from `in` and writes
+        // MOTOR_OUT_LEN doubles to `out` and touches nothing else; the array
+        // lengths are those constants, read from the same generated header.
+        unsafe { motor_eval(inp.as_ptr(), out.as_mut_ptr()) }
+    }
+
+    /// `motor_init`.
+    pub fn init() -> State {
+        let mut s = State {
+            eta: [0.0; dims::N],
+            lambda: [0.0; dims::N],
+            psi: [0.0; dims::N * dims::P],
+            theta_hat: [0.0; dims::DIM_THETA],
+        };
+        // SAFETY: `s` is a valid, exclusively borrowed `motor_state` (same
+        // field types, order and lengths, `repr(C)`); `motor_init` only writes it.
+        unsafe { motor_init(&mut s) };
+        s
+    }
+
+    /// `motor_step`: the control on `MOTOR_OK`, else the C error code.
+    #[inline]
+    pub fn step(s: &mut State, t: f64, y: f64, yr: &[f64; dims::RHO + 1]) -> Result<f64, c_int> {
+        let mut u = 0.0;
+        // SAFETY: `s` is a valid exclusive `motor_state` (see `init`); `yr`
+        // holds the MOTOR_RHO + 1 doubles `motor_step` reads; `u` is one
+        // writable double. The C code keeps no pointer after returning.
+        let rc = unsafe { motor_step(s, t, y, yr.as_ptr(), &mut u) };
+        if rc == 0 {
+            Ok(u)
+        } else {
+            Err(rc)
+        }
+    }
+
+    // The C and the specialised Rust come from the same spec and generator.
+    const _: () = assert!(
+        dims::IN_LEN == super::motor_gen::IN_LEN
+            && dims::OUT_LEN == super::motor_gen::OUT_LEN
+            && dims::RHO == super::motor_gen::RHO
+    );
+}
+
+/// The hand-written sampled loop around the closed-form law (`closed_form/step`):
+/// the same per-sample work as the generated `Controller::step` — input and
+/// output finiteness checks, saturation, `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`, and
+/// `x ← Φ x + Γ w` for η (w = y), λ (w = u) and each ψ_j (w = q_j(y)) — with
+/// the basis written as the closed form writes it (one `sin_cos`, triple angles).
+struct ClosedFormLoop {
+    law: MotorConstants,
+    phi: [[f64; 2]; 2],
+    gamma_en: [f64; 2],
+    gamma_d: [f64; 2],
+    ts: f64,
+    u_max: f64,
+    two_pi_over_p: f64,
+    theta_min: [f64; 7],
+    theta_max: [f64; 7],
+}
+
+/// The closed-form loop's state.
+#[derive(Clone, Copy, Debug)]
+struct ClosedFormState {
+    eta: [f64; 2],
+    lambda: [f64; 2],
+    psi: [[f64; 2]; 4],
+    theta_hat: [f64; 7],
+}
+
+impl ClosedFormLoop {
+    #[inline]
+    fn advance(&self, x: &mut [f64; 2], w: f64, g: &[f64; 2]) {
+        let [x0, x1] = *x;
+        *x = [
+            g[0] * w + self.phi[0][0] * x0 + self.phi[0][1] * x1,
+            g[1] * w + self.phi[1][0] * x0 + self.phi[1][1] * x1,
+        ];
+    }
+
+    #[inline]
+    fn step(&self, st: &mut ClosedFormState, t: f64, y: f64, yr: &[f64; 3]) -> Option<f64> {
+        if !(t.is_finite() && y.is_finite() && yr.iter().all(|v| v.is_finite())) {
+            return None;
+        }
+        let s = MotorState {
+            t,
+            y,
+            eta: st.eta,
+            lambda: st.lambda,
+            psi: st.psi,
+            theta_hat: st.theta_hat,
+            yr: *yr,
+        };
+        let law = motor_law_with(&self.law, &s);
+        if !(law.u.is_finite() && law.theta_hat_dot.iter().all(|v| v.is_finite())) {
+            return None;
+        }
+        let u = law.u.clamp(-self.u_max, self.u_max);
+        let (sn, cs) = (self.two_pi_over_p * y).sin_cos();
+        let q = [
+            cs,
+            sn,
+            cs * (4.0 * cs * cs - 3.0),
+            sn * (3.0 - 4.0 * sn * sn),
+        ];
+        for r in 0..7 {
+            let next = st.theta_hat[r] + self.ts * law.theta_hat_dot[r];
+            st.theta_hat[r] = next.clamp(self.theta_min[r], self.theta_max[r]);
+        }
+        self.advance(&mut st.eta, y, &self.gamma_en);
+        self.advance(&mut st.lambda, u, &self.gamma_en);
+        for j in 0..4 {
+            self.advance(&mut st.psi[j], q[j], &self.gamma_d);
+        }
+        Some(u)
+    }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-7 * (1.0 + a.abs().max(b.abs()))
+}
+
+const ROWS: [&str; 8] = [
+    "closed_form/law",
+    "specialised/law",
+    "runtime/law",
+    "c/law",
+    "closed_form/step",
+    "specialised/step",
+    "runtime/step",
+    "c/step",
+];
+
+/// Batches of fresh seeded controllers for the `*/step` rows.
+const BATCH: BatchSize = BatchSize::NumIterations(64);
+
+fn motor(c: &mut Criterion) {
+    let spec =
+        Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor.toml"))
+            .expect("examples/specs/motor.toml");
+    let ts = spec.sample_time.expect("sample_time");
+    let u_max = spec.u_max.expect("u_max");
+    let states: Vec<MotorState> = (1..=64).map(random_motor_state).collect();
+    let flat_psi = |s: &MotorState| {
+        let mut psi = [0.0; 8];
+        for j in 0..4 {
+            psi[2 * j..2 * j + 2].copy_from_slice(&s.psi[j]);
+        }
+        psi
+    };
+
+    // One controller of each kind per seeded state, built outside the timing.
+    let runtime: Vec<_> = states
+        .iter()
+        .map(|s| {
+            let mut ctl = Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max)
+                .expect("controller");
+            ctl.set_state(&s.eta, &s.lambda, &flat_psi(s), &s.theta_hat)
+                .expect("state");
+            ctl
+        })
+        .collect();
+    let specialised: Vec<_> = states
+        .iter()
+        .map(|s| {
+            let mut ctl = motor_gen::Controller::new();
+            ctl.eta = s.eta;
+            ctl.lambda = s.lambda;
+            ctl.psi = s.psi;
+            ctl.theta_hat = s.theta_hat;
+            ctl
+        })
+        .collect();
+    let zoh = runtime[0].zoh();
+    let closed = ClosedFormLoop {
+        law: MotorConstants::new(&MotorGains::practical()),
+        phi: [
+            [zoh.phi_row(0)[0], zoh.phi_row(0)[1]],
+            [zoh.phi_row(1)[0], zoh.phi_row(1)[1]],
+        ],
+        gamma_en: [zoh.gamma_en()[0], zoh.gamma_en()[1]],
+        gamma_d: [zoh.gamma_d()[0], zoh.gamma_d()[1]],
+        ts,
+        u_max,
+        two_pi_over_p: std::f64::consts::TAU / 0.06,
+        theta_min: spec.design.theta_min().try_into().expect("dim θ = 7"),
+        theta_max: spec.design.theta_max().try_into().expect("dim θ = 7"),
+    };
+    let closed_states: Vec<_> = states
+        .iter()
+        .map(|s| ClosedFormState {
+            eta: s.eta,
+            lambda: s.lambda,
+            psi: s.psi,
+            theta_hat: s.theta_hat,
+        })
+        .collect();
+    #[cfg(arc_bench_c)]
+    let c_states: Vec<_> = states
+        .iter()
+        .map(|s| {
+            let mut st = motor_c::init();
+            st.eta = s.eta;
+            st.lambda = s.lambda;
+            st.psi = flat_psi(s);
+            st.theta_hat = s.theta_hat;
+            st
+        })
+        .collect();
+
+    // Every variant computes the same control on every state (law and step).
+    for (i, s) in states.iter().enumerate() {
+        let reference = runtime[i].law(s.t, s.y, &s.yr).expect("law").u;
+        let mut out = [0.0; motor_gen::OUT_LEN];
+        motor_gen::eval(&specialised[i].input(s.t, s.y, &s.yr), &mut out);
+        let closed_u = motor_law_with(&closed.law, s).u;
+        assert!(close(out[0], reference), "specialised law at state {i}");
+        assert!(close(closed_u, reference), "closed-form law at state {i}");
+        let stepped = runtime[i].clone().step(s.t, s.y, &s.yr).expect("step").u;
+        let spec_u = { specialised[i] }.step(s.t, s.y, &s.yr).expect("step");
+        let closed_u = closed
+            .step(&mut { closed_states[i] }, s.t, s.y, &s.yr)
+            .expect("step");
+        assert!(
+            close(spec_u, stepped) && close(closed_u, stepped),
+            "step at state {i}"
+        );
+        #[cfg(arc_bench_c)]
+        {
+            let mut c_out = [0.0; motor_gen::OUT_LEN];
+            motor_c::eval(&specialised[i].input(s.t, s.y, &s.yr), &mut c_out);
+            assert!(close(c_out[0], reference), "C law at state {i}");
+            let c_u = motor_c::step(&mut { c_states[i] }, s.t, s.y, &s.yr).expect("C step");
+            assert!(close(c_u, stepped), "C step at state {i}");
+        }
+    }
+
+    let since = SystemTime::now();
+    let mut group = c.benchmark_group("motor");
+
+    // The law alone.
+    let mut i = 0;
+    group.bench_function("closed_form/law", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            black_box(motor_law_with(&closed.law, black_box(&states[i])).u)
+        })
+    });
+    let mut i = 0;
+    group.bench_function("specialised/law", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let s = &states[i];
+            let inp = specialised[i].input(black_box(s.t), black_box(s.y), black_box(&s.yr));
+            let mut out = [0.0; motor_gen::OUT_LEN];
+            motor_gen::eval(&inp, &mut out);
+            black_box(out[0])
+        })
+    });
+    let mut i = 0;
+    group.bench_function("runtime/law", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let s = &states[i];
+            black_box(
+                runtime[i]
+                    .law(black_box(s.t), black_box(s.y), black_box(&s.yr))
+                    .map(|o| o.u),
+            )
+        })
+    });
+    #[cfg(arc_bench_c)]
+    {
+        let mut i = 0;
+        group.bench_function("c/law", |b| {
+            b.iter(|| {
+                i = (i + 1) % states.len();
+                let s = &states[i];
+                // The input vector is built as the specialised row builds it.
+                let inp = specialised[i].input(black_box(s.t), black_box(s.y), black_box(&s.yr));
+                let mut out = [0.0; motor_gen::OUT_LEN];
+                motor_c::eval(&inp, &mut out);
+                black_box(out[0])
+            })
+        });
+    }
+
+    // The whole sample, each from a fresh seeded state.
+    let mut i = 0;
+    group.bench_function("closed_form/step", |b| {
+        b.iter_batched_ref(
+            || {
+                i = (i + 1) % states.len();
+                (closed_states[i], states[i])
+            },
+            |(st, s)| black_box(closed.step(st, black_box(s.t), black_box(s.y), black_box(&s.yr))),
+            BATCH,
+        )
+    });
+    let mut i = 0;
+    group.bench_function("specialised/step", |b| {
+        b.iter_batched_ref(
+            || {
+                i = (i + 1) % states.len();
+                (specialised[i], states[i])
+            },
+            |(ctl, s)| black_box(ctl.step(black_box(s.t), black_box(s.y), black_box(&s.yr))),
+            BATCH,
+        )
+    });
+    let mut i = 0;
+    group.bench_function("runtime/step", |b| {
+        b.iter_batched_ref(
+            || {
+                i = (i + 1) % states.len();
+                (runtime[i].clone(), states[i])
+            },
+            |(ctl, s)| {
+                black_box(
+                    ctl.step(black_box(s.t), black_box(s.y), black_box(&s.yr))
+                        .map(|o| o.u),
+                )
+            },
+            BATCH,
+        )
+    });
+    #[cfg(arc_bench_c)]
+    {
+        let mut i = 0;
+        group.bench_function("c/step", |b| {
+            b.iter_batched_ref(
+                || {
+                    i = (i + 1) % states.len();
+                    (c_states[i], states[i])
+                },
+                |(st, s)| {
+                    black_box(motor_c::step(
+                        st,
+                        black_box(s.t),
+                        black_box(s.y),
+                        black_box(&s.yr),
+                    ))
+                },
+                BATCH,
+            )
+        });
+    }
+    group.finish();
+
+    #[cfg(not(arc_bench_c))]
+    println!(
+        "motor: c/law and c/step skipped: {}",
+        env!("ARC_BENCH_C_SKIPPED")
+    );
+    support::print_table(
+        "motor",
+        &ROWS,
+        &[
+            ("specialised/law", "closed_form/law", Some(1.3)),
+            ("specialised/step", "closed_form/step", Some(1.3)),
+            ("runtime/law", "specialised/law", Some(4.0)),
+            ("runtime/step", "specialised/step", Some(4.0)),
+            ("c/law", "specialised/law", Some(1.2)),
+            ("c/step", "specialised/step", Some(1.2)),
+        ],
+        since,
+    );
+}
+
+fn main() {
+    let mut c = support::config();
+    motor(&mut c);
+    c.final_summary();
+}

@@ -1,0 +1,192 @@
+//! The zero-allocation guarantee of the control step, checked with a counting
+//! global allocator (a test binary of its own, since it replaces the
+//! allocator of the whole process).
+//!
+//! The allocator counts every `alloc`, `alloc_zeroed` and `realloc` made by the
+//! current thread (a thread-local counter, so the test harness's other threads
+//! do not disturb a test). After construction and one warm-up sample, N control
+//! samples of the runtime [`arc::core::Controller`] and of the compile-time
+//! specialised controller (`from_spec!`) on `examples/specs/motor.toml` must
+//! allocate exactly zero times; so must the runtime law alone, a refused sample
+//! (non-finite input) and a deeper runtime design (ρ = 4, three nested dual
+//! levels). `counter_counts` is the positive control: a `Vec` and a `Box` are
+//! counted, so these tests can fail.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::hint::black_box;
+use std::path::Path;
+
+use arc::codegen::spec::Spec;
+use arc::core::Controller;
+
+arc::derive::from_spec!("examples/specs/motor.toml", name = motor_gen);
+
+thread_local! {
+    /// Allocations made by this thread (const-initialised and without a
+    /// destructor: reading it never allocates).
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+/// The system allocator, counting.
+struct Counting;
+
+fn count() {
+    // `try_with`: the slot may be gone while a thread is being torn down.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+#[allow(unsafe_code)]
+// SAFETY: every method forwards its arguments unchanged to `System`, which
+// upholds the `GlobalAlloc` contract; the counting touches only a
+// thread-local `Cell` and never allocates.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: the caller's guarantees for `layout` are passed on as they are.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        // SAFETY: as for `alloc`.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        // SAFETY: `ptr` was allocated by `System` (through this wrapper) with `layout`.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` was allocated by `System` (through this wrapper) with `layout`.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations this thread makes while running `f`.
+fn allocations_in<R>(f: impl FnOnce() -> R) -> (u64, R) {
+    let before = ALLOCATIONS.with(Cell::get);
+    let r = f();
+    (ALLOCATIONS.with(Cell::get) - before, r)
+}
+
+/// Control samples per check.
+const N: usize = 5_000;
+
+/// The motor's reference at sample `k` (a 1 Hz sine of 5 cm, as in the
+/// paper's first experiment) and a measured position a little off it.
+fn sample(k: usize) -> (f64, f64, [f64; 3]) {
+    let t = k as f64 * 4e-4;
+    let w = std::f64::consts::TAU;
+    let yr = [
+        0.05 * (w * t).sin(),
+        0.05 * w * (w * t).cos(),
+        -0.05 * w * w * (w * t).sin(),
+    ];
+    (t, yr[0] + 1e-4 * (3.0 * t).sin(), yr)
+}
+
+fn spec(path: &str) -> Spec {
+    Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join(path)).expect("spec")
+}
+
+#[test]
+fn counter_counts() {
+    let (n, v) = allocations_in(|| black_box(vec![1.0_f64; 16]));
+    assert!(n >= 1, "a Vec was not counted");
+    drop(v);
+    let (n, b) = allocations_in(|| black_box(Box::new([0u8; 64])));
+    assert_eq!(n, 1, "a Box was not counted once");
+    drop(b);
+    let (n, _) = allocations_in(|| black_box(1.0_f64 + 2.0));
+    assert_eq!(n, 0, "arithmetic was counted");
+}
+
+#[test]
+fn runtime_step_does_not_allocate() {
+    let spec = spec("examples/specs/motor.toml");
+    let mut ctl = Controller::new(spec.design, spec.basis, 4e-4, spec.u_max).expect("controller");
+    let (t, y, yr) = sample(0);
+    ctl.step(t, y, &yr).expect("warm-up sample");
+    let (n, u_sum) = allocations_in(|| {
+        let mut acc = 0.0;
+        for k in 1..=N {
+            let (t, y, yr) = sample(k);
+            acc += ctl
+                .step(black_box(t), black_box(y), black_box(&yr))
+                .expect("sample")
+                .u;
+        }
+        acc
+    });
+    assert!(u_sum.is_finite());
+    assert_eq!(n, 0, "{N} runtime control samples allocated {n} times");
+
+    let (n, _) = allocations_in(|| {
+        for k in 1..=N {
+            let (t, y, yr) = sample(k);
+            black_box(
+                ctl.law(black_box(t), black_box(y), black_box(&yr))
+                    .expect("law"),
+            );
+        }
+    });
+    assert_eq!(n, 0, "{N} runtime law evaluations allocated {n} times");
+
+    // A refused sample builds its error without allocating either.
+    let (n, refused) = allocations_in(|| ctl.step(0.0, black_box(f64::NAN), &yr).is_err());
+    assert!(refused);
+    assert_eq!(n, 0, "a refused runtime sample allocated {n} times");
+}
+
+#[test]
+fn specialised_step_does_not_allocate() {
+    let mut ctl = motor_gen::Controller::new();
+    let (t, y, yr) = sample(0);
+    ctl.step(t, y, &yr).expect("warm-up sample");
+    let (n, u_sum) = allocations_in(|| {
+        let mut acc = 0.0;
+        for k in 1..=N {
+            let (t, y, yr) = sample(k);
+            acc += ctl
+                .step(black_box(t), black_box(y), black_box(&yr))
+                .expect("sample");
+        }
+        acc
+    });
+    assert!(u_sum.is_finite());
+    assert_eq!(n, 0, "{N} specialised control samples allocated {n} times");
+}
+
+#[test]
+fn deep_runtime_step_does_not_allocate() {
+    // ρ = 4 with 6 uncertain parameters nests three dual levels and needs
+    // about 1.5 MiB of stack in release, more unoptimised: a thread of its own.
+    let handle = std::thread::Builder::new()
+        .stack_size(32 << 20)
+        .spawn(|| {
+            let spec = spec("benches/specs/rho4.toml");
+            let ts = spec.sample_time.expect("sample_time");
+            let ctl = Controller::new(spec.design, spec.basis, ts, spec.u_max).expect("ctl");
+            // Open loop, this scaling design's u overflows within a few samples:
+            // step fresh copies (made before counting) once each instead.
+            let mut copies = vec![ctl; 20];
+            let yr = |t: f64| [t.sin(), t.cos(), -t.sin(), -t.cos(), t.sin()].map(|v| 0.01 * v);
+            copies[0]
+                .clone()
+                .step(0.0, 0.0, &yr(0.0))
+                .expect("warm-up sample");
+            allocations_in(|| {
+                for (k, c) in copies.iter_mut().enumerate() {
+                    let t = k as f64 * ts;
+                    black_box(c.step(t, 0.009 * t.sin(), &yr(t)).expect("sample"));
+                }
+            })
+            .0
+        })
+        .expect("spawn");
+    let n = handle.join().expect("ρ = 4 thread");
+    assert_eq!(n, 0, "20 runtime samples at ρ = 4 allocated {n} times");
+}
