@@ -80,6 +80,11 @@ impl Layout {
     pub fn out_len(&self) -> usize {
         self.theta_dot() + self.dim
     }
+    /// Index of `q_1` among the traced program's outputs (which stop after τ
+    /// and continue with `q`, not θ̂': see [`TracedLaw::law`]).
+    pub fn q_out(&self) -> usize {
+        self.theta_dot()
+    }
 }
 
 /// Whether the traced law has its tuning baked in or reads it at run time.
@@ -210,8 +215,9 @@ pub struct TraceStats {
 pub struct TracedLaw {
     /// Dimensions and layouts.
     pub layout: Layout,
-    /// `in (++ gains) → [u, z (ρ), α (ρ), τ (dim θ)]` (θ̂' is the projection of
-    /// Γτ, emitted separately).
+    /// `in (++ gains) → [u, z (ρ), α (ρ), τ (dim θ), q (p)]`: θ̂' is the
+    /// projection of Γτ, emitted separately; `q(y, t)` (from output
+    /// [`Layout::q_out`] on) is the ψ filters' input, shared with the law.
     pub law: Program,
     /// The layout of the gains after `in`, when they are runtime inputs.
     pub gains: Option<GainLayout>,
@@ -294,6 +300,11 @@ fn trace_on_this_thread(
     outputs.extend_from_slice(&a.z[..rho]);
     outputs.extend_from_slice(&a.alpha[..rho]);
     outputs.extend_from_slice(&a.tau[..dim]);
+    // q(y, t) once more: hash-consing returns the law's own nodes, so the
+    // sampled loop's ψ input costs nothing beyond the law.
+    let mut q = [Sym::Const(0.0); arc_core::limits::MAX_P];
+    basis.eval(x.y, x.t, &mut q[..p]);
+    outputs.extend_from_slice(&q[..p]);
     let law = g.schedule(inputs, &outputs)?;
 
     let basis_program = basis.program().clone();

@@ -49,11 +49,21 @@ fn traced_equals_runtime<B: Basis>(design: &Design, basis: &B, seed: u64) {
         let x = random_input(design, &mut rng);
         let want = runtime_output(design, basis, &x);
         let got = traced.law.eval(&flat_input(&layout, &x));
-        // The traced program has no projection: compare u, z, α, τ.
-        for (j, (a, b)) in got.iter().zip(&want).enumerate() {
+        // The traced program has no projection: compare u, z, α, τ; then q.
+        assert_eq!(got.len(), layout.q_out() + layout.p);
+        for (j, (a, b)) in got[..layout.q_out()].iter().zip(&want).enumerate() {
             assert!(
                 rel_close(*a, *b, 1e-12, 1e-12),
                 "output {j}: traced {a} vs runtime {b}"
+            );
+        }
+        let mut q = vec![0.0; layout.p];
+        basis.eval(x.y, x.t, &mut q);
+        for (j, (a, b)) in got[layout.q_out()..].iter().zip(&q).enumerate() {
+            assert!(
+                rel_close(*a, *b, 1e-12, 1e-12),
+                "q_{}: traced {a} vs basis {b}",
+                j + 1
             );
         }
     }

@@ -36,7 +36,12 @@ const C: Syntax = Syntax {
     sincos: None,
 };
 
-fn body(program: &Program, input: &dyn Fn(usize) -> String, output: &str, indent: &str) -> String {
+fn body(
+    program: &Program,
+    input: &dyn Fn(usize) -> String,
+    output: &dyn Fn(usize) -> String,
+    indent: &str,
+) -> String {
     print_program(&C, program, input, output, indent)
 }
 
@@ -134,25 +139,29 @@ pub fn emit(model: &Model) -> CSource {
           static double arc_project(double th, double lo, double hi, int is_known, double r)\n{\n    \
           if (is_known || (th >= hi && r > 0.0) || (th <= lo && r < 0.0)) {\n        return 0.0;\n    }\n    \
           return r;\n}\n\n";
+    let q_out = l.q_out();
+    let law_output = |j: usize| {
+        if j < q_out {
+            format!("out[{j}]")
+        } else {
+            format!("q[{}]", j - q_out)
+        }
+    };
     let _ = write!(
         c,
-        "void {name}_eval(const double *in, double *out)\n{{\n    int j;\n{}    \
+        "/* The law, and q(y, t) (computed by it anyway: the step's psi input). */\n\
+         static void arc_law(const double *in, double *out, double *q)\n{{\n    int j;\n{}{}    \
          for (j = 0; j < {dim}; ++j) {{\n        \
          out[{td} + j] = arc_project(in[{th} + j], arc_theta_min[j], arc_theta_max[j], arc_known[j], arc_gamma[j] * out[{tau} + j]);\n    \
-         }}\n}}\n\n",
-        body(&model.traced.law, &law_input, "out", "    "),
+         }}\n}}\n\n\
+         void {name}_eval(const double *in, double *out)\n{{\n    double q[{qlen}];\n    arc_law(in, out, q);\n}}\n\n",
+        if p == 0 { "    (void)q;\n" } else { "" },
+        body(&model.traced.law, &law_input, &law_output, "    "),
         td = l.theta_dot(),
         th = l.theta(),
         tau = l.tau(),
+        qlen = p.max(1),
     );
-    if p > 0 {
-        let _ = write!(
-            c,
-            "/* q(y, t). */\nstatic void arc_basis(double t, double y, double *q)\n{{\n    \
-             const double ty[2] = {{t, y}};\n{}}}\n\n",
-            body(&model.traced.basis, &|k| format!("ty[{k}]"), "q", "    ")
-        );
-    }
     let _ = write!(
         c,
         "void {name}_init({name}_state *s)\n{{\n    int i;\n    \
@@ -169,7 +178,7 @@ pub fn emit(model: &Model) -> CSource {
     };
     let basis_call = if p > 0 {
         format!(
-            "    arc_basis(t, y, q);\n    for (j = 0; j < {p}; ++j) {{\n        if (!isfinite(q[j])) {{\n            return {up}_NONFINITE_BASIS;\n        }}\n    }}\n"
+            "    for (j = 0; j < {p}; ++j) {{\n        if (!isfinite(q[j])) {{\n            return {up}_NONFINITE_BASIS;\n        }}\n    }}\n"
         )
     } else {
         "    q[0] = 0.0;\n".to_string()
@@ -190,7 +199,7 @@ pub fn emit(model: &Model) -> CSource {
          for (i = 0; i <= {rho}; ++i) {{\n        in[{yr} + i] = yr[i];\n    }}\n    \
          if (!isfinite(t) || !isfinite(y)) {{\n        return {up}_NONFINITE_INPUT;\n    }}\n    \
          for (i = 0; i <= {rho}; ++i) {{\n        if (!isfinite(yr[i])) {{\n            return {up}_NONFINITE_INPUT;\n        }}\n    }}\n    \
-         {name}_eval(in, out);\n    \
+         arc_law(in, out, q);\n    \
          if (!isfinite(out[0])) {{\n        return {up}_NONFINITE_LAW;\n    }}\n    \
          for (j = 0; j < {dim}; ++j) {{\n        if (!isfinite(out[{td} + j])) {{\n            return {up}_NONFINITE_LAW;\n        }}\n    }}\n    \
          ua = out[0];\n{sat}{basis_call}    \

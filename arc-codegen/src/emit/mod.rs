@@ -211,13 +211,14 @@ fn sincos_pairs(program: &Program) -> (Vec<Option<usize>>, Vec<bool>) {
     (partner, skip)
 }
 
-/// The statements of `program`: one per instruction, then `output[j] = …`,
-/// each line prefixed by `indent`; input slot `k` is read as `input(k)`.
+/// The statements of `program`: one per instruction, then `output(j) = …`,
+/// each line prefixed by `indent`; input slot `k` is read as `input(k)`,
+/// output `j` written to the place `output(j)`.
 pub(crate) fn print_program(
     syntax: &Syntax,
     program: &Program,
     input: &dyn Fn(usize) -> String,
-    output: &str,
+    output: &dyn Fn(usize) -> String,
     indent: &str,
 ) -> String {
     let operand = |o: Operand| match o {
@@ -256,7 +257,7 @@ pub(crate) fn print_program(
         let _ = writeln!(s, "{indent}{}", (syntax.assign)(k, &rhs));
     }
     for (j, &o) in program.outputs.iter().enumerate() {
-        let _ = writeln!(s, "{indent}{output}[{j}] = {};", operand(o));
+        let _ = writeln!(s, "{indent}{} = {};", output(j), operand(o));
     }
     s
 }

@@ -29,7 +29,11 @@ const RUST: Syntax = Syntax {
     sincos: Some(|s, c, a| format!("(t[{s}], t[{c}]) = ::libm::sincos({a});")),
 };
 
-fn body(program: &Program, input: &dyn Fn(usize) -> String, output: &str) -> String {
+fn body(
+    program: &Program,
+    input: &dyn Fn(usize) -> String,
+    output: &dyn Fn(usize) -> String,
+) -> String {
     format!(
         "let mut t = [0.0f64; {}];\n{}",
         program.instrs.len(),
@@ -53,14 +57,6 @@ pub fn items(model: &Model) -> String {
         .iter()
         .map(|&k| if k { "true" } else { "false" })
         .collect();
-    let basis = if p > 0 {
-        format!(
-            "fn basis(t: f64, y: f64, q: &mut [f64; P]) {{ let ty = [t, y]; {} }}",
-            body(&model.traced.basis, &|k| format!("ty[{k}]"), "q")
-        )
-    } else {
-        "fn basis(_t: f64, _y: f64, _q: &mut [f64; P]) {}".to_string()
-    };
     let sat = match model.u_max {
         Some(m) => format!(
             "let u = if u_law > {m} {{ {m} }} else if u_law < -{m} {{ -{m} }} else {{ u_law }};",
@@ -70,7 +66,8 @@ pub fn items(model: &Model) -> String {
     };
     let runtime = model.traced.gains.is_some();
     let in_len = l.in_len();
-    let law = body(
+    let q_out = l.q_out();
+    let mut law = body(
         &model.traced.law,
         &|k| {
             if k < in_len {
@@ -79,8 +76,17 @@ pub fn items(model: &Model) -> String {
                 format!("gains[{}]", k - in_len)
             }
         },
-        "out",
+        &|j| {
+            if j < q_out {
+                format!("out[{j}]")
+            } else {
+                format!("q[{}]", j - q_out)
+            }
+        },
     );
+    if p == 0 {
+        law.push_str("let _ = q;\n");
+    }
     let t = Tunable::new(model, runtime);
     format!(
         r#"
@@ -109,9 +115,6 @@ const KNOWN: [bool; DIM_THETA] = [{known}];
 
 {eval}
 {tuning_items}
-/// `q(y, t)`.
-{basis}
-
 /// `Proj(Γτ)` for one component (`arc_core::theta::project`).
 fn project(th: f64, lo: f64, hi: f64, known: bool, r: f64) -> f64 {{
     if known || (th >= hi && r > 0.0) || (th <= lo && r < 0.0) {{ 0.0 }} else {{ r }}
@@ -197,14 +200,13 @@ impl Controller {{
             return Err(StepError::NonFiniteInput);
         }}
         let mut out = [0.0; OUT_LEN];
+        let mut q = [0.0; P];
         {eval_call}
         let u_law = out[0];
         if !u_law.is_finite() || out[{td}..].iter().any(|v| !v.is_finite()) {{
             return Err(StepError::NonFiniteLaw);
         }}
         {sat}
-        let mut q = [0.0; P];
-        basis(t, y, &mut q);
         if q.iter().any(|v| !v.is_finite()) {{
             return Err(StepError::NonFiniteBasis);
         }}
@@ -294,7 +296,7 @@ impl Tunable {
                 ctl_fields: "",
                 ctl_init: "",
                 ctl_methods: String::new(),
-                eval_call: "eval(&self.input(t, y, yr), &mut out);",
+                eval_call: "eval_q(&self.input(t, y, yr), &mut out, &mut q);",
                 lo_j: "THETA_MIN[j]",
                 hi_j: "THETA_MAX[j]",
             };
@@ -524,19 +526,25 @@ impl Tuning {{
     gains: [f64; GAINS_LEN],",
             ctl_init: ", gains: SPEC_GAINS",
             ctl_methods,
-            eval_call: "eval_with(&self.gains, &self.input(t, y, yr), &mut out);",
+            eval_call: "eval_with_q(&self.gains, &self.input(t, y, yr), &mut out, &mut q);",
             lo_j: "self.gains[THETA_MIN_AT + j]",
             hi_j: "self.gains[THETA_MAX_AT + j]",
         }
     }
 
-    /// `eval` (and `eval_with` for runtime gains).
+    /// `eval` (and `eval_with` for runtime gains), each through a private
+    /// `_q` variant that also returns `q(y, t)` (the step's ψ input).
     fn eval(&self, law: &str, td: usize, th: usize, tau: usize) -> String {
         if !self.runtime {
             return format!(
                 r#"
 /// The algebraic law at one instant (no state is advanced).
 pub fn eval(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
+    eval_q(inp, out, &mut [0.0; P])
+}}
+
+/// [`eval`], also writing `q(y, t)` (computed by the law anyway) into `q`.
+fn eval_q(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
     {law}
     for j in 0..DIM_THETA {{
         out[{td} + j] = project(inp[{th} + j], THETA_MIN[j], THETA_MAX[j], KNOWN[j], GAMMA[j] * out[{tau} + j]);
@@ -554,6 +562,11 @@ pub fn eval(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
 
 /// The algebraic law at one instant with the flat `gains` of [`Tuning::flat`].
 pub fn eval_with(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
+    eval_with_q(gains, inp, out, &mut [0.0; P])
+}}
+
+/// [`eval_with`], also writing `q(y, t)` (computed by the law anyway) into `q`.
+fn eval_with_q(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
     {law}
     for j in 0..DIM_THETA {{
         out[{td} + j] = project(inp[{th} + j], gains[THETA_MIN_AT + j], gains[THETA_MAX_AT + j], KNOWN[j], gains[GAMMA_AT + j] * out[{tau} + j]);

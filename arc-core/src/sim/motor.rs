@@ -291,24 +291,46 @@ impl Plant for LinearMotor {
     fn advance(&mut self, t: f64, h: f64, u: f64, substeps: usize) {
         let n = substeps.max(1);
         let dt = h / n as f64;
-        let (mut y, mut v) = (self.y, self.v);
-        let w = |s: f64| u + self.disturbance.as_ref().map_or(0.0, |f| f(s));
-        let base = self.expansion(y);
+        let base = self.expansion(self.y);
+        let state = (self.y, self.v);
+        // Without a disturbance the input is the constant `u` over the sample
+        // (a separate instance of the loop, with nothing to call per stage).
+        (self.y, self.v) = match &self.disturbance {
+            None => self.rk4(state, t, dt, n, |_| u, &base),
+            Some(d) => self.rk4(state, t, dt, n, |s| u + d(s), &base),
+        };
+    }
+}
+
+impl LinearMotor {
+    /// `n` classical RK4 steps of `dt` from `(y, v)` at `t` with the input
+    /// `w(s)` (V) and this sample's cogging expansion.
+    #[inline(always)]
+    fn rk4(
+        &self,
+        (mut y, mut v): (f64, f64),
+        t: f64,
+        dt: f64,
+        n: usize,
+        w: impl Fn(f64) -> f64,
+        base: &Expansion,
+    ) -> (f64, f64) {
+        let half = 0.5 * dt;
+        let sixth = dt / 6.0;
         for k in 0..n {
             let tk = t + k as f64 * dt;
-            let (w1, w2, w4) = (w(tk), w(tk + 0.5 * dt), w(tk + dt));
-            let a1 = self.accel(y, v, w1, &base);
-            let (y2, v2) = (y + 0.5 * dt * v, v + 0.5 * dt * a1);
-            let a2 = self.accel(y2, v2, w2, &base);
-            let (y3, v3) = (y + 0.5 * dt * v2, v + 0.5 * dt * a2);
-            let a3 = self.accel(y3, v3, w2, &base);
+            let (w1, w2, w4) = (w(tk), w(tk + half), w(tk + dt));
+            let a1 = self.accel(y, v, w1, base);
+            let (y2, v2) = (y + half * v, v + half * a1);
+            let a2 = self.accel(y2, v2, w2, base);
+            let (y3, v3) = (y + half * v2, v + half * a2);
+            let a3 = self.accel(y3, v3, w2, base);
             let (y4, v4) = (y + dt * v3, v + dt * a3);
-            let a4 = self.accel(y4, v4, w4, &base);
-            y += dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
-            v += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+            let a4 = self.accel(y4, v4, w4, base);
+            y += sixth * (v + 2.0 * v2 + 2.0 * v3 + v4);
+            v += sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
         }
-        self.y = y;
-        self.v = v;
+        (y, v)
     }
 }
 

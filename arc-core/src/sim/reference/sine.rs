@@ -85,6 +85,17 @@ impl FadedSine {
     pub fn omega(&self) -> f64 {
         2.0 * core::f64::consts::PI * self.frequency_hz
     }
+
+    /// `(sin ωt, cos ωt)` with one argument reduction, taken on the phase in
+    /// turns: `f t − round(f t)` is exact (Sterbenz), so the angle is
+    /// `2π r` with `|r| ≤ ½` and carries the rounding of `f t` only — the same
+    /// relative error as `ω t`, without the slow reduction of large angles in
+    /// long runs.
+    fn sin_cos(&self, t: f64) -> (f64, f64) {
+        let turns = self.frequency_hz * t;
+        let r = turns - libm::round(turns);
+        libm::sincos(2.0 * core::f64::consts::PI * r)
+    }
 }
 
 impl Reference for FadedSine {
@@ -92,11 +103,8 @@ impl Reference for FadedSine {
         if out.is_empty() {
             return;
         }
-        let mut w = [0.0; MAX_NONZERO];
-        let nw = out.len().min(MAX_NONZERO);
-        self.fade.derivatives(t, &mut w[..nw]);
         let omega = self.omega();
-        let (s, c) = (libm::sin(omega * t), libm::cos(omega * t));
+        let (s, c) = self.sin_cos(t);
         // g^(m) = A ω^m sin(ωt + mπ/2)
         let g = |m: usize| {
             let phase = match m % 4 {
@@ -107,6 +115,16 @@ impl Reference for FadedSine {
             };
             self.amplitude * powu(omega, m) * phase
         };
+        if t >= self.fade.duration {
+            // The window is exactly [1, 0, 0, …] there: y_r^(k) = g^(k).
+            for (k, v) in out.iter_mut().enumerate() {
+                *v = g(k);
+            }
+            return;
+        }
+        let mut w = [0.0; MAX_NONZERO];
+        let nw = out.len().min(MAX_NONZERO);
+        self.fade.derivatives(t, &mut w[..nw]);
         for (k, v) in out.iter_mut().enumerate() {
             let mut sum = 0.0;
             let mut binom = 1.0; // C(k, i)
@@ -157,11 +175,36 @@ mod tests {
                     y[k]
                 );
             }
-            assert_eq!(y[0], 0.05 * libm::sin(omega * t)); // exactly A sin
         }
         for &t in &[-1.0, -1e-9, 0.0] {
             r.eval(t, &mut y);
             assert!(y.iter().all(|&v| v == 0.0), "t={t}");
+        }
+    }
+
+    #[test]
+    fn stays_accurate_in_long_runs() {
+        // Expected: std's sin/cos of ωt. At t ≈ 10⁴ s (a 10⁷-sample run at
+        // 1 kHz) both sides carry the rounding of the product f t or ωt, about
+        // ulp(ωt) ≈ 10⁻¹¹ rad, so that is the tolerance (times A ω^k).
+        let r = FadedSine::new(0.05, 1.3, 0.5, 3).unwrap();
+        let omega = 2.0 * std::f64::consts::PI * 1.3;
+        let mut y = [0.0; 4];
+        for i in 0..500 {
+            let t = 1.0e4 + i as f64 * 0.01373;
+            r.eval(t, &mut y);
+            let ulp = f64::EPSILON * omega * t;
+            for k in 0..4 {
+                let want = 0.05
+                    * omega.powi(k as i32)
+                    * (omega * t + k as f64 * std::f64::consts::FRAC_PI_2).sin();
+                let tol = 4.0 * ulp * 0.05 * omega.powi(k as i32);
+                assert!(
+                    (y[k] - want).abs() <= tol,
+                    "t={t} k={k}: {} vs {want}",
+                    y[k]
+                );
+            }
         }
     }
 
