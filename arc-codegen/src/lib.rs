@@ -5,9 +5,11 @@
 //! [`graph`] printed as Rust or C99) and the `arc` command-line tool.
 #![warn(missing_docs)]
 
+pub mod assist;
 pub mod check;
 pub mod emit;
 pub mod eval_io;
+pub mod excite;
 pub mod expr;
 pub mod gen_cmd;
 pub use arc_graph as graph;

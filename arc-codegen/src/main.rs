@@ -13,6 +13,8 @@ use std::io::{Read, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
+use arc_codegen::assist::kappa::NominalRun;
+use arc_codegen::assist::{self, AssistOptions};
 use arc_codegen::gen_cmd::{self, GenOptions, Lang};
 use arc_codegen::sim_cmd::{self, ReferenceChoice, SimOptions};
 use arc_codegen::trace::TuningInputs;
@@ -42,6 +44,11 @@ fn emit(text: &str) -> Result<(), ExitCode> {
 
 const USAGE: &str = "usage:
   arc check SPEC [--strict]   validate SPEC and print dimensions, θ table, observer and Theorem 1 condition
+      [--sample-time TS [--delta-bar D] [--duration S (2)] [--quantum Q (0)] [--no-suggest]
+       [reference options as for arc sim]]
+                              with TS: Theorem 1's bounds (57) for |Δ̄_1| ≤ D, the sampled-loop
+                              check of κ_i along a nominal run, and a suggested gain set (TOML)
+                              when it fails (--strict: a failed check is an error)
   arc eval SPEC STATE         evaluate the control law at STATE (one JSON object or JSON Lines; '-' = stdin)
   arc sim SPEC [options]      simulate SPEC's controller against its plant (true θ from
                               [simulation] theta_true or --theta-true) and write metrics.json,
@@ -58,6 +65,84 @@ const USAGE: &str = "usage:
                               gains and bounds a run-time `Tuning` (default: baked in)
   arc help                    this text";
 
+/// The reference flags shared by `arc sim` and `arc check --sample-time`.
+struct ReferenceFlags {
+    p2p: bool,
+    amp: f64,
+    freq: f64,
+    fade: f64,
+    dist: f64,
+    vmax: f64,
+    amax: f64,
+    jerk: f64,
+    dwell: f64,
+}
+
+impl Default for ReferenceFlags {
+    fn default() -> Self {
+        Self {
+            p2p: false,
+            amp: 0.05,
+            freq: 1.0,
+            fade: 0.5,
+            dist: 0.4,
+            vmax: 1.0,
+            amax: 12.0,
+            jerk: 600.0,
+            dwell: 0.5,
+        }
+    }
+}
+
+fn number(flag: &str, v: &str) -> Result<f64, String> {
+    v.parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| format!("{flag}: `{v}` is not a finite number"))
+}
+
+impl ReferenceFlags {
+    /// Take `flag` if it is a reference flag (`Ok(false)` otherwise).
+    fn take(&mut self, flag: &str, value: &str) -> Result<bool, String> {
+        let num = |v: &str| number(flag, v);
+        match flag {
+            "--reference" => match value {
+                "sine" => self.p2p = false,
+                "p2p" => self.p2p = true,
+                other => return Err(format!("--reference: `{other}` is not sine or p2p")),
+            },
+            "--amplitude" => self.amp = num(value)?,
+            "--frequency" => self.freq = num(value)?,
+            "--fade" => self.fade = num(value)?,
+            "--distance" => self.dist = num(value)?,
+            "--v-max" => self.vmax = num(value)?,
+            "--a-max" => self.amax = num(value)?,
+            "--jerk" => self.jerk = num(value)?,
+            "--dwell" => self.dwell = num(value)?,
+            _ => return Ok(false),
+        }
+        Ok(true)
+    }
+
+    fn choice(&self) -> ReferenceChoice {
+        if self.p2p {
+            ReferenceChoice::PointToPoint {
+                distance: self.dist,
+                v_max: self.vmax,
+                a_max: self.amax,
+                jerk: self.jerk,
+                dwell: self.dwell,
+            }
+        } else {
+            ReferenceChoice::Sine {
+                amplitude: self.amp,
+                frequency: self.freq,
+                fade: self.fade,
+            }
+        }
+    }
+}
+
 fn load(path: &str) -> Result<Spec, ExitCode> {
     Spec::from_path(Path::new(path)).map_err(|e| {
         report!("error: {e}");
@@ -67,18 +152,49 @@ fn load(path: &str) -> Result<Spec, ExitCode> {
 
 fn cmd_check(args: &[String]) -> ExitCode {
     let strict = args.iter().any(|a| a == "--strict");
-    let files: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
-    if let Some(bad) = args
+    let no_suggest = args.iter().any(|a| a == "--no-suggest");
+    let rest: Vec<String> = args
         .iter()
-        .find(|a| a.starts_with("--") && *a != "--strict")
-    {
-        report!("error: unknown option {bad}\n{USAGE}");
-        return ExitCode::from(2);
-    }
-    let [file] = files.as_slice() else {
-        report!("error: arc check takes one SPEC\n{USAGE}");
+        .filter(|a| *a != "--strict" && *a != "--no-suggest")
+        .cloned()
+        .collect();
+    let Some(file) = rest.first().filter(|a| !a.starts_with("--")) else {
+        report!("error: arc check takes a SPEC first\n{USAGE}");
         return ExitCode::from(2);
     };
+    let pairs = match flag_pairs(&rest[1..]) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let mut refs = ReferenceFlags::default();
+    let (mut ts, mut delta_bar, mut duration, mut quantum) = (None, 0.0, 2.0, 0.0);
+    for (flag, value) in &pairs {
+        let r: Result<(), String> = (|| {
+            if refs.take(flag, value)? {
+                return Ok(());
+            }
+            match flag.as_str() {
+                "--sample-time" => ts = Some(number(flag, value)?),
+                "--delta-bar" => delta_bar = number(flag, value)?,
+                "--duration" => duration = number(flag, value)?,
+                "--quantum" => quantum = number(flag, value)?,
+                other => return Err(format!("unknown option {other}")),
+            }
+            Ok(())
+        })();
+        if let Err(e) = r {
+            report!("error: {e}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    }
+    if delta_bar < 0.0 {
+        report!("error: --delta-bar: {delta_bar} must be ≥ 0");
+        return ExitCode::from(2);
+    }
+    if let Some(t) = ts.filter(|t| *t <= 0.0) {
+        report!("error: --sample-time: {t} must be > 0");
+        return ExitCode::from(2);
+    }
     let spec = match load(file) {
         Ok(s) => s,
         Err(code) => return code,
@@ -95,6 +211,36 @@ fn cmd_check(args: &[String]) -> ExitCode {
         report!(
             "warning: Theorem 1's gain condition fails: the guarantees of Theorem 1 do not apply"
         );
+    }
+    if let Some(sample_time) = ts {
+        let o = AssistOptions {
+            run: NominalRun {
+                reference: refs.choice(),
+                duration,
+                sample_time,
+                quantum,
+                substeps: 10,
+            },
+            delta_bar,
+            suggest: !no_suggest,
+        };
+        match assist::report(&spec, &o) {
+            Ok(a) => {
+                if let Err(code) = emit(&format!("\n{}", a.text)) {
+                    return code;
+                }
+                if !a.check.passes() {
+                    report!("warning: the sampled-loop check fails at T_s = {sample_time} s (see the steps marked WARN)");
+                    if strict {
+                        return ExitCode::from(1);
+                    }
+                }
+            }
+            Err(e) => {
+                report!("error: {file}: {e}");
+                return ExitCode::from(1);
+            }
+        }
     }
     ExitCode::SUCCESS
 }

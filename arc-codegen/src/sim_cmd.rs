@@ -92,30 +92,9 @@ pub struct SimReport {
     pub files: Vec<PathBuf>,
 }
 
-/// Run the simulation and write the report files.
-pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
-    let d = &spec.design;
-    let rho = d.rho();
-    let theta = opts
-        .theta_true
-        .clone()
-        .or_else(|| spec.theta_true.clone())
-        .ok_or("no true θ: give [simulation] theta_true in the spec or --theta-true a,b,…")?;
-    if theta.len() != d.dim_theta() {
-        return Err(format!(
-            "--theta-true: expected {} entries (dim θ), found {}",
-            d.dim_theta(),
-            theta.len()
-        ));
-    }
-    let ts = opts
-        .sample_time
-        .or(spec.sample_time)
-        .ok_or("no sample time: give [controller] sample_time in the spec or --sample-time")?;
-    let mut ctl =
-        Controller::new(*d, spec.basis.clone(), ts, spec.u_max).map_err(|e| e.to_string())?;
-    let mut plant = ClassPlant::new(d, &theta, spec.basis.clone());
-    let reference: Box<dyn Reference> = match opts.reference {
+/// The reference `choice` for a plant of relative degree `rho` (ρ derivatives).
+pub fn build_reference(choice: &ReferenceChoice, rho: usize) -> Result<Box<dyn Reference>, String> {
+    Ok(match *choice {
         ReferenceChoice::Sine {
             amplitude,
             frequency,
@@ -149,7 +128,33 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         } => Box::new(
             SmoothMove::new(0.0, distance, v_max, a_max, dwell, rho).map_err(|e| e.to_string())?,
         ),
-    };
+    })
+}
+
+/// Run the simulation and write the report files.
+pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
+    let d = &spec.design;
+    let rho = d.rho();
+    let theta = opts
+        .theta_true
+        .clone()
+        .or_else(|| spec.theta_true.clone())
+        .ok_or("no true θ: give [simulation] theta_true in the spec or --theta-true a,b,…")?;
+    if theta.len() != d.dim_theta() {
+        return Err(format!(
+            "--theta-true: expected {} entries (dim θ), found {}",
+            d.dim_theta(),
+            theta.len()
+        ));
+    }
+    let ts = opts
+        .sample_time
+        .or(spec.sample_time)
+        .ok_or("no sample time: give [controller] sample_time in the spec or --sample-time")?;
+    let mut ctl =
+        Controller::new(*d, spec.basis.clone(), ts, spec.u_max).map_err(|e| e.to_string())?;
+    let mut plant = ClassPlant::new(d, &theta, spec.basis.clone());
+    let reference = build_reference(&opts.reference, rho)?;
     let cfg = SimConfig {
         duration: opts.duration,
         sample_time: ts,
