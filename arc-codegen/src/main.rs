@@ -15,8 +15,10 @@ use std::process::ExitCode;
 
 use arc_codegen::assist::kappa::NominalRun;
 use arc_codegen::assist::{self, AssistOptions};
+use arc_codegen::excite::Excitation;
 use arc_codegen::gen_cmd::{self, GenOptions, Lang};
-use arc_codegen::sim_cmd::{self, ReferenceChoice, SimOptions};
+use arc_codegen::identify::{self, data::Data, Hold, IdentifyOptions};
+use arc_codegen::sim_cmd::{self, PlantChoice, ReferenceChoice, SimOptions};
 use arc_codegen::trace::TuningInputs;
 use arc_codegen::{check, eval_io, spec::Spec};
 
@@ -58,6 +60,16 @@ const USAGE: &str = "usage:
       --distance D (0.4)      --v-max V (1)       --a-max A (12)        --jerk J (600)   --dwell S (0.5)
       --sample-time TS        --substeps N (10)   --quantum Q (0)       --theta-true a,b,...
       --out DIR (target/arc_sim)
+      --plant class|motor     the class plant with θ_true (default) or the realistic linear motor
+      --excite chirp|prbs     add an excitation to u: --excite-amplitude A (1) --excite-f0 HZ (1)
+                              --excite-f1 HZ (50; PRBS bit time 1/(2·f1))
+      --record FILE.csv       write t,u,y (applied u, measured y) of every sample for arc identify
+  arc identify SPEC DATA.csv  least-squares θ from a recorded run (columns t,u,y) through the
+                              controller's K-filters; prints θ̂, σ and a TOML [adaptation] fragment
+      --skip S (10 observer time constants)
+      --hold linear|linear:M|zoh  y between samples: linear in M sub-steps (4), or held as the controller does
+      --sigmas K (5)  --margin F (0.25): bounds θ̂ ± max(Kσ, F|θ̂|, F·max|θ̂ of its group|)
+      --out FILE.toml         also write the fragment there
   arc gen --lang rust|c SPEC --out DIR [--sample-time TS] [--name NAME] [--tuning baked|runtime]
                               generate the controller as a no_std Rust module (NAME.rs) or
                               C99 (NAME.h, NAME.c); TS defaults to [controller] sample_time,
@@ -427,35 +439,21 @@ fn cmd_sim(args: &[String]) -> ExitCode {
         Err(code) => return code,
     };
     let mut o = SimOptions::default();
-    let (mut amp, mut freq, mut fade) = (0.05, 1.0, 0.5);
-    let (mut dist, mut vmax, mut amax, mut jerk, mut dwell) = (0.4, 1.0, 12.0, 600.0, 0.5);
-    let mut p2p = false;
+    let mut refs = ReferenceFlags::default();
+    let (mut excite, mut ex_amp, mut ex_f0, mut ex_f1) = (None::<String>, 1.0, 1.0, 50.0);
     let pairs = match flag_pairs(&args[1..]) {
         Ok(p) => p,
         Err(code) => return code,
     };
     for (flag, value) in &pairs {
-        let num = |v: &str| {
-            v.parse::<f64>()
-                .map_err(|_| format!("{flag}: `{v}` is not a number"))
-        };
+        let num = |v: &str| number(flag, v);
         let r: Result<(), String> = (|| {
+            if refs.take(flag, value)? {
+                return Ok(());
+            }
             match flag.as_str() {
-                "--reference" => match value.as_str() {
-                    "sine" => p2p = false,
-                    "p2p" => p2p = true,
-                    other => return Err(format!("--reference: `{other}` is not sine or p2p")),
-                },
                 "--duration" => o.duration = num(value)?,
                 "--eval-from" => o.eval_from = num(value)?,
-                "--amplitude" => amp = num(value)?,
-                "--frequency" => freq = num(value)?,
-                "--fade" => fade = num(value)?,
-                "--distance" => dist = num(value)?,
-                "--v-max" => vmax = num(value)?,
-                "--a-max" => amax = num(value)?,
-                "--jerk" => jerk = num(value)?,
-                "--dwell" => dwell = num(value)?,
                 "--sample-time" => o.sample_time = Some(num(value)?),
                 "--substeps" => {
                     o.substeps = value
@@ -472,6 +470,21 @@ fn cmd_sim(args: &[String]) -> ExitCode {
                     )
                 }
                 "--out" => o.out = value.into(),
+                "--plant" => {
+                    o.plant = match value.as_str() {
+                        "class" => PlantChoice::Class,
+                        "motor" => PlantChoice::Motor,
+                        other => return Err(format!("--plant: `{other}` is not class or motor")),
+                    }
+                }
+                "--excite" => match value.as_str() {
+                    "chirp" | "prbs" => excite = Some(value.clone()),
+                    other => return Err(format!("--excite: `{other}` is not chirp or prbs")),
+                },
+                "--excite-amplitude" => ex_amp = num(value)?,
+                "--excite-f0" => ex_f0 = num(value)?,
+                "--excite-f1" => ex_f1 = num(value)?,
+                "--record" => o.record = Some(value.into()),
                 other => return Err(format!("unknown option {other}")),
             }
             Ok(())
@@ -481,21 +494,26 @@ fn cmd_sim(args: &[String]) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    o.reference = if p2p {
-        ReferenceChoice::PointToPoint {
-            distance: dist,
-            v_max: vmax,
-            a_max: amax,
-            jerk,
-            dwell,
+    if !(ex_amp >= 0.0 && ex_f0 >= 0.0 && ex_f1 > 0.0) {
+        report!("error: --excite-amplitude and --excite-f0 must be ≥ 0 and --excite-f1 > 0");
+        return ExitCode::from(2);
+    }
+    o.excite = excite.map(|kind| {
+        if kind == "prbs" {
+            Excitation::Prbs {
+                amplitude: ex_amp,
+                bit_time: 0.5 / ex_f1,
+            }
+        } else {
+            Excitation::Chirp {
+                amplitude: ex_amp,
+                f0: ex_f0,
+                f1: ex_f1,
+                duration: o.duration,
+            }
         }
-    } else {
-        ReferenceChoice::Sine {
-            amplitude: amp,
-            frequency: freq,
-            fade,
-        }
-    };
+    });
+    o.reference = refs.choice();
     match sim_cmd::run(&spec, &o) {
         Ok(report) => {
             let m = &report.metrics;
@@ -524,12 +542,105 @@ fn cmd_sim(args: &[String]) -> ExitCode {
     }
 }
 
+fn cmd_identify(args: &[String]) -> ExitCode {
+    let (Some(spec_path), Some(data_path)) = (
+        args.first().filter(|a| !a.starts_with("--")),
+        args.get(1).filter(|a| !a.starts_with("--")),
+    ) else {
+        report!("error: arc identify takes SPEC and DATA.csv\n{USAGE}");
+        return ExitCode::from(2);
+    };
+    let pairs = match flag_pairs(&args[2..]) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let mut o = IdentifyOptions::default();
+    let mut out = None;
+    for (flag, value) in &pairs {
+        let r: Result<(), String> = (|| {
+            match flag.as_str() {
+                "--skip" => o.skip = Some(number(flag, value)?),
+                "--sigmas" => o.sigmas = number(flag, value)?,
+                "--margin" => o.margin = number(flag, value)?,
+                "--hold" => {
+                    o.hold = match value.as_str() {
+                        "zoh" => Hold::Zoh,
+                        "linear" => Hold::Linear { substeps: 4 },
+                        other => match other.strip_prefix("linear:").map(str::parse::<usize>) {
+                            Some(Ok(m)) if m >= 1 => Hold::Linear { substeps: m },
+                            _ => {
+                                return Err(format!(
+                                    "--hold: `{other}` is not zoh, linear or linear:M (M ≥ 1)"
+                                ))
+                            }
+                        },
+                    }
+                }
+                "--out" => out = Some(value.clone()),
+                other => return Err(format!("unknown option {other}")),
+            }
+            Ok(())
+        })();
+        if let Err(e) = r {
+            report!("error: {e}\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    }
+    let spec = match load(spec_path) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let t0 = std::time::Instant::now();
+    let text = match std::fs::read_to_string(data_path) {
+        Ok(t) => t,
+        Err(e) => {
+            report!("error: cannot read {data_path}: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let data = match Data::parse(&text) {
+        Ok(d) => d,
+        Err(e) => {
+            report!("error: {data_path}: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    drop(text);
+    let t_parse = t0.elapsed().as_secs_f64();
+    let id = match identify::identify(&spec, &data, &o) {
+        Ok(id) => id,
+        Err(e) => {
+            report!("error: {data_path}: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let t_all = t0.elapsed().as_secs_f64();
+    let mut text = identify::report_text(&spec, &id);
+    text.push_str(&format!(
+        "# time: read+parse {:.3} s, filters+QR {:.3} s\n",
+        t_parse,
+        t_all - t_parse
+    ));
+    if let Some(path) = &out {
+        if let Err(e) = std::fs::write(path, identify::toml_fragment(&spec, &id)) {
+            report!("error: {path}: {e}");
+            return ExitCode::from(1);
+        }
+        text.push_str(&format!("wrote {path}\n"));
+    }
+    match emit(&text) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(code) => code,
+    }
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("check") => cmd_check(&args[1..]),
         Some("eval") => cmd_eval(&args[1..]),
         Some("sim") => cmd_sim(&args[1..]),
+        Some("identify") => cmd_identify(&args[1..]),
         Some("gen") => cmd_gen(&args[1..]),
         Some("help" | "--help" | "-h") => match emit(&format!("{USAGE}\n")) {
             Ok(()) => ExitCode::SUCCESS,

@@ -6,10 +6,14 @@
 use std::path::{Path, PathBuf};
 
 use arc_core::sim::reference::{FadedSine, Reference, SCurve, SCurveSpec, SmoothMove};
-use arc_core::sim::{simulate, ClassPlant, Metrics, SimConfig, Trace};
+use arc_core::sim::{
+    quantise, simulate, ClassPlant, LinearMotor, Metrics, MotorParams, Plant, SampledController,
+    SimConfig, Trace,
+};
 use arc_core::theta::param_name;
 use arc_core::Controller;
 
+use crate::excite::{write_csv, Excitation, Excited, Signal};
 use crate::report::svg::{Figure, Panel, Series};
 use crate::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
 use crate::spec::Spec;
@@ -61,6 +65,23 @@ pub struct SimOptions {
     pub theta_true: Option<Vec<f64>>,
     /// Output directory.
     pub out: PathBuf,
+    /// An excitation added to the controller's output (for identification runs).
+    pub excite: Option<Excitation>,
+    /// Write the recorded `t,u,y` of every sample to this CSV file.
+    pub record: Option<PathBuf>,
+    /// The simulated plant.
+    pub plant: PlantChoice,
+}
+
+/// Which plant `arc sim` runs against.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlantChoice {
+    /// The plant of the class in observer form with θ_true (exactly the design model).
+    Class,
+    /// The realistic linear motor of DESIGN.md §5 ([`LinearMotor`] with its
+    /// defaults: Coulomb friction, an unmodelled 5th cogging harmonic); needs a
+    /// spec of the motor's shape (n = 2, m = 0, p = 4). θ_true is then the motor's.
+    Motor,
 }
 
 impl Default for SimOptions {
@@ -78,6 +99,9 @@ impl Default for SimOptions {
             quantum: 0.0,
             theta_true: None,
             out: PathBuf::from("target/arc_sim"),
+            excite: None,
+            record: None,
+            plant: PlantChoice::Class,
         }
     }
 }
@@ -135,11 +159,25 @@ pub fn build_reference(choice: &ReferenceChoice, rho: usize) -> Result<Box<dyn R
 pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     let d = &spec.design;
     let rho = d.rho();
-    let theta = opts
-        .theta_true
-        .clone()
-        .or_else(|| spec.theta_true.clone())
-        .ok_or("no true θ: give [simulation] theta_true in the spec or --theta-true a,b,…")?;
+    let motor = MotorParams::default();
+    let theta = match opts.plant {
+        PlantChoice::Motor => {
+            if (d.n(), d.m(), d.p()) != (2, 0, 4) {
+                return Err(format!(
+                    "--plant motor needs a spec of the motor's shape (n = 2, m = 0, p = 4), not n = {}, m = {}, p = {}",
+                    d.n(),
+                    d.m(),
+                    d.p()
+                ));
+            }
+            motor.theta_true().to_vec()
+        }
+        PlantChoice::Class => opts
+            .theta_true
+            .clone()
+            .or_else(|| spec.theta_true.clone())
+            .ok_or("no true θ: give [simulation] theta_true in the spec or --theta-true a,b,…")?,
+    };
     if theta.len() != d.dim_theta() {
         return Err(format!(
             "--theta-true: expected {} entries (dim θ), found {}",
@@ -151,9 +189,17 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         .sample_time
         .or(spec.sample_time)
         .ok_or("no sample time: give [controller] sample_time in the spec or --sample-time")?;
-    let mut ctl =
-        Controller::new(*d, spec.basis.clone(), ts, spec.u_max).map_err(|e| e.to_string())?;
-    let mut plant = ClassPlant::new(d, &theta, spec.basis.clone());
+    // With an excitation the limit is applied after e(t) is added (by `Excited`).
+    let ctl_limit = if opts.excite.is_some() {
+        None
+    } else {
+        spec.u_max
+    };
+    let ctl = Controller::new(*d, spec.basis.clone(), ts, ctl_limit).map_err(|e| e.to_string())?;
+    let mut plant: Box<dyn Plant> = match opts.plant {
+        PlantChoice::Class => Box::new(ClassPlant::new(d, &theta, spec.basis.clone())),
+        PlantChoice::Motor => Box::new(LinearMotor::new(motor)),
+    };
     let reference = build_reference(&opts.reference, rho)?;
     let cfg = SimConfig {
         duration: opts.duration,
@@ -163,11 +209,24 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         rho,
         record_every: 1,
     };
-    let trace =
-        simulate(&mut ctl, &mut plant, reference.as_ref(), &cfg).map_err(|e| e.to_string())?;
+    let mut ctl: Box<dyn SampledController> = match &opts.excite {
+        Some(e) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
+        None => Box::new(ctl),
+    };
+    let trace = simulate(ctl.as_mut(), plant.as_mut(), reference.as_ref(), &cfg)
+        .map_err(|e| e.to_string())?;
     let metrics = Metrics::of(&trace, opts.eval_from, opts.duration);
     std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
-    let files = write_report(spec, opts, &trace, &metrics, &theta).map_err(|e| e.to_string())?;
+    let mut files =
+        write_report(spec, opts, &trace, &metrics, &theta).map_err(|e| e.to_string())?;
+    if let Some(path) = &opts.record {
+        // The applied u and the measured (quantised) y of every sample.
+        let rows: Vec<[f64; 3]> = (0..trace.t.len())
+            .map(|k| [trace.t[k], trace.u[k], quantise(trace.y[k], opts.quantum)])
+            .collect();
+        write_csv(path, &rows).map_err(|e| format!("{}: {e}", path.display()))?;
+        files.push(path.clone());
+    }
     Ok(SimReport {
         trace,
         metrics,

@@ -116,7 +116,8 @@ pub enum SimError {
     },
 }
 
-fn quantise(y: f64, q: f64) -> f64 {
+/// The encoder model: `y` rounded to a multiple of `q` (`q = 0`: exact).
+pub fn quantise(y: f64, q: f64) -> f64 {
     if q > 0.0 {
         q * (y / q).round()
     } else {

@@ -15,7 +15,9 @@ mod pid;
 mod plant;
 pub mod reference;
 
-pub use driver::{simulate, ControlSample, SampledController, SimConfig, SimError, Trace};
+pub use driver::{
+    quantise, simulate, ControlSample, SampledController, SimConfig, SimError, Trace,
+};
 pub use metrics::Metrics;
 pub use motor::{Harmonic, LinearMotor, MotorParams};
 pub use parallel::run_parallel;

@@ -36,7 +36,7 @@ mod regressor;
 
 pub use dispatch::{eval_stage, eval_stage_with, stage_jet, Jet};
 pub use input::StageInput;
-pub use regressor::Regressor;
+pub use regressor::{output_regressor, Regressor};
 
 use crate::limits::MAX_THETA;
 use crate::{Basis, Design, Scalar, Tuning};

@@ -66,3 +66,46 @@ impl<S: Scalar> Regressor<S> {
         acc
     }
 }
+
+/// The first-component (output) form of the K-filter parametrisation:
+///
+/// ```text
+/// y = ξ_n,1 + θᵀω⁽¹⁾ + ε_1,
+/// ω⁽¹⁾ = [ξ_(n−1),1, …, ξ_0,1, v_m,1, …, v_0,1, ψ_1,1, …, ψ_p,1]
+/// ```
+///
+/// (first components, 1-based; unlike ω no `y` is added: `x_1 = y` itself is
+/// the state estimated by `x̂ = ξ_n + Σ θ_r (filter)_r`, and `ε_1` is the first
+/// component of the observer error, which decays with the observer poles when
+/// the plant is exactly in the class). It involves no derivative of `y`, so it
+/// is the linear regression batch identification uses.
+///
+/// Writes `ω⁽¹⁾` (dim θ entries) into `omega1` and returns `ξ_n,1`.
+///
+/// # Panics
+/// If `omega1` has fewer than dim θ entries.
+pub fn output_regressor<S: Scalar>(design: &Design, x: &StageInput<S>, omega1: &mut [S]) -> S {
+    let (n, m) = (design.n, design.m);
+    let k = &design.k[..n];
+    let zero = S::zero();
+    let mut a = x.eta;
+    let mut b = [zero; MAX_N];
+    for i in 0..n {
+        omega1[n - 1 - i] = a[0];
+        a0_mul(k, &a[..n], &mut b[..n]);
+        a = b;
+    }
+    let xi_n1 = -a[0];
+    let mut v = x.lambda;
+    for i in 0..=m {
+        omega1[n + m - i] = v[0];
+        if i < m {
+            a0_mul(k, &v[..n], &mut b[..n]);
+            v = b;
+        }
+    }
+    for j in 0..design.p {
+        omega1[n + m + 1 + j] = x.psi[j * n];
+    }
+    xi_n1
+}
