@@ -1,5 +1,6 @@
 //! Cross-crate tests (one binary: one link step).
 
+mod assist;
 mod bad_specs;
 mod closed_loop;
 mod common;
@@ -9,6 +10,7 @@ mod generated;
 mod generated_c;
 mod generated_rust;
 mod generated_tuning;
+mod identify;
 mod motor_closed_form;
 mod motor_closed_form_checks;
 mod motor_law;

@@ -246,7 +246,8 @@ pub fn identify(
 }
 
 fn list(v: &[f64]) -> String {
-    let items: Vec<String> = v.iter().map(|x| format!("{x:.6e}")).collect();
+    // Shortest round-trip form: pasting the fragment reproduces θ̂ exactly.
+    let items: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
     format!("[{}]", items.join(", "))
 }
 
