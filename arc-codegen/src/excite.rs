@@ -47,8 +47,13 @@ pub enum Excitation {
     },
 }
 
-/// The PRBS bit `k` (x³¹ + x²⁸ + 1, seed 1): a pure function of `k`, cheap
-/// enough for sequential use through [`Signal`].
+/// The PRBS register (x³¹ + x²⁸ + 1, seed [`PRBS_SEED`]), stepped forward to
+/// the bit index asked for through [`Signal`].
+/// A dense seed: from seed 1 a sparse trinomial LFSR puts out a long run of
+/// one sign first (mean −0.65 over the first 640 bits), which starves a short
+/// run of excitation.
+pub const PRBS_SEED: u32 = 0x2545_F491;
+
 struct Lfsr {
     state: u32,
     index: u64,
@@ -73,7 +78,10 @@ impl Signal {
     pub fn new(kind: Excitation) -> Self {
         Self {
             kind,
-            lfsr: Lfsr { state: 1, index: 0 },
+            lfsr: Lfsr {
+                state: PRBS_SEED,
+                index: 0,
+            },
         }
     }
 
@@ -180,8 +188,14 @@ mod tests {
         });
         let mean: f64 = (0..10_000).map(|k| s.at(k as f64 + 0.5)).sum::<f64>() / 1e4;
         assert!(mean.abs() < 0.05, "{mean}");
-        // The chirp's instantaneous frequency f0 + (f1 − f0) t/T: zero crossings
-        // near t = T are spaced 1/(2 f1).
+        // …and so are short runs from this seed (the first 640 bits: 8 s at 80 bit/s).
+        let mut s = Signal::new(Excitation::Prbs {
+            amplitude: 1.0,
+            bit_time: 1.0,
+        });
+        let mean: f64 = (0..640).map(|k| s.at(k as f64 + 0.5)).sum::<f64>() / 640.0;
+        assert!(mean.abs() < 0.1, "{mean}");
+        // The chirp: instantaneous frequency f0 + (f1 − f0) t/T.
         let mut c = Signal::new(Excitation::Chirp {
             amplitude: 2.0,
             f0: 1.0,
@@ -189,11 +203,8 @@ mod tests {
             duration: 1.0,
         });
         assert_eq!(c.at(0.0), 0.0);
-        assert!(
-            (c.at(0.25 / 1.0 / 1.0 * 0.0 + 0.1)
-                - 2.0 * (2.0 * std::f64::consts::PI * (0.1 + 10.0 * 0.01 / 2.0)).sin())
-            .abs()
-                < 1e-12
-        );
+        // At t = 0.1 the phase is f0 t + (f1 − f0) t²/(2T) = 0.1 + 10·0.01/2 = 0.15.
+        let expected = 2.0 * (2.0 * std::f64::consts::PI * 0.15).sin();
+        assert!((c.at(0.1) - expected).abs() < 1e-12);
     }
 }

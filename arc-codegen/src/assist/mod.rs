@@ -1,6 +1,6 @@
 //! The gain assistant of `arc check --sample-time Ts`: what Theorem 1
 //! guarantees ([`bounds`]), whether the gains can work in a sampled loop
-//! ([`kappa`]), and a scaled gain set that can ([`suggest`]).
+//! ([`kappa`]), and a scaled gain set that can ([`mod@suggest`]).
 //!
 //! Units: the spec carries none. Outputs are printed in the spec's output unit
 //! with SI prefixes on it, taking that unit to be the metre (as for the motor:

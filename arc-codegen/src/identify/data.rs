@@ -151,7 +151,7 @@ impl Data {
             if let Some(&prev) = d.t.last() {
                 let step = v[0] - prev;
                 let first = *first_step.get_or_insert(step);
-                if !(step > 0.0) || (step - first).abs() > 1e-6 * first.abs() + 1e-12 {
+                if step <= 0.0 || (step - first).abs() > 1e-6 * first.abs() + 1e-12 {
                     return Err(DataError::NotUniform { line, step, first });
                 }
             }

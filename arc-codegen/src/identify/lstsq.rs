@@ -78,7 +78,7 @@ pub fn solve(mut matrix: Mat<f64>) -> Result<Solution, LstsqError> {
     if let Some((column, &ind)) = independence
         .iter()
         .enumerate()
-        .find(|(_, v)| !(**v >= MIN_INDEPENDENCE))
+        .find(|(_, v)| v.is_nan() || **v < MIN_INDEPENDENCE)
     {
         return Err(LstsqError::RankDeficient {
             column,
