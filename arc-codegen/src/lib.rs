@@ -5,11 +5,14 @@
 //! [`graph`] printed as Rust or C99) and the `arc` command-line tool.
 #![warn(missing_docs)]
 
+pub mod assist;
 pub mod check;
 pub mod emit;
 pub mod eval_io;
+pub mod excite;
 pub mod expr;
 pub mod gen_cmd;
+pub mod identify;
 pub use arc_graph as graph;
 pub mod report;
 pub mod sim_cmd;
