@@ -9,6 +9,26 @@
 //!
 //! The caller applies the returned `u` through a zero-order hold. Nothing is
 //! allocated after construction.
+//!
+//! # Refused samples
+//!
+//! [`Controller::step`] checks its inputs before it changes anything: `t`, `y`
+//! and every `y_r^(k)` must be finite, `yr` must hold `ρ + 1` entries, and `t`
+//! must be strictly greater than the time of the last accepted sample. It then
+//! evaluates the law and the basis and refuses the sample if `u`, `θ̂'` or
+//! `q(y, t)` is not finite (an overflowing basis function, say). A refused
+//! sample returns a [`StateError`] and leaves η, λ, ψ, θ̂ and the last time
+//! bit-identical to what they were.
+//!
+//! What to apply then: the controller has not advanced, so the safe choices are
+//! to hold the last applied control for this sample (what the ZOH does anyway)
+//! or to apply a known-safe value (0 for a stage that coasts, or a brake), and
+//! to stop the machine when refusals persist. Do not feed a refused `u` to the
+//! plant: there is none.
+//!
+//! The sample time `T_s` is fixed at construction (finite, > 0); the filters
+//! advance by exactly `T_s` per accepted sample, so `t` should advance by `T_s`
+//! too (only a time-varying basis reads `t`).
 
 use crate::error::{DesignError, Field, StateError};
 use crate::filter::Zoh;
@@ -42,6 +62,8 @@ pub struct Controller<B> {
     lambda: [f64; MAX_N],
     psi: [f64; MAX_PSI],
     theta_hat: [f64; MAX_THETA],
+    /// Time of the last accepted sample (`None` before the first).
+    last_t: Option<f64>,
 }
 
 impl<B: Basis> Controller<B> {
@@ -81,6 +103,7 @@ impl<B: Basis> Controller<B> {
             lambda: [0.0; MAX_N],
             psi: [0.0; MAX_PSI],
             theta_hat,
+            last_t: None,
         })
     }
 
@@ -113,9 +136,22 @@ impl<B: Basis> Controller<B> {
         &self.psi[..self.design.n() * self.design.p()]
     }
 
+    /// The time of the last accepted sample (`None` before the first); the next
+    /// sample's `t` must be greater.
+    pub fn last_time(&self) -> Option<f64> {
+        self.last_t
+    }
+
+    /// Forget the time of the last accepted sample, so that the next sample may
+    /// have any finite `t` (for example to restart a run from `t = 0`).
+    pub fn reset_time(&mut self) {
+        self.last_t = None;
+    }
+
     /// Set the filter states and θ̂ (for example to resume from a saved state).
     /// Lengths must be `n`, `n`, `p·n` and `dim θ`; θ̂ must lie in its bounds and
-    /// every value must be finite. On error nothing changes.
+    /// every value must be finite. On error nothing changes. The last sample
+    /// time is kept (see [`Controller::reset_time`]).
     pub fn set_state(
         &mut self,
         eta: &[f64],
@@ -174,8 +210,22 @@ impl<B: Basis> Controller<B> {
     }
 
     /// One sample of the loop (see the module docs). On error nothing changes;
-    /// the caller should then hold the previous control or apply a safe value.
+    /// the caller should then hold the previous control or apply a safe value
+    /// (module docs, *Refused samples*).
+    ///
+    /// # Errors
+    /// [`StateError::NonFinite`] for a non-finite `t`, `y` or `yr` entry,
+    /// [`StateError::Length`] for a `yr` without `ρ + 1` entries,
+    /// [`StateError::TimeNotIncreasing`] when `t` is not after the last accepted
+    /// sample, [`StateError::NonFiniteLaw`] when `u`, `θ̂'` or `q(y, t)` is not
+    /// finite.
     pub fn step(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<Sample, StateError> {
+        check_finite("t", &[t])?;
+        if let Some(previous) = self.last_t {
+            if t <= previous {
+                return Err(StateError::TimeNotIncreasing { t, previous });
+            }
+        }
         let law = self.law(t, y, yr)?;
         let (u, saturated) = match self.u_max {
             Some(max) if law.u > max => (max, true),
@@ -205,6 +255,7 @@ impl<B: Basis> Controller<B> {
         for j in 0..p {
             self.zoh.advance_d(&mut self.psi[j * n..(j + 1) * n], q[j]);
         }
+        self.last_t = Some(t);
         Ok(Sample {
             u,
             u_law: law.u,

@@ -273,6 +273,19 @@ pub enum DesignError {
         /// The value (or the overflowing derived quantity).
         value: f64,
     },
+    /// Theorem 1's gain condition fails (only with the strict option,
+    /// [`crate::Design::require_theorem1`]; otherwise front ends warn).
+    #[error("step[{step}].c_phi[{index}]: Theorem 1 needs c_φ{step},{index}² ≥ (ρ/4) Σ_(j=2..ρ) 1/c_θj,{index}² = {rhs:e} for this adapted parameter, but c_φ² = {lhs:e}; raise step[{step}].c_phi[{index}] or the step[j].c_theta[{index}] entries")]
+    Theorem1 {
+        /// Step k (1-based).
+        step: usize,
+        /// Parameter index r.
+        index: usize,
+        /// `c_φk,r²`.
+        lhs: f64,
+        /// `(ρ/4) Σ 1/c_θj,r²`.
+        rhs: f64,
+    },
     /// `c_theta` given on step 1, which has no C_θ term.
     #[error("step[1].c_theta: step 1 has no C_θ term (there is no α_0 to differentiate); remove the list")]
     StepOneCTheta,
@@ -320,6 +333,7 @@ impl DesignError {
             TooDeep { .. } => (Field::ThetaMin, None),
             Overflow { field, .. } => (field, None),
             StepOneCTheta => (Field::CTheta(1), None),
+            Theorem1 { step, index, .. } => (Field::CPhi(step), Some(index)),
             Negative { field, index, .. } | CThetaNotPositive { field, index, .. } => {
                 (field, Some(index))
             }
@@ -363,6 +377,16 @@ pub enum StateError {
         min: f64,
         /// Upper bound.
         max: f64,
+    },
+    /// A sample's time is not after the last accepted sample's.
+    #[error(
+        "t = {t}: sample times must increase, but the last accepted sample was at t = {previous}"
+    )]
+    TimeNotIncreasing {
+        /// The given time.
+        t: f64,
+        /// The last accepted sample's time.
+        previous: f64,
     },
     /// The law evaluated to a non-finite value (for example an overflowing basis function).
     #[error("the control law evaluated to a non-finite {what}")]

@@ -101,6 +101,55 @@ mod tests {
         );
     }
 
+    /// A τ of any sign and magnitude 10^(−300..300) whose Γτ stays finite.
+    fn any_tau() -> impl Strategy<Value = f64> {
+        (any::<bool>(), -300.0f64..300.0)
+            .prop_map(|(neg, e)| if neg { -1.0 } else { 1.0 } * 10f64.powf(e))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(crate::test_cases(256)))]
+
+        /// P1 of the sampled update: from any θ̂ in the box, with any τ, any
+        /// Γ ≥ 0 (overflowing Γτ included) and any step h > 0, the next θ̂ is
+        /// in the box; a known parameter does not move.
+        #[test]
+        fn p1_any_tau(min in -1e6f64..1e6, width in 0.0f64..1e6, a in 0.0f64..=1.0,
+                      tau in any_tau(), log_gamma in -6.0f64..300.0, zero_gamma in any::<bool>(),
+                      h in 1e-9f64..10.0) {
+            let max = min + width;
+            let known = width == 0.0;
+            let theta_hat = (min + a * width).clamp(min, max);
+            let gamma = if zero_gamma { 0.0 } else { 10f64.powf(log_gamma) };
+            let rate = project(theta_hat, min, max, known, gamma * tau);
+            let next = advance_clamped(theta_hat, rate, h, min, max);
+            prop_assert!(next >= min && next <= max, "{next} outside [{min}, {max}]");
+            if known {
+                prop_assert_eq!(next, theta_hat);
+            }
+        }
+
+        /// P2 for τ of any magnitude: θ̃ (Γ⁻¹ Proj(Γτ) − τ) ≤ 0 (exactly 0 or
+        /// negative: Proj either passes Γτ unchanged or zeroes it where θ̃ has
+        /// the sign that makes −θ̃τ ≤ 0).
+        #[test]
+        fn p2_any_tau(min in -10.0f64..0.0, width in 0.01f64..10.0, a in 0.0f64..=1.0,
+                      b in 0.0f64..=1.0, edge in 0u8..3, tau in any_tau(), log_gamma in -6.0f64..6.0) {
+            let gamma = 10f64.powf(log_gamma);
+            let max = min + width;
+            let theta = min + a * width;
+            let theta_hat = match edge { 0 => min, 1 => max, _ => min + b * width };
+            let p = project(theta_hat, min, max, false, gamma * tau);
+            // Either Proj passed Γτ (then the bracket is rounding of Γ⁻¹Γτ − τ)
+            // or zeroed it (then the product is −θ̃τ, which must be ≤ 0).
+            if p == 0.0 {
+                prop_assert!(-(theta_hat - theta) * tau <= 0.0);
+            } else {
+                prop_assert_eq!(p, gamma * tau);
+            }
+        }
+    }
+
     proptest! {
         /// P2: θ̃ (Γ⁻¹ Proj(Γτ) − τ) ≤ 0 for θ in the box, θ̂ in the box, any τ, Γ > 0.
         #[test]
