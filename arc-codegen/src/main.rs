@@ -15,8 +15,9 @@ use std::process::ExitCode;
 
 use arc_codegen::gen_cmd::{self, GenOptions, Lang};
 use arc_codegen::sim_cmd::{self, ReferenceChoice, SimOptions};
+use arc_codegen::spec::{ParseOptions, Spec};
 use arc_codegen::trace::TuningInputs;
-use arc_codegen::{check, eval_io, spec::Spec};
+use arc_codegen::{check, eval_io};
 
 /// `eprintln!` that cannot panic (a closed standard error is ignored).
 macro_rules! report {
@@ -43,7 +44,8 @@ fn emit(text: &str) -> Result<(), ExitCode> {
 const USAGE: &str = "usage:
   arc check SPEC [--strict]   validate SPEC and print dimensions, θ table, observer and Theorem 1 condition
   arc eval SPEC STATE         evaluate the control law at STATE (one JSON object or JSON Lines; '-' = stdin)
-  arc sim SPEC [options]      simulate SPEC's controller against its plant (true θ from
+  arc sim SPEC [options] [--strict]
+                              simulate SPEC's controller against its plant (true θ from
                               [simulation] theta_true or --theta-true) and write metrics.json,
                               trace.csv and SVG figures
       --reference sine|p2p    (default sine)      --duration S (10)     --eval-from S (2)
@@ -51,11 +53,12 @@ const USAGE: &str = "usage:
       --distance D (0.4)      --v-max V (1)       --a-max A (12)        --jerk J (600)   --dwell S (0.5)
       --sample-time TS        --substeps N (10)   --quantum Q (0)       --theta-true a,b,...
       --out DIR (target/arc_sim)
-  arc gen --lang rust|c SPEC --out DIR [--sample-time TS] [--name NAME] [--tuning baked|runtime]
+  arc gen --lang rust|c SPEC --out DIR [--sample-time TS] [--name NAME] [--tuning baked|runtime] [--strict]
                               generate the controller as a no_std Rust module (NAME.rs) or
                               C99 (NAME.h, NAME.c); TS defaults to [controller] sample_time,
                               NAME to the spec file's stem; --tuning runtime (Rust) makes the
                               gains and bounds a run-time `Tuning` (default: baked in)
+  --strict (check, gen, sim)  Theorem 1's gain condition failing is an error, not a warning
   arc help                    this text";
 
 fn load(path: &str) -> Result<Spec, ExitCode> {
@@ -63,6 +66,31 @@ fn load(path: &str) -> Result<Spec, ExitCode> {
         report!("error: {e}");
         ExitCode::from(1)
     })
+}
+
+/// `arc gen` and `arc sim`: with `--strict` a failing Theorem 1 condition is
+/// an error at the spec's `c_phi` entry; without it, a warning.
+fn load_gated(path: &str, strict: bool) -> Result<Spec, ExitCode> {
+    let options = ParseOptions {
+        strict_theorem1: strict,
+    };
+    let spec = Spec::from_path_with(Path::new(path), options).map_err(|e| {
+        report!("error: {e}");
+        ExitCode::from(1)
+    })?;
+    if !check::report(&spec).theorem1_holds {
+        report!("warning: {path}: Theorem 1's gain condition fails (see `arc check`): the guarantees of Theorem 1 do not apply; --strict makes this an error");
+    }
+    Ok(spec)
+}
+
+/// `args` without `--strict`, and whether it was there.
+fn take_strict(args: &[String]) -> (Vec<String>, bool) {
+    let strict = args.iter().any(|a| a == "--strict");
+    (
+        args.iter().filter(|a| *a != "--strict").cloned().collect(),
+        strict,
+    )
 }
 
 fn cmd_check(args: &[String]) -> ExitCode {
@@ -89,7 +117,12 @@ fn cmd_check(args: &[String]) -> ExitCode {
     }
     if !report.theorem1_holds {
         if strict {
-            report!("error: Theorem 1's gain condition fails (--strict)");
+            let why = spec
+                .design
+                .require_theorem1()
+                .err()
+                .map_or(String::new(), |e| format!(": {e}"));
+            report!("error: Theorem 1's gain condition fails (--strict){why}");
             return ExitCode::from(1);
         }
         report!(
@@ -170,6 +203,7 @@ fn flag_pairs(args: &[String]) -> Result<Vec<(String, String)>, ExitCode> {
 }
 
 fn cmd_gen(args: &[String]) -> ExitCode {
+    let (args, strict) = take_strict(args);
     // The SPEC is the one argument that is neither a flag nor a flag's value.
     let mut rest = Vec::new();
     let mut spec_path = None;
@@ -249,7 +283,7 @@ fn cmd_gen(args: &[String]) -> ExitCode {
     };
     o.lang = lang;
     o.out = out.into();
-    let spec = match load(&spec_path) {
+    let spec = match load_gated(&spec_path, strict) {
         Ok(s) => s,
         Err(code) => return code,
     };
@@ -272,11 +306,12 @@ fn cmd_gen(args: &[String]) -> ExitCode {
 }
 
 fn cmd_sim(args: &[String]) -> ExitCode {
+    let (args, strict) = take_strict(args);
     let Some(spec_path) = args.first().filter(|a| !a.starts_with("--")) else {
         report!("error: arc sim takes a SPEC first\n{USAGE}");
         return ExitCode::from(2);
     };
-    let spec = match load(spec_path) {
+    let spec = match load_gated(spec_path, strict) {
         Ok(s) => s,
         Err(code) => return code,
     };

@@ -45,6 +45,30 @@ const CASES: &[(&str, &str, &str, &str, &str)] = &[
     ("negative sample time", "sample_time = 4e-4", "sample_time = -4e-4", "controller.sample_time", "sample_time = -4e-4"),
     ("zero actuator limit", "u_max = 10.0", "u_max = 0.0", "controller.u_max", "u_max = 0.0"),
     ("toml syntax", "[plant]", "[plant", "invalid table header", "[plant"),
+    ("negative m", "\nm = 0", "\nm = -1", "plant.m", "m = -1"),
+    ("order beyond capacity", "\nn = 2", "\nn = 9", "plant.n", "n = 9"),
+    ("disturbance degree below m", "\nn = 2\nm = 0", "\nn = 3\nm = 1", "plant.d", "d = [1.0]"),
+    ("non-finite d", "d = [1.0]", "d = [inf]", "plant.d[0]", "d = [inf]"),
+    ("non-finite constant", "P = 0.06", "P = inf", "constants.P", "P = inf"),
+    ("number out of range in basis", "\"cos(2*pi*y/P)\"", "\"cos(2*pi*y/P*1e400)\"", "plant.basis[0]", "basis ="),
+    ("function with two arguments", "\"sin(6*pi*y/P)\"", "\"sin(6*pi*y, P)\"", "plant.basis[3]", "basis ="),
+    ("pole not a number", "poles = [-200.0, -200.0]", "poles = [nan, -200.0]", "observer.poles[0]", "poles = [nan"),
+    ("unstable complex pair", "poles = [-200.0, -200.0]", "poles = [[10.0, 5.0], [10.0, -5.0]]", "observer.poles[0]", "poles = [[10.0"),
+    ("k count", "poles = [-200.0, -200.0]", "k = [400.0]", "observer.k", "k = [400.0]"),
+    ("k not finite", "poles = [-200.0, -200.0]", "k = [400.0, nan]", "observer.k[1]", "k = [400.0, nan]"),
+    ("theta_init length", "theta_init = [-6.25, 0.0, 25.0,   0.0,   0.0,   0.0,   0.0]", "theta_init = [-6.25, 0.0, 25.0]", "adaptation.theta_init", "theta_init ="),
+    ("gamma length", "gamma      = [1e6,   0.0, 1e6,    1e6,   1e6,   1e6,   1e6]", "gamma      = [1e6]", "adaptation.gamma", "gamma      ="),
+    ("non-finite bound", "theta_min  = [-30.0,", "theta_min  = [-inf,", "adaptation.theta_min[0]", "theta_min  ="),
+    ("init not a number", "theta_init = [-6.25,", "theta_init = [nan,", "adaptation.theta_init[0]", "theta_init ="),
+    ("c_phi length", "c_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n\n[[step]]", "c_phi = [1e-5]\n\n[[step]]", "step[1].c_phi", "c_phi = [1e-5]"),
+    ("c_phi not a number", "c_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n\n[[step]]", "c_phi = [1e-5, nan, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\n\n[[step]]", "step[1].c_phi[1]", "c_phi = [1e-5, nan"),
+    ("c_theta length", "c_theta = [7.072e4, 0.0, 7.072e4, 7.072e4, 7.072e4, 7.072e4, 7.072e4]", "c_theta = [7.072e4]", "step[2].c_theta", "c_theta = [7.072e4]"),
+    ("eps2 not positive", "eps2 = 5e-3", "eps2 = 0.0", "step[1].eps2", "eps2 = 0.0"),
+    ("g infinite", "g = 210.0", "g = inf", "step[2].g", "g = inf"),
+    ("too many steps", "[controller]", "[[step]]\ng = 1.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\nc_theta = [7.072e4, 0.0, 7.072e4, 7.072e4, 7.072e4, 7.072e4, 7.072e4]\n\n[controller]", "step", "[[step]]"),
+    ("duplicate key", "g = 200.0", "g = 200.0\ng = 201.0", "step[1].g: duplicate key", "g = 201.0"),
+    ("sample time not a number", "sample_time = 4e-4", "sample_time = nan", "controller.sample_time", "sample_time = nan"),
+    ("theta_true length", "u_max = 10.0                              # V", "u_max = 10.0\n\n[simulation]\ntheta_true = [1.0]", "simulation.theta_true", "theta_true = [1.0]"),
 ];
 
 fn line_of(text: &str, needle: &str) -> usize {
@@ -111,6 +135,28 @@ fn several_bad_expressions_are_reported_together() {
 }
 
 #[test]
+fn independent_design_mistakes_are_reported_together() {
+    // Three independent mistakes: a short theta_init, a NaN in step 1's c_phi
+    // and a zero g in step 2; all three reported, in file order.
+    let text = MOTOR
+        .replacen(
+            "theta_init = [-6.25, 0.0, 25.0,   0.0,   0.0,   0.0,   0.0]",
+            "theta_init = [-6.25, 0.0]",
+            1,
+        )
+        .replacen("c_phi = [1e-5, 0.0,", "c_phi = [nan, 0.0,", 1)
+        .replacen("g = 210.0", "g = 0.0", 1);
+    let err = Spec::parse(&text).unwrap_err();
+    let fields: Vec<&str> = err.errors.iter().map(|e| e.field.as_str()).collect();
+    assert_eq!(
+        fields,
+        ["adaptation.theta_init", "step[1].c_phi[0]", "step[2].g"],
+        "{err}"
+    );
+    assert_eq!(err.errors[2].line, line_of(&text, "g = 0.0"));
+}
+
+#[test]
 fn designs_beyond_the_dual_budget_are_rejected_not_overflowed() {
     // ρ = 6 with every parameter of −a5..−a0, b0 uncertain: 9 directions nested 5 deep.
     let spec = "[plant]\nn = 6\nm = 0\nd = [1.0]\n[observer]\npoles = [-1.0, -2.0, -3.0, -4.0, -5.0, -6.0]\n\
@@ -129,4 +175,81 @@ fn designs_beyond_the_dual_budget_are_rejected_not_overflowed() {
             && err.contains("make some parameters known"),
         "{err}"
     );
+}
+
+#[test]
+fn theorem_1_is_an_error_only_under_the_strict_option() {
+    use arc::codegen::spec::ParseOptions;
+    // c_φ = 1e-6 on every uncertain parameter: c_φ² = 1e-12 < (2/4)/c_θ² = 1e-10.
+    let text = MOTOR.replace(
+        "c_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]",
+        "c_phi = [1e-6, 0.0, 1e-6, 1e-6, 1e-6, 1e-6, 1e-6]",
+    );
+    assert!(Spec::parse(&text).is_ok(), "the default only warns");
+    let strict = ParseOptions {
+        strict_theorem1: true,
+    };
+    let err = Spec::parse_with(&text, strict).expect_err("strict accepted a failing condition");
+    let e = &err.errors[0];
+    if std::env::var_os("ARC_SHOW_ERRORS").is_some() {
+        eprintln!("{:<28} | {err}", "Theorem 1 (strict)");
+    }
+    assert_eq!(e.field, "step[1].c_phi[0]", "{err}");
+    assert!(e.message.contains("Theorem 1 needs"), "{err}");
+    assert_eq!(e.line, line_of(&text, "c_phi = [1e-6"));
+    assert!(
+        Spec::parse_with(MOTOR, strict).is_ok(),
+        "motor.toml meets Theorem 1"
+    );
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config::with_cases(cases()))]
+
+    /// The spec reader never panics on arbitrary text, and an error always
+    /// carries at least one message with a line in the text (0 only for I/O).
+    #[test]
+    fn spec_reader_never_panics_on_arbitrary_text(src in proptest::prelude::any::<String>()) {
+        if let Err(e) = Spec::parse(&src) {
+            proptest::prop_assert!(!e.errors.is_empty());
+            let _ = e.to_string();
+        }
+    }
+
+    /// … nor on mutations of the shipped spec: a byte range replaced by
+    /// spec-like text (numbers, brackets, keys, quotes, nan/inf).
+    #[test]
+    fn spec_reader_never_panics_on_mutated_specs(
+        at in 0usize..2000, len in 0usize..20,
+        with in "[-+.0-9eE\\[\\], =\"a-z_\n#]{0,12}|nan|inf|-inf|1e400|\\[\\[step\\]\\]"
+    ) {
+        let mut text = MOTOR.to_string();
+        let start = at.min(text.len());
+        let start = (0..=start).rev().find(|&i| text.is_char_boundary(i)).unwrap_or(0);
+        let end = (start + len).min(text.len());
+        let end = (end..=text.len()).find(|&i| text.is_char_boundary(i)).unwrap_or(text.len());
+        text.replace_range(start..end, &with);
+        match Spec::parse(&text) {
+            Err(e) => proptest::prop_assert!(!e.errors.is_empty()),
+            Ok(spec) => {
+                // An accepted mutation is a real design: a few samples run.
+                let ts = spec.sample_time.unwrap_or(4e-4);
+                if let Ok(mut ctl) = arc::core::Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max) {
+                    let yr = vec![0.0; spec.design.rho() + 1];
+                    for k in 0..3 {
+                        if let Ok(s) = ctl.step(k as f64 * ts, 1e-3 * k as f64, &yr) {
+                            proptest::prop_assert!(s.u.is_finite());
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn cases() -> u32 {
+    std::env::var("ARC_PROPTEST_SCALE")
+        .ok()
+        .and_then(|s| s.parse::<u32>().ok())
+        .map_or(256, |k| 256 * k.max(1))
 }

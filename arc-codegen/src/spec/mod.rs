@@ -72,9 +72,23 @@ pub struct Spec {
     pub theta_true: Option<Vec<f64>>,
 }
 
+/// How strictly a spec is read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ParseOptions {
+    /// Make a failing Theorem 1 gain condition an error (at the `c_phi` entry
+    /// of the first failing step and parameter) instead of leaving it to the
+    /// front end's warning. `arc check/gen/sim --strict` set it.
+    pub strict_theorem1: bool,
+}
+
 impl Spec {
     /// Read and validate a spec file.
     pub fn from_path(path: &Path) -> Result<Spec, SpecErrors> {
+        Spec::from_path_with(path, ParseOptions::default())
+    }
+
+    /// Read and validate a spec file with `options`.
+    pub fn from_path_with(path: &Path, options: ParseOptions) -> Result<Spec, SpecErrors> {
         let file = Some(path.display().to_string());
         let src = std::fs::read_to_string(path).map_err(|e| SpecErrors {
             file: file.clone(),
@@ -85,7 +99,7 @@ impl Spec {
                 message: format!("cannot read: {e}"),
             }],
         })?;
-        Spec::parse(&src).map_err(|mut e| {
+        Spec::parse_with(&src, options).map_err(|mut e| {
             e.file = file;
             e
         })
@@ -93,6 +107,11 @@ impl Spec {
 
     /// Parse and validate spec text.
     pub fn parse(src: &str) -> Result<Spec, SpecErrors> {
+        Spec::parse_with(src, ParseOptions::default())
+    }
+
+    /// Parse and validate spec text with `options`.
+    pub fn parse_with(src: &str, options: ParseOptions) -> Result<Spec, SpecErrors> {
         let errs = |errors| SpecErrors { file: None, errors };
         let file: SpecFile = toml::from_str(src).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
@@ -221,7 +240,24 @@ impl Spec {
             gamma: ad.gamma.get_ref(),
             steps: &steps,
         };
-        let design = Design::new(&spec).map_err(|e| errs(vec![design_error(src, &file, &e)]))?;
+        let independent = independent_errors(&spec);
+        if independent.len() > 1 {
+            return Err(errs(
+                independent
+                    .iter()
+                    .map(|e| design_error(src, &file, e))
+                    .collect(),
+            ));
+        }
+        let design = Design::new(&spec)
+            .and_then(|d| {
+                if options.strict_theorem1 {
+                    d.require_theorem1()
+                } else {
+                    Ok(d)
+                }
+            })
+            .map_err(|e| errs(vec![design_error(src, &file, &e)]))?;
 
         let controller = file.controller.as_ref().map(|c| c.get_ref());
         let sample_time = controller.and_then(|c| c.sample_time.as_ref());
@@ -289,6 +325,63 @@ impl Spec {
     }
 }
 
+/// The rules of [`Design::new`] that do not depend on each other — the length
+/// (dim θ) and finiteness of every θ list and step list, and `g, ε_1, ε_2`
+/// finite and positive — checked all at once, so that a spec with several such
+/// mistakes hears of all of them (in file order). Only when the structure is
+/// valid — orders, `d`'s degree, the capacities and the number of steps —
+/// otherwise dim θ or ρ means nothing and `Design::new` reports the structural
+/// error alone. The messages are `Design::new`'s own.
+fn independent_errors(spec: &DesignSpec<'_>) -> Vec<DesignError> {
+    use arc_core::limits::{MAX_N, MAX_P, MAX_PSI};
+    let (n, m, p) = (spec.n, spec.m, spec.p);
+    if n < 2 || n > MAX_N || m + 2 > n {
+        return Vec::new();
+    }
+    let l_ok = !spec.d.is_empty() && spec.d.len() > m && spec.d.len() < n;
+    if !l_ok || p > MAX_P || p * n > MAX_PSI || spec.steps.len() != n - m {
+        return Vec::new();
+    }
+    let dim = n + m + 1 + spec.p;
+    let why = "dim θ = n + m + 1 + p";
+    let mut out = Vec::new();
+    let list = |field: Field, v: &[f64], out: &mut Vec<DesignError>| {
+        if v.len() != dim {
+            out.push(DesignError::ListLength {
+                field,
+                expected: dim,
+                found: v.len(),
+                why,
+            });
+        } else if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+            out.push(DesignError::NonFinite { field, index });
+        }
+    };
+    list(Field::ThetaMin, spec.theta_min, &mut out);
+    list(Field::ThetaMax, spec.theta_max, &mut out);
+    list(Field::ThetaInit, spec.theta_init, &mut out);
+    list(Field::Gamma, spec.gamma, &mut out);
+    for (i0, st) in spec.steps.iter().enumerate() {
+        let i = i0 + 1;
+        for (field, value) in [
+            (Field::G(i), st.g),
+            (Field::Eps1(i), st.eps1),
+            (Field::Eps2(i), st.eps2),
+        ] {
+            if !value.is_finite() {
+                out.push(DesignError::NotFinite { field });
+            } else if value <= 0.0 {
+                out.push(DesignError::NotPositive { field, value });
+            }
+        }
+        list(Field::CPhi(i), st.c_phi, &mut out);
+        if i > 1 {
+            list(Field::CTheta(i), st.c_theta, &mut out);
+        }
+    }
+    out
+}
+
 /// The dotted key (`plant.n`) of the `key = value` line holding byte `offset`,
 /// from the line's key and the nearest table header above it; empty if none.
 fn key_at(src: &str, offset: usize) -> String {
@@ -305,19 +398,24 @@ fn key_at(src: &str, offset: usize) -> String {
     if !is_identifier(key) {
         return String::new();
     }
-    let table = before[..line_start]
+    // A header without its comment: `[name]` or `[[name]]` (then numbered,
+    // 1-based, like the `step[i]` fields of the other messages).
+    let header = |l: &str| l.split('#').next().unwrap_or("").trim().to_string();
+    let headers: Vec<String> = before[..line_start]
         .lines()
-        .rev()
         .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| {
-            l.trim_matches(|c| c == '[' || c == ']')
-                .split('#')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .to_string()
-        });
+        .filter(|l| l.starts_with('['))
+        .map(header)
+        .collect();
+    let table = headers.last().map(|h| {
+        let name = h.trim_matches(|c| c == '[' || c == ']').trim();
+        if h.starts_with("[[") {
+            let index = headers.iter().filter(|o| *o == h).count();
+            format!("{name}[{index}]")
+        } else {
+            name.to_string()
+        }
+    });
     match table {
         Some(t) if !t.is_empty() => format!("{t}.{key}"),
         _ => key.to_string(),
