@@ -63,7 +63,8 @@ mod motor_c {
         include!(concat!(env!("OUT_DIR"), "/motor_c/dims.rs"));
     }
 
-    /// `motor_state` of `motor.h` (four arrays of double, in this order).
+    /// `motor_state` of `motor.h` (four arrays of double and the last
+    /// sample time, in this order).
     #[repr(C)]
     #[derive(Clone, Copy, Debug)]
     pub struct State {
@@ -71,6 +72,7 @@ mod motor_c {
         pub lambda: [f64; dims::N],
         pub psi: [f64; dims::N * dims::P],
         pub theta_hat: [f64; dims::DIM_THETA],
+        pub t_last: f64,
     }
 
     extern "C" {
@@ -95,6 +97,7 @@ mod motor_c {
             lambda: [0.0; dims::N],
             psi: [0.0; dims::N * dims::P],
             theta_hat: [0.0; dims::DIM_THETA],
+            t_last: 0.0,
         };
         // SAFETY: `s` is a valid, exclusively borrowed `motor_state` (same
         // field types, order and lengths, `repr(C)`); `motor_init` only writes it.

@@ -24,7 +24,7 @@ const HARNESS: &str = r#"
 #include <string.h>
 #include "NAME.h"
 /* E in[IN_LEN]            -> out[OUT_LEN]
-   S t y yr[RHO + 1]       -> rc u eta lambda psi theta_hat (after the step) */
+   S t y yr[RHO + 1]       -> rc u eta lambda psi theta_hat t_last (after the step) */
 int main(void)
 {
     char tag[4];
@@ -53,7 +53,7 @@ int main(void)
             for (i = 0; i < UPNAME_N; ++i) printf(" %.17g", s.lambda[i]);
             for (i = 0; i < UPNAME_N * UPNAME_P; ++i) printf(" %.17g", s.psi[i]);
             for (i = 0; i < UPNAME_DIM_THETA; ++i) printf(" %.17g", s.theta_hat[i]);
-            printf("\n");
+            printf(" %.17g\n", s.t_last);
         }
     }
     return 0;
@@ -203,6 +203,7 @@ fn c_step_follows_the_runtime_controller_sample_by_sample() {
         row.extend_from_slice(runtime.lambda());
         row.extend_from_slice(runtime.psi());
         row.extend_from_slice(runtime.theta_hat());
+        row.push(t);
         want.push(row);
     }
     let got = run(&exe, &input);
@@ -224,4 +225,76 @@ fn c_step_follows_the_runtime_controller_sample_by_sample() {
             );
         }
     }
+}
+
+#[test]
+fn c_step_refuses_what_the_runtime_refuses_and_keeps_its_state() {
+    // After one accepted sample at t = 0.1, a sequence of bad samples: each
+    // must return the C code that corresponds to the runtime controller's
+    // error on the same sample (NONFINITE_INPUT 1 ↔ StateError::NonFinite,
+    // NONFINITE_LAW 2 ↔ NonFiniteLaw, TIME_NOT_INCREASING 4 ↔
+    // TimeNotIncreasing), leave *u and the whole state (t_last included) as
+    // printed after the accepted sample, bit for bit (%.17g round-trips), and
+    // a good sample afterwards is accepted by both.
+    use arc::core::StateError;
+    let spec = motor_spec();
+    let ts = 4e-4;
+    let model =
+        Model::new("motor_refuse", &spec.design, &spec.basis, ts, None, "test").expect("model");
+    let Some(exe) = build(&model) else { return };
+    let mut runtime = Controller::new(spec.design, spec.basis.clone(), ts, None).expect("ctl");
+    let t0 = 0.1;
+    let good = [t0, 1e-3, 2e-3, 0.0, 0.0];
+    let (nan, inf) = (f64::NAN, f64::INFINITY);
+    let bad: [[f64; 5]; 8] = [
+        [nan, 1e-3, 0.0, 0.0, 0.0],
+        [t0 + ts, -inf, 0.0, 0.0, 0.0],
+        [t0 + ts, 0.0, 0.0, nan, 0.0],
+        [t0, 0.0, 0.0, 0.0, 0.0],
+        [t0 - ts, 0.0, 0.0, 0.0, 0.0],
+        [-inf, 0.0, 0.0, 0.0, 0.0],
+        [t0 + ts, 1e300, 0.0, 0.0, 0.0],
+        [t0 + ts, -1e300, 0.0, 0.0, 0.0],
+    ];
+    let next = [t0 + ts, 1.1e-3, 2e-3, 0.0, 0.0];
+    let mut input = line("S", &good);
+    for b in &bad {
+        input += &line("S", b);
+    }
+    input += &line("S", &next);
+    let got = run(&exe, &input);
+    assert_eq!(got.len(), bad.len() + 2);
+    let yr = |r: &[f64; 5]| [r[2], r[3], r[4]];
+    runtime
+        .step(good[0], good[1], &yr(&good))
+        .expect("runtime accepts");
+    assert_eq!(got[0][0], 0.0, "C refused the good sample");
+    assert_eq!(*got[0].last().expect("t_last"), t0);
+    let after_good: Vec<u64> = got[0][2..].iter().map(|v| v.to_bits()).collect();
+    for (i, b) in bad.iter().enumerate() {
+        let want_code = match runtime.step(b[0], b[1], &yr(b)) {
+            Ok(s) => panic!("runtime accepted bad sample {i}: {s:?}"),
+            Err(StateError::NonFinite { .. }) => 1.0,
+            Err(StateError::NonFiniteLaw { .. }) => 2.0,
+            Err(StateError::TimeNotIncreasing { .. }) => 4.0,
+            Err(e) => panic!("bad sample {i}: unexpected runtime error {e}"),
+        };
+        let row = &got[i + 1];
+        assert_eq!(row[0], want_code, "bad sample {i} {b:?}: C code vs runtime");
+        assert_eq!(row[1], 0.0, "bad sample {i}: *u written");
+        let state: Vec<u64> = row[2..].iter().map(|v| v.to_bits()).collect();
+        assert_eq!(state, after_good, "bad sample {i}: C state changed");
+    }
+    let s = runtime
+        .step(next[0], next[1], &yr(&next))
+        .expect("runtime next");
+    let last = &got[bad.len() + 1];
+    assert_eq!(last[0], 0.0, "C refused the good sample after the bad ones");
+    assert!(
+        rel_close(last[1], s.u, 1e-12, 1e-12),
+        "u: C {} vs runtime {}",
+        last[1],
+        s.u
+    );
+    assert_eq!(*last.last().expect("t_last"), next[0]);
 }

@@ -104,11 +104,55 @@ fn specialised_step_follows_the_runtime_controller_sample_by_sample() {
             );
         }
     }
-    // A refused sample leaves the state untouched.
-    let before = gen;
-    assert_eq!(
-        gen.step(1.0, f64::NAN, &[0.0; 3]),
-        Err(motor_gen::StepError::NonFiniteInput)
-    );
-    assert_eq!(gen, before);
+    // A refused sample leaves the state untouched, bit for bit.
+    let bits = |c: &motor_gen::Controller| -> Vec<u64> {
+        c.eta
+            .iter()
+            .chain(&c.lambda)
+            .chain(c.psi.iter().flatten())
+            .chain(&c.theta_hat)
+            .chain([&c.t_last])
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    let before = bits(&gen);
+    let last = gen.t_last;
+    assert_eq!(last, 4999.0 * ts);
+    for (t, y, yr, want) in [
+        (
+            last + ts,
+            f64::NAN,
+            [0.0; 3],
+            motor_gen::StepError::NonFiniteInput,
+        ),
+        (
+            f64::INFINITY,
+            0.0,
+            [0.0; 3],
+            motor_gen::StepError::NonFiniteInput,
+        ),
+        (
+            last + ts,
+            0.0,
+            [0.0, f64::NAN, 0.0],
+            motor_gen::StepError::NonFiniteInput,
+        ),
+        (last, 0.0, [0.0; 3], motor_gen::StepError::TimeNotIncreasing),
+        (
+            last - ts,
+            0.0,
+            [0.0; 3],
+            motor_gen::StepError::TimeNotIncreasing,
+        ),
+        (
+            last + ts,
+            1e300,
+            [0.0; 3],
+            motor_gen::StepError::NonFiniteLaw,
+        ),
+    ] {
+        assert_eq!(gen.step(t, y, &yr), Err(want), "t = {t}, y = {y}");
+        assert_eq!(bits(&gen), before, "t = {t}, y = {y}: state changed");
+    }
+    assert!(gen.step(last + ts, 0.0, &[0.0; 3]).is_ok());
 }

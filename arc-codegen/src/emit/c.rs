@@ -11,7 +11,9 @@
 //! - `NAME_state`, `void NAME_init(NAME_state *s)` (filters zero, θ̂ = θ_init)
 //!   and `int NAME_step(NAME_state *s, double t, double y, const double *yr,
 //!   double *u)`: one sample of the loop; returns `NAME_OK` and writes the
-//!   applied `u`, or a nonzero code with the state and `*u` untouched.
+//!   applied `u`, or a nonzero code with the state and `*u` untouched (a
+//!   non-finite input, a `t` not after the last accepted sample's `t_last`, a
+//!   non-finite law or basis), as `arc_core::Controller::step` refuses them.
 
 use std::fmt::Write;
 
@@ -85,12 +87,14 @@ pub fn emit(model: &Model) -> CSource {
          #define {up}_OK 0\n\
          #define {up}_NONFINITE_INPUT 1 /* t, y or yr is not finite */\n\
          #define {up}_NONFINITE_LAW 2   /* u or theta_hat_dot evaluated to a non-finite value */\n\
-         #define {up}_NONFINITE_BASIS 3 /* q(y, t) is not finite */\n\n\
-         /* The filter states and the estimate (psi row by row). */\n\
-         typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n}} {name}_state;\n\n\
+         #define {up}_NONFINITE_BASIS 3 /* q(y, t) is not finite */\n\
+         #define {up}_TIME_NOT_INCREASING 4 /* t is not after the last accepted sample's t_last */\n\n\
+         /* The filter states, the estimate (psi row by row) and the time of the last accepted\n \
+         * sample (-HUGE_VAL before the first). */\n\
+         typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n    double t_last;\n}} {name}_state;\n\n\
          /* The algebraic law at one instant (no state is advanced). */\n\
          void {name}_eval(const double *in, double *out);\n\
-         /* Filters at zero, theta_hat at theta_init. */\n\
+         /* Filters at zero, theta_hat at theta_init, t_last = -HUGE_VAL. */\n\
          void {name}_init({name}_state *s);\n\
          /* One sample: yr holds y_r and its first {rho} derivatives at t. On {up}_OK, *u is the\n \
          * control to hold until the next sample; otherwise nothing changed (hold the previous\n \
@@ -158,7 +162,8 @@ pub fn emit(model: &Model) -> CSource {
         "void {name}_init({name}_state *s)\n{{\n    int i;\n    \
          for (i = 0; i < {n}; ++i) {{\n        s->eta[i] = 0.0;\n        s->lambda[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {psi_len}; ++i) {{\n        s->psi[i] = 0.0;\n    }}\n    \
-         for (i = 0; i < {dim}; ++i) {{\n        s->theta_hat[i] = arc_theta_init[i];\n    }}\n}}\n\n"
+         for (i = 0; i < {dim}; ++i) {{\n        s->theta_hat[i] = arc_theta_init[i];\n    }}\n    \
+         s->t_last = -HUGE_VAL;\n}}\n\n"
     );
     let sat = match model.u_max {
         Some(m) => format!(
@@ -190,6 +195,7 @@ pub fn emit(model: &Model) -> CSource {
          for (i = 0; i <= {rho}; ++i) {{\n        in[{yr} + i] = yr[i];\n    }}\n    \
          if (!isfinite(t) || !isfinite(y)) {{\n        return {up}_NONFINITE_INPUT;\n    }}\n    \
          for (i = 0; i <= {rho}; ++i) {{\n        if (!isfinite(yr[i])) {{\n            return {up}_NONFINITE_INPUT;\n        }}\n    }}\n    \
+         if (!(t > s->t_last)) {{\n        return {up}_TIME_NOT_INCREASING;\n    }}\n    \
          {name}_eval(in, out);\n    \
          if (!isfinite(out[0])) {{\n        return {up}_NONFINITE_LAW;\n    }}\n    \
          for (j = 0; j < {dim}; ++j) {{\n        if (!isfinite(out[{td} + j])) {{\n            return {up}_NONFINITE_LAW;\n        }}\n    }}\n    \
@@ -199,7 +205,7 @@ pub fn emit(model: &Model) -> CSource {
          s->theta_hat[j] = next > arc_theta_max[j] ? arc_theta_max[j] : (next < arc_theta_min[j] ? arc_theta_min[j] : next);\n    }}\n    \
          arc_advance(s->eta, y, arc_gamma_en);\n    arc_advance(s->lambda, ua, arc_gamma_en);\n    \
          for (j = 0; j < {p}; ++j) {{\n        arc_advance(s->psi + j * {n}, q[j], arc_gamma_d);\n    }}\n    \
-         *u = ua;\n    return {up}_OK;\n}}\n",
+         s->t_last = t;\n    *u = ua;\n    return {up}_OK;\n}}\n",
         inl = l.in_len(),
         outl = l.out_len(),
         qlen = p.max(1),

@@ -135,6 +135,8 @@ fn advance(x: &mut [f64; N], w: f64, g: &[f64; N]) {{
 pub enum StepError {{
     /// `t`, `y` or `y_r` is not finite.
     NonFiniteInput,
+    /// `t` is not after the last accepted sample's time.
+    TimeNotIncreasing,
     /// `u` or `θ̂'` evaluated to a non-finite value.
     NonFiniteLaw,
     /// `q(y, t)` is not finite.
@@ -151,7 +153,10 @@ pub struct Controller {{
     /// ψ_1 … ψ_p.
     pub psi: [[f64; N]; P],
     /// θ̂.
-    pub theta_hat: [f64; DIM_THETA],{ctl_fields}
+    pub theta_hat: [f64; DIM_THETA],
+    /// Time of the last accepted sample (−∞ before the first); `step` refuses
+    /// a `t` that is not greater.
+    pub t_last: f64,{ctl_fields}
 }}
 
 impl Default for Controller {{
@@ -163,7 +168,7 @@ impl Default for Controller {{
 impl Controller {{
     /// Filters at zero, θ̂ at θ_init.
     pub const fn new() -> Self {{
-        Self {{ eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: THETA_INIT{ctl_init} }}
+        Self {{ eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: THETA_INIT, t_last: f64::NEG_INFINITY{ctl_init} }}
     }}
 {ctl_methods}
 
@@ -192,9 +197,16 @@ impl Controller {{
 
     /// One sample: `yr` holds y_r and its first ρ derivatives at `t`. Returns the
     /// control to hold until the next sample (after the actuator limit).
+    ///
+    /// A refused sample (non-finite input, `t` not after the last accepted
+    /// sample, non-finite law or basis) changes nothing: hold the last applied
+    /// control or apply a safe value, as for `arc_core::Controller::step`.
     pub fn step(&mut self, t: f64, y: f64, yr: &[f64; RHO + 1]) -> Result<f64, StepError> {{
         if !t.is_finite() || !y.is_finite() || yr.iter().any(|v| !v.is_finite()) {{
             return Err(StepError::NonFiniteInput);
+        }}
+        if t <= self.t_last {{
+            return Err(StepError::TimeNotIncreasing);
         }}
         let mut out = [0.0; OUT_LEN];
         {eval_call}
@@ -218,6 +230,7 @@ impl Controller {{
         for j in 0..P {{
             advance(&mut self.psi[j], q[j], &GAMMA_D);
         }}
+        self.t_last = t;
         Ok(u)
     }}
 }}
@@ -494,7 +507,7 @@ impl Tuning {{
     /// Filters at zero, θ̂ at `tuning.theta_init`, after checking `tuning`.
     pub fn with_tuning(tuning: &Tuning) -> Result<Self, TuningError> {
         tuning.check()?;
-        Ok(Self { eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: tuning.theta_init, gains: tuning.flat() })
+        Ok(Self { eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: tuning.theta_init, t_last: f64::NEG_INFINITY, gains: tuning.flat() })
     }
 
     /// Change the tuning between samples (filters and θ̂ kept). Refused, with
