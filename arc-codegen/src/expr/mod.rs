@@ -84,10 +84,11 @@
 //! assert_eq!(err.render(src), "P*sin(z*t)\n      ^");
 //! ```
 //!
-//! Nesting (parentheses, signs, exponents, calls) and the height of the tree
-//! are limited to [`MAX_DEPTH`] levels, so that neither parsing nor the
-//! recursive evaluation, printing and dropping of a parsed tree can overflow
-//! the stack.
+//! The height of the tree is limited to [`MAX_DEPTH`] levels and the nesting
+//! of the source (parentheses, signs, exponents, calls) to [`MAX_NESTING`], so
+//! that neither parsing nor the recursive evaluation, printing and dropping of
+//! a parsed tree can overflow the stack, and the printed form of every accepted
+//! tree parses back.
 //!
 //! # Example
 //!
@@ -112,7 +113,7 @@ mod tree;
 
 pub use error::{ExprError, ExprErrorKind};
 pub use eval::small_integer_exponent;
-pub use parser::{parse, MAX_DEPTH};
+pub use parser::{parse, MAX_DEPTH, MAX_NESTING};
 pub use tree::{BinOp, Expr, Func};
 
 /// Whether `name` is built into the language: `y`, `t`, `pi` or a function
@@ -252,9 +253,9 @@ mod tests {
     #[test]
     fn depth_is_limited_without_overflowing_the_stack() {
         let nested = |n: usize| format!("{}y{}", "(".repeat(n), ")".repeat(n));
-        assert_eq!(p(&nested(MAX_DEPTH - 1)), Expr::Y);
+        assert_eq!(p(&nested(MAX_NESTING - 1)), Expr::Y);
         let too_deep = [
-            nested(MAX_DEPTH + 1),
+            nested(MAX_NESTING + 1),
             nested(100_000),
             format!("{}y", "-".repeat(100_000)),
             format!("{}y", "sin(".repeat(100_000)),
@@ -270,6 +271,23 @@ mod tests {
         let sum = p(&vec!["1"; MAX_DEPTH].join(" + "));
         assert_eq!(sum.eval(0.0_f64, 0.0), MAX_DEPTH as f64);
         assert_eq!(p(&sum.to_string()), sum);
+    }
+
+    #[test]
+    fn printed_form_of_a_tree_at_the_limits_parses_back() {
+        // Found by `cargo fuzz run expr` (crash-eabfda58…): a chain of signs and
+        // negative exponents within both limits, whose printed form puts every
+        // unary operand in parentheses and so nests deeper than the source.
+        // It used to be rejected as too deep when parsed back.
+        let src = format!("y^y^--y^-y^-y^-y^{}66", "-".repeat(105));
+        let tree = p(&src);
+        assert_eq!(p(&tree.to_string()), tree);
+        // The worst case: a tree MAX_DEPTH tall of nested negations, printed
+        // as `-(-(-…))`, nesting 2·MAX_DEPTH − 1 deep.
+        let negs = p(&format!("{}y", "-".repeat(MAX_DEPTH - 1)));
+        let printed = negs.to_string();
+        assert!(printed.starts_with("-(-("), "{printed}");
+        assert_eq!(p(&printed), negs);
     }
 
     #[test]

@@ -12,9 +12,10 @@
 //! the base of a power folds into a negative literal (see the `tree` module).
 //!
 //! The first mistake in the source is reported, lexical or grammatical, with
-//! what was expected there. Nesting (parentheses, signs, exponents, calls) and
-//! the height of the tree are limited to [`MAX_DEPTH`] so that neither the
-//! parser nor the recursive evaluation and printing can exhaust the stack.
+//! what was expected there. The height of the tree is limited to
+//! [`MAX_DEPTH`] and the nesting of the source (parentheses, signs, exponents,
+//! calls) to [`MAX_NESTING`], so that neither the parser nor the recursive
+//! evaluation and printing can exhaust the stack.
 
 use core::ops::Range;
 use std::collections::BTreeMap;
@@ -25,8 +26,16 @@ use super::error::{
 use super::lexer::{tokenize, Tok, Token, Tokens};
 use super::tree::{BinOp, Expr, Func};
 
-/// The deepest nesting, and the tallest tree, that [`parse`] accepts.
+/// The tallest tree that [`parse`] accepts (each operator, sign and function
+/// call is one level).
 pub const MAX_DEPTH: usize = 128;
+
+/// The deepest nesting of the source that [`parse`] accepts (each sign,
+/// exponent, function call and parenthesis nests one level). Twice
+/// [`MAX_DEPTH`] plus 2: the printed form of a tree (`Display`) may put every
+/// unary operand in parentheses, which nests each of the tree's levels at most
+/// twice, and must still parse back to the same tree.
+pub const MAX_NESTING: usize = 2 * MAX_DEPTH + 2;
 
 /// Parses `src` into an [`Expr`].
 ///
@@ -149,7 +158,7 @@ impl<'s> Parser<'s, '_> {
     /// Every recursion of the parser passes through here, so the depth is counted here.
     fn parse_unary(&mut self) -> PResult<Parsed> {
         self.depth += 1;
-        if self.depth > MAX_DEPTH {
+        if self.depth > MAX_NESTING {
             return Err(self.too_deep_here());
         }
         let parsed = match self.peek() {
@@ -262,7 +271,11 @@ impl<'s> Parser<'s, '_> {
     #[inline(never)]
     fn too_deep_here(&self) -> Box<ExprError> {
         let span = self.peek().map_or(self.end(), Token::span);
-        self.error(Kind::TooDeep, span, too_deep())
+        let message = format!(
+            "the expression is nested too deeply: at most {MAX_NESTING} levels of \
+             parentheses, signs, exponents and function calls are allowed"
+        );
+        self.error(Kind::TooDeep, span, message)
     }
 
     /// The error for `found` (or the end) where an operand was due.
@@ -394,6 +407,6 @@ fn leaf(expr: Expr) -> Parsed {
 fn too_deep() -> String {
     format!(
         "the expression is nested too deeply: at most {MAX_DEPTH} levels are allowed \
-         (each operator, sign, function call and parenthesis nests one level)"
+         (each operator, sign and function call nests one level)"
     )
 }
