@@ -335,7 +335,7 @@ impl Spec {
 fn independent_errors(spec: &DesignSpec<'_>) -> Vec<DesignError> {
     use arc_core::limits::{MAX_N, MAX_P, MAX_PSI};
     let (n, m, p) = (spec.n, spec.m, spec.p);
-    if n < 2 || n > MAX_N || m + 2 > n {
+    if !(2..=MAX_N).contains(&n) || m + 2 > n {
         return Vec::new();
     }
     let l_ok = !spec.d.is_empty() && spec.d.len() > m && spec.d.len() < n;
