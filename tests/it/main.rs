@@ -14,5 +14,8 @@ mod motor_closed_form_checks;
 mod motor_law;
 mod projection;
 mod reference;
+mod refused_samples;
 mod simulation;
+mod soak;
 mod stage_derivatives;
+mod theorem_bound;
