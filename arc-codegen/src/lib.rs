@@ -12,6 +12,7 @@ pub mod eval_io;
 pub mod excite;
 pub mod expr;
 pub mod gen_cmd;
+#[cfg(feature = "identify")]
 pub mod identify;
 pub use arc_graph as graph;
 pub mod report;
