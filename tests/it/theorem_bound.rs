@@ -22,31 +22,61 @@
 //! controller); `V_ρ(t_k)` is from the controller's `z_i` at the samples
 //! (`z_1 = y − y_r` is checked against the plant's output independently). The
 //! reference is a sine faded in by a window of order ρ, so `y_r^(k)(0) = 0`
-//! and `V_ρ(0) = 0`.
+//! and `V_ρ(0) = 0` — except at ρ ≥ 3 with the time-varying basis `cos 2t`
+//! (p ≥ 2), where `ψ'(0) = d·q(0, 0) ≠ 0` enters `α̇_(ρ−2)c` and `z_ρ(0) ≠ 0`;
+//! the bound then starts at that `V_ρ(0)`.
 //!
 //! # The sampling margin
 //!
 //! Theorem 1 is a continuous-time statement; the controller is sampled (u held
 //! over `T_s`, η driven by the held `y`), which perturbs `ε` by `O(T_s)` and the
-//! Lyapunov derivative by `O(κ T_s)` (κ the loop's largest gain). The run is
-//! fast-sampled: `T_s = 10⁻⁴ s` against `g_i ≤ 4 s⁻¹`, `ε_ij ≥ 0.5`, observer
-//! poles ≥ −12 rad/s and rates `Γ ≤ 2`, so `κ T_s` is of order 10⁻³. The check allows
-//! `V_ρ(t_k) ≤ (1 + 0.05)·bound(t_k) + 10⁻¹²`: 5 % relative slack for the
-//! sampling (two orders above the `κ T_s` estimate, far below what a wrong
-//! law gives — with the robust terms removed the bound is exceeded by factors)
-//! and an absolute floor for rounding near `V = 0`. The check has teeth:
-//! [`the_check_fails_without_the_robust_floor`] drops the `ε̄_ρ1/λ_ρ` term
-//! of the bound and the same kind of runs violate it.
+//! Lyapunov derivative by `O(κ T_s)`, κ the loop gain: the total coefficient
+//! of `z_i` in `ż_i` ([`loop_gain`]: `b_max/b_min·(k_1s + h_1/(4ε_11) +
+//! 1/(4ε_12))`, `k_is + h_i/(4ε_i1) + (∂α_(i−1)/∂y)²/(4ε_i2)`). Once `κ T_s`
+//! nears 1 the sampled loop is a different (and, past 2, unstable) system, so
+//! the run **asserts** `κ T_s ≤ 0.1` at every sample (`MAX_KAPPA_TS`): a case
+//! outside that premise fails as such, never as a "violation of Theorem 1".
+//! The check allows `V_ρ(t_k) ≤ (1 + 0.05)·bound(t_k) + 10⁻¹²`: 5 % relative
+//! slack for the sampling and an absolute floor for rounding near `V = 0`. The
+//! check has teeth: [`the_check_fails_without_the_robust_floor`] drops the
+//! `ε̄_ρ1/λ_ρ` term of the bound and the same kind of runs violate it.
 //!
-//! Case count: 6 at the default scale (each 1 s of plant time at 10 kHz; about
-//! 1 s for all in a debug build), times `ARC_PROPTEST_SCALE`. The CI property
-//! covers ρ = 2 (every n ≤ 5 with m = n − 2); ρ = 3…5 is the ignored
-//! [`lyapunov_bound_at_relative_degree_3_and_above`], which fails today (see
-//! there).
+//! **κ compounds with ρ.** At ρ = 2 (`T_s = 10⁻⁴ s`, `g_i ≤ 4 s⁻¹`, `ε_ij ≥
+//! 0.5`, observer poles in [−12, −3] rad/s, `Γ ≤ 2`) κT_s stays near 10⁻³. At
+//! ρ = 3 with the same ranges it is 0.1–2 at `T_s = 10⁻⁴`: `∂α_2/∂y` is
+//! already ≈ −500 at rest (the observer's `k_i` up to 12³ enter through
+//! `ξ_i = A0^i η`, and `κ_2 ∂α_1/∂y`), so `(∂α_2/∂y)²/(4ε_32)` alone is ≈ 6·10⁴
+//! s⁻¹, and `h_3`, `k_3s` (both ∝ `(∂α_2/∂y)²‖ω‖²`) grow to 10⁵–10⁶ along the
+//! run. That — not the law, not the theorem — was the "≈ 2× over the bound"
+//! this test used to report at ρ = 3: e.g. `(n, m, l, p) = (3, 0, 0, 0)`,
+//! seed 4065612160244125416, `T_s = 10⁻⁴`: `z_3` is multiplied by ≈ −5 per
+//! sample from the first samples (`1 − κ_3 T_s`, κ_3 ≈ 6·10⁴) and `V` is 10×
+//! the bound at `t = 1 ms`; at `T_s = 10⁻⁶` the same case runs until κ_3
+//! reaches ≈ 2/T_s (t ≈ 65 ms) and then diverges — hence "finer sampling does
+//! not help". Evaluated on the exact continuous flow (central differences of
+//! the law's `z_i` along the plant + filter + `Proj(Γτ)` vector field), the
+//! same run satisfies the Lemma's `ż_i` (51) for every `i` (including the
+//! `−∂α_(i−1)/∂θ̂·θ̂'` term) and `V̇ ≤ −Σ g_i z_i² + ε̄_ρ1` with a margin of
+//! ≈ ε̄_ρ1 throughout. So the ρ = 3 property samples at `T_s = 2·10⁻⁵ s` with
+//! observer poles in [−4, −1] rad/s, `ε_i2 ∈ [20, 40]` (ε_i2 weighs only
+//! `δ̄_1 = 0` here, so it is free for the bound) and amplitudes 0.01–0.05,
+//! which keeps κT_s ≲ 2·10⁻². (Largest κT_s seen over 120 ρ = 2 and 60
+//! ρ = 3 release-mode cases: ≈ 0.05, with V/bound far below 1 apart from
+//! `t = 0` when `V_ρ(0) > 0`.)
+//!
+//! Case count: 6 at the default scale for ρ = 2 (each 1 s of plant time at 10
+//! kHz) and 3 for ρ = 3 (each 0.5 s at 50 kHz), times `ARC_PROPTEST_SCALE`.
+//! ρ = 4, 5 is the ignored [`lyapunov_bound_at_relative_degree_4_and_5`]: the
+//! compounding makes κT_s ≫ 1 there even with these ranges (a ρ = 5 case had
+//! κT_s ≈ 10²⁸ at the first sample), so a sampled run cannot check Theorem 1
+//! there; it fails on the premise, which says nothing about the theorem.
 
 use arc::core::sim::reference::{FadedSine, Reference};
 use arc::core::sim::{ClassPlant, Plant};
-use arc::core::{Basis, Complex, Controller, Design, DesignSpec, ObserverSpec, Scalar, StepSpec};
+use arc::core::stage::{stage_jet, StageInput};
+use arc::core::{
+    Basis, Complex, Controller, Design, DesignSpec, LawOutput, ObserverSpec, Scalar, StepSpec,
+};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 
@@ -79,6 +109,18 @@ struct Case {
     theta: Vec<f64>,
     p: usize,
 }
+
+/// The largest loop gain × sample time a run accepts (module docs, "The
+/// sampling margin").
+const MAX_KAPPA_TS: f64 = 0.1;
+/// Sample time at ρ ≥ 3 (10⁻⁴ s at ρ = 2).
+const TS_DEEP: f64 = 2e-5;
+/// Reference amplitudes at ρ ≥ 3 (0.05–0.5 at ρ = 2).
+const AMP_DEEP: std::ops::Range<f64> = 0.01..0.05;
+/// Observer pole magnitudes at ρ ≥ 3, rad/s ([3, 12] at ρ = 2).
+const POLES_DEEP: (f64, f64) = (1.0, 4.0);
+/// `ε_i2` at ρ ≥ 3 ([0.5, 2] at ρ = 2).
+const EPS2_DEEP: (f64, f64) = (20.0, 40.0);
 
 /// Coefficients of `∏ (s + r_i)`, highest power first.
 fn poly_from_roots(roots: &[f64]) -> Vec<f64> {
@@ -149,7 +191,10 @@ fn random_case(n: usize, m: usize, l: usize, p: usize, seed: u64) -> Case {
         d
     };
     let poles: Vec<Complex> = (0..n)
-        .map(|_| Complex::real(-rng.range(3.0, 12.0)))
+        .map(|_| {
+            let (lo, hi) = if rho == 2 { (3.0, 12.0) } else { POLES_DEEP };
+            Complex::real(-rng.range(lo, hi))
+        })
         .collect();
     // Theorem 1: c_φk,r² ≥ (ρ/4) Σ_(j=2..ρ) 1/c_θj,r², met with 0–50 % to spare.
     let c_theta: Vec<Vec<f64>> = (0..rho)
@@ -166,12 +211,17 @@ fn random_case(n: usize, m: usize, l: usize, p: usize, seed: u64) -> Case {
     let c_phi: Vec<Vec<f64>> = (0..rho)
         .map(|_| need.iter().map(|c| c * rng.range(1.0, 1.5)).collect())
         .collect();
+    // ε_i2 weighs only δ̄_1, which is 0 here, so it is free for the bound; at
+    // ρ ≥ 3 it is taken large because (∂α_(i−1)/∂y)²/(4ε_i2) compounds through
+    // the recursion and would make the loop gain too large for T_s (see
+    // "The sampling margin").
+    let eps2 = if rho == 2 { (0.5, 2.0) } else { EPS2_DEEP };
     let gains: Vec<[f64; 3]> = (0..rho)
         .map(|_| {
             [
                 rng.range(1.0, 4.0),
                 rng.range(0.5, 2.0),
-                rng.range(0.5, 2.0),
+                rng.range(eps2.0, eps2.1),
             ]
         })
         .collect();
@@ -213,30 +263,57 @@ fn reference(a: f64, w: f64, rho: usize) -> FadedSine {
     FadedSine::new(a, w / std::f64::consts::TAU, 0.25, rho).expect("reference")
 }
 
+/// The largest loop gain `κ_i` at `x`: the total coefficient of `z_i` in the
+/// `ż_i` the law produces — `b_max/b_min · (k_1s + h_1/(4ε_11) + 1/(4ε_12))`
+/// for step 1 and `k_is + h_i/(4ε_i1) + (∂α_(i−1)/∂y)²/(4ε_i2)` for `i ≥ 2`
+/// (DESIGN.md §4). A sampled loop follows the continuous one only while
+/// `κ T_s ≪ 1`.
+fn loop_gain(d: &Design, basis: &Pick, x: &StageInput<f64>, law: &LawOutput) -> f64 {
+    let mut worst = 0.0f64;
+    for i in 1..=d.rho() {
+        let st = d.step(i);
+        let phi = &law.phi[i - 1];
+        let h = d.theta_m_sq() * d.uncertain().iter().map(|&r| phi[r] * phi[r]).sum::<f64>();
+        let kappa = if i == 1 {
+            d.theta_max()[d.n()] / d.b_min()
+                * (law.k_s[0] + h / (4.0 * st.eps1) + 1.0 / (4.0 * st.eps2))
+        } else {
+            let dy = stage_jet(d, basis, i - 1, x).d_y;
+            law.k_s[i - 1] + h / (4.0 * st.eps1) + dy * dy / (4.0 * st.eps2)
+        };
+        worst = worst.max(kappa);
+    }
+    worst
+}
+
 /// Run one case against the bound with its `ε̄_ρ1` scaled by `eps_scale`
 /// (1 for Theorem 1's bound); returns the worst `V/bound` ratio seen.
-fn run(case: &Case, amp: f64, w: f64, eps_scale: f64) -> Result<f64, TestCaseError> {
+fn run(case: &Case, amp: f64, w: f64, eps_scale: f64) -> Result<(f64, f64), TestCaseError> {
     let d = &case.design;
-    let (rho, ts) = (d.rho(), 1e-4);
+    let rho = d.rho();
+    let ts = if rho == 2 { 1e-4 } else { TS_DEEP };
     let lambda = 2.0 * (1..=rho).map(|i| d.step(i).g).fold(f64::INFINITY, f64::min);
     let eps_bar: f64 = eps_scale * (1..=rho).map(|i| d.step(i).eps1).sum::<f64>();
     let mut ctl = Controller::new(*d, Pick(case.p), ts, None).expect("controller");
     let mut plant = ClassPlant::new(d, &case.theta, Pick(case.p));
     let mut yr = vec![0.0; rho + 1];
     let reference = reference(amp, w, rho);
-    // Deep recursions are slow: 1 s of plant time at ρ ≤ 3, less beyond.
+    // Deep recursions are slow: 1 s of plant time at ρ = 2, less beyond.
     let duration = match rho {
-        2 | 3 => 1.0,
+        2 => 1.0,
+        3 => 0.5,
         4 => 0.3,
         _ => 0.1,
     };
     let steps = (duration / ts) as usize;
     let mut v0 = 0.0;
     let mut worst = 0.0f64;
+    let mut worst_kts = 0.0f64;
     for k in 0..steps {
         let t = k as f64 * ts;
         let y = plant.output(t);
         reference.eval(t, &mut yr);
+        let x = ctl.stage_input(t, y, &yr).expect("stage input");
         let s = ctl
             .step(t, y, &yr)
             .map_err(|e| TestCaseError::fail(format!("sample {k}: {e}")))?;
@@ -246,6 +323,12 @@ fn run(case: &Case, amp: f64, w: f64, eps_scale: f64) -> Result<f64, TestCaseErr
         );
         let v = 0.5 * s.law.z[..rho].iter().map(|z| z * z).sum::<f64>();
         prop_assert!(v.is_finite() && s.u.is_finite());
+        let kts = ts * loop_gain(d, &Pick(case.p), &x, &s.law);
+        worst_kts = worst_kts.max(kts);
+        prop_assert!(
+            kts <= MAX_KAPPA_TS,
+            "t = {t}: loop gain κT_s = {kts:e} above {MAX_KAPPA_TS}: the sampled loop no longer follows the continuous one (the sampling premise, not Theorem 1, fails)"
+        );
         if k == 0 {
             v0 = v;
         }
@@ -253,7 +336,7 @@ fn run(case: &Case, amp: f64, w: f64, eps_scale: f64) -> Result<f64, TestCaseErr
         let bound = e * v0 + eps_bar / lambda * (1.0 - e);
         prop_assert!(
             v <= 1.05 * bound + 1e-12,
-            "t = {t}: V = {v:e} above the bound {bound:e} (V(0) = {v0:e}, λρ = {lambda}, ε̄ρ1 = {eps_bar})"
+            "t = {t}: V = {v:e} above the bound {bound:e} (V(0) = {v0:e}, λρ = {lambda}, ε̄ρ1 = {eps_bar}, κT_s = {kts:e}, worst so far {worst_kts:e})"
         );
         if bound > 0.0 {
             worst = worst.max(v / bound);
@@ -263,7 +346,7 @@ fn run(case: &Case, amp: f64, w: f64, eps_scale: f64) -> Result<f64, TestCaseErr
         }
         plant.advance(t, ts, s.u, 2);
     }
-    Ok(worst)
+    Ok((worst, worst_kts))
 }
 
 /// (n, m, l, p) with n ≤ 5, any admissible 0 ≤ m ≤ l ≤ n − 2, p ≤ 3, and
@@ -281,13 +364,18 @@ fn structure(
 fn property(rho: std::ops::RangeInclusive<usize>, cases: u32) {
     with_big_stack(move || {
         let mut runner = TestRunner::new(Config::with_cases(cases));
-        let strategy = (structure(rho), any::<u64>(), 0.05f64..0.5, 0.5f64..3.0);
+        let amp = if *rho.end() == 2 {
+            0.05f64..0.5
+        } else {
+            AMP_DEEP
+        };
+        let strategy = (structure(rho), any::<u64>(), amp, 0.5f64..3.0);
         let worst = std::cell::Cell::new(0.0f64);
         runner
             .run(&strategy, |((n, m, l, p), seed, amp, w)| {
                 let case = random_case(n, m, l, p, seed);
-                let r = run(&case, amp, w, 1.0)?;
-                eprintln!("n = {n}, m = {m}, l = {l}, p = {p}: max V/bound = {r:.4}");
+                let (r, kts) = run(&case, amp, w, 1.0)?;
+                eprintln!("n = {n}, m = {m}, l = {l}, p = {p}: max V/bound = {r:.4}, max κT_s = {kts:.2e}");
                 worst.set(worst.get().max(r));
                 Ok(())
             })
@@ -302,18 +390,21 @@ fn lyapunov_function_stays_under_the_theorem_1_bound() {
     property(2..=2, cases());
 }
 
-/// ρ = 3…5. **Known to fail** (found by this test, not resolved): for some
-/// random ρ = 3 designs — with and without a disturbance basis, l = m and
-/// l > m — `V_ρ` exceeds the bound by up to ≈ 2× within the first 0.1 s. The
-/// excess does not vanish with finer sampling (one case: 13 % over at
-/// T_s = 10⁻⁵, 40 % at 10⁻⁶), so it is not the sampling margin: either the
-/// runtime law deviates from (47)–(55) at ρ ≥ 3 or the proof's (A3)–(A7)
-/// needs more than the printed condition. Ignored until that is settled:
-/// `cargo test --test it theorem_bound -- --ignored`.
+/// ρ = 4, 5: outside what a sampled run can check at any affordable `T_s`
+/// (module docs, "κ compounds with ρ"): the run fails on the sampling premise
+/// `κT_s ≤ 0.1`, not on the bound. Kept to measure κT_s:
+/// `cargo test --release --test it theorem_bound -- --ignored --nocapture`.
 #[test]
-#[ignore = "known violation at ρ ≥ 3, see the doc comment"]
-fn lyapunov_bound_at_relative_degree_3_and_above() {
-    property(3..=5, cases());
+#[ignore = "κT_s ≫ 1 at ρ ≥ 4: the sampled loop cannot test Theorem 1 there"]
+fn lyapunov_bound_at_relative_degree_4_and_5() {
+    property(4..=5, cases());
+}
+
+/// ρ = 3: every n ≤ 5 with m = n − 3, l ≥ m, p ≤ 3, on the tighter ranges of
+/// the module docs.
+#[test]
+fn lyapunov_bound_at_relative_degree_3() {
+    property(3..=3, cases().div_ceil(2));
 }
 
 #[test]
