@@ -60,16 +60,17 @@
 //! ≈ ε̄_ρ1 throughout. So the ρ = 3 property samples at `T_s = 2·10⁻⁵ s` with
 //! observer poles in [−4, −1] rad/s, `ε_i2 ∈ [20, 40]` (ε_i2 weighs only
 //! `δ̄_1 = 0` here, so it is free for the bound) and amplitudes 0.01–0.05,
-//! which keeps κT_s ≲ 2·10⁻². (Largest κT_s seen over 120 ρ = 2 and 60
+//! which keeps κT_s of order 10⁻². (Largest κT_s seen over 120 ρ = 2 and 60
 //! ρ = 3 release-mode cases: ≈ 0.05, with V/bound far below 1 apart from
 //! `t = 0` when `V_ρ(0) > 0`.)
 //!
 //! Case count: 6 at the default scale for ρ = 2 (each 1 s of plant time at 10
 //! kHz) and 3 for ρ = 3 (each 0.5 s at 50 kHz), times `ARC_PROPTEST_SCALE`.
 //! ρ = 4, 5 is the ignored [`lyapunov_bound_at_relative_degree_4_and_5`]: the
-//! compounding makes κT_s ≫ 1 there even with these ranges (a ρ = 5 case had
-//! κT_s ≈ 10²⁸ at the first sample), so a sampled run cannot check Theorem 1
-//! there; it fails on the premise, which says nothing about the theorem.
+//! compounding makes κT_s ≫ 1 there even with these ranges (a ρ = 4 case:
+//! κT_s ≈ 3 at `t = 0`; a ρ = 5 case on wider ranges: ≈ 10²⁸), so a sampled
+//! run cannot check Theorem 1 there; it fails on the premise, which says
+//! nothing about the theorem.
 
 use arc::core::sim::reference::{FadedSine, Reference};
 use arc::core::sim::{ClassPlant, Plant};
