@@ -4,7 +4,8 @@
 //! on one core, then the same number split over every core (`run_parallel`),
 //! each with the runtime controller and with the compile-time specialised one
 //! (`arc::derive::from_spec!`), in one run.
-//! Run: `cargo run --release --example sim_throughput [-- SAMPLES]` (default 10⁷).
+//! Run: `cargo run --release --example sim_throughput [-- SAMPLES [runtime|specialised]]`
+//! (default 10⁷ samples, both controllers).
 
 use std::path::Path;
 use std::time::Instant;
@@ -92,7 +93,11 @@ fn main() {
     let jobs: Vec<usize> = (0..cores)
         .map(|i| samples / cores + usize::from(i < samples % cores))
         .collect();
+    let only = std::env::args().nth(2);
     for (label, specialised) in [("runtime", false), ("specialised", true)] {
+        if only.as_deref().is_some_and(|o| o != label) {
+            continue;
+        }
         let t0 = Instant::now();
         let max_e = run(&spec, samples, specialised);
         let one = t0.elapsed().as_secs_f64();
