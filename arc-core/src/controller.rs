@@ -220,7 +220,11 @@ impl<B: Basis> Controller<B> {
     /// sample, [`StateError::NonFiniteLaw`] when `u`, `θ̂'` or `q(y, t)` is not
     /// finite.
     pub fn step(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<Sample, StateError> {
+        // The inputs first, then the time: the order of the generated Rust and
+        // C steps, so that a sample with several faults gets the same error.
         check_finite("t", &[t])?;
+        check_finite("y", &[y])?;
+        check_finite("yr", yr)?;
         if let Some(previous) = self.last_t {
             if t <= previous {
                 return Err(StateError::TimeNotIncreasing { t, previous });

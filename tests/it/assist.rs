@@ -52,6 +52,16 @@ fn paper_gains_warn_at_step_2_practical_gains_pass() {
     let practical = assist::report(&spec("motor.toml"), &options()).unwrap();
     assert!(practical.check.passes(), "{}", practical.text);
     assert!(practical.fragment.is_none());
+    // The decomposition g + ‖C_φΓφ‖² + ‖C_θ‖² reproduces the law's own k_is
+    // (computed by the recursion) along both runs.
+    for st in paper.check.steps.iter().chain(&practical.check.steps) {
+        assert!(
+            st.k_s_mismatch < 1e-9,
+            "step {}: k_s mismatch {}",
+            st.step,
+            st.k_s_mismatch
+        );
+    }
 }
 
 #[test]

@@ -41,7 +41,7 @@ int main(void)
             for (i = 0; i < UPNAME_OUT_LEN; ++i) printf("%.17g ", out[i]);
             printf("\n");
         } else {
-            double t, y, yr[UPNAME_RHO + 1], u = 0.0;
+            double t, y, yr[UPNAME_RHO + 1], u = 12345.0; /* sentinel: a refused step leaves it */
             int rc;
             if (scanf("%lf %lf", &t, &y) != 2) return 2;
             for (i = 0; i <= UPNAME_RHO; ++i) {
@@ -246,7 +246,7 @@ fn c_step_refuses_what_the_runtime_refuses_and_keeps_its_state() {
     let t0 = 0.1;
     let good = [t0, 1e-3, 2e-3, 0.0, 0.0];
     let (nan, inf) = (f64::NAN, f64::INFINITY);
-    let bad: [[f64; 5]; 8] = [
+    let bad: [[f64; 5]; 9] = [
         [nan, 1e-3, 0.0, 0.0, 0.0],
         [t0 + ts, -inf, 0.0, 0.0, 0.0],
         [t0 + ts, 0.0, 0.0, nan, 0.0],
@@ -255,6 +255,9 @@ fn c_step_refuses_what_the_runtime_refuses_and_keeps_its_state() {
         [-inf, 0.0, 0.0, 0.0, 0.0],
         [t0 + ts, 1e300, 0.0, 0.0, 0.0],
         [t0 + ts, -1e300, 0.0, 0.0, 0.0],
+        // Two faults at once (a stale time and a NaN measurement): the same
+        // error from both, the input check first.
+        [t0, nan, 0.0, 0.0, 0.0],
     ];
     let next = [t0 + ts, 1.1e-3, 2e-3, 0.0, 0.0];
     let mut input = line("S", &good);
@@ -281,7 +284,7 @@ fn c_step_refuses_what_the_runtime_refuses_and_keeps_its_state() {
         };
         let row = &got[i + 1];
         assert_eq!(row[0], want_code, "bad sample {i} {b:?}: C code vs runtime");
-        assert_eq!(row[1], 0.0, "bad sample {i}: *u written");
+        assert_eq!(row[1], 12345.0, "bad sample {i}: *u written");
         let state: Vec<u64> = row[2..].iter().map(|v| v.to_bits()).collect();
         assert_eq!(state, after_good, "bad sample {i}: C state changed");
     }

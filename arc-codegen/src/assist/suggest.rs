@@ -143,7 +143,9 @@ pub fn suggest(spec: &Spec, first: &KappaReport, run: &NominalRun) -> Result<Sug
             let (a, b) = (parts[1], parts[4]);
             match st.at_max.dominant() {
                 0 => {
-                    let g = steps[i].g.min(0.5 / ts);
+                    // g itself dominates: lower it by the excess (at most to
+                    // g T_s = 0.5), so that every round changes something.
+                    let g = (steps[i].g / capped(r)).min(0.5 / ts);
                     log.push(format!(
                         "round {round}: step {}: g {} → {g}",
                         st.step, steps[i].g
@@ -186,9 +188,12 @@ pub fn suggest(spec: &Spec, first: &KappaReport, run: &NominalRun) -> Result<Sug
             }
         }
         if c_scale != 1.0 {
-            log.push(format!(
-                "round {round}: every C_φ ÷ {c_scale:.4}, every C_θ × {c_scale:.4}"
-            ));
+            log.push(if c_scale > 1.0 {
+                format!("round {round}: every C_φ ÷ {c_scale:.4}, every C_θ × {c_scale:.4}")
+            } else {
+                let f = 1.0 / c_scale;
+                format!("round {round}: every C_φ × {f:.4}, every C_θ ÷ {f:.4}")
+            });
             for s in &mut steps {
                 s.c_phi.iter_mut().for_each(|c| *c /= c_scale);
                 s.c_theta.iter_mut().for_each(|c| *c *= c_scale);

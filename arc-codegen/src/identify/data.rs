@@ -172,7 +172,7 @@ impl Data {
         self.t.is_empty()
     }
 
-    /// The sample time (s), from the first two samples.
+    /// The sample time (s): the mean spacing `(t_last − t_0)/(rows − 1)`.
     pub fn sample_time(&self) -> Option<f64> {
         (self.t.len() >= 2)
             .then(|| (self.t[self.t.len() - 1] - self.t[0]) / (self.t.len() - 1) as f64)

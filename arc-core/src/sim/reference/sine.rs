@@ -115,8 +115,9 @@ impl Reference for FadedSine {
             };
             self.amplitude * powu(omega, m) * phase
         };
-        if t >= self.fade.duration {
-            // The window is exactly [1, 0, 0, …] there: y_r^(k) = g^(k).
+        if t > 0.0 && t >= self.fade.duration {
+            // The window is exactly [1, 0, 0, …] there (and 0 for t ≤ 0 even
+            // when a literal has duration ≤ 0): y_r^(k) = g^(k).
             for (k, v) in out.iter_mut().enumerate() {
                 *v = g(k);
             }
