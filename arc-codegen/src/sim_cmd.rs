@@ -170,6 +170,11 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
                     d.p()
                 ));
             }
+            if opts.theta_true.is_some() {
+                return Err("--theta-true sets the class plant's θ; --plant motor simulates the \
+                     linear motor with its own parameters (MotorParams defaults): drop one of the two"
+                    .to_string());
+            }
             motor.theta_true().to_vec()
         }
         PlantChoice::Class => opts

@@ -155,3 +155,22 @@ fn unexcited_parameters_and_short_files_are_errors() {
     let e = identify::identify(&spec, &short, &IdentifyOptions::default()).unwrap_err();
     assert!(e.to_string().contains("usable rows"), "{e}");
 }
+
+#[test]
+fn a_true_theta_with_the_motor_plant_is_an_error_not_ignored() {
+    // `--plant motor` simulates the motor with its own parameters; a
+    // `--theta-true` beside it would be silently dropped, so it is refused
+    // before anything runs or is written.
+    use arc::codegen::sim_cmd::{run, PlantChoice, SimOptions};
+    let opts = SimOptions {
+        plant: PlantChoice::Motor,
+        theta_true: Some(MotorParams::default().theta_true().to_vec()),
+        out: std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("never_written"),
+        ..SimOptions::default()
+    };
+    let Err(err) = run(&motor_spec(), &opts) else {
+        panic!("--theta-true with --plant motor was accepted");
+    };
+    assert!(err.contains("--theta-true"), "{err}");
+    assert!(!opts.out.exists());
+}

@@ -38,8 +38,13 @@
 //! outside that premise fails as such, never as a "violation of Theorem 1".
 //! The check allows `V_ρ(t_k) ≤ (1 + 0.05)·bound(t_k) + 10⁻¹²`: 5 % relative
 //! slack for the sampling and an absolute floor for rounding near `V = 0`. The
-//! check has teeth: [`the_check_fails_without_the_robust_floor`] drops the
-//! `ε̄_ρ1/λ_ρ` term of the bound and the same kind of runs violate it.
+//! comparison is live: [`the_check_fails_without_the_robust_floor`] drops the
+//! `ε̄_ρ1/λ_ρ` term of the bound and the same kind of runs violate it. That
+//! only shows the check runs (with `V(0) = 0` the reduced bound is 0); the
+//! random runs stay well below the bound, so this property would not catch,
+//! say, a λ_ρ off by 2 — the near-tight check of (57) is
+//! `assist::bound_57_holds_in_simulation_with_known_delta_bar` (V within 2×
+//! of the bound, δ̄ derived by hand).
 //!
 //! **κ compounds with ρ.** At ρ = 2 (`T_s = 10⁻⁴ s`, `g_i ≤ 4 s⁻¹`, `ε_ij ≥
 //! 0.5`, observer poles in [−12, −3] rad/s, `Γ ≤ 2`) κT_s stays near 10⁻³. At

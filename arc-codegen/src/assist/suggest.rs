@@ -165,25 +165,21 @@ pub fn suggest(spec: &Spec, first: &KappaReport, run: &NominalRun) -> Result<Sug
                     }
                 }
                 1 | 4 => gamma_scale = gamma_scale.min(capped(1.0 / r.sqrt())),
-                2 => {
+                dominant => {
+                    // 2: h_i/4ε_i1, 3: (∂α/∂y)²/4ε_i2 — relax that ε by the excess.
+                    let (name, eps) = if dominant == 2 {
+                        ("eps1", &mut steps[i].eps1)
+                    } else {
+                        ("eps2", &mut steps[i].eps2)
+                    };
                     let f = capped(r);
                     log.push(format!(
-                        "round {round}: step {}: eps1 {} → {}",
+                        "round {round}: step {}: {name} {} → {}",
                         st.step,
-                        steps[i].eps1,
-                        steps[i].eps1 * f
+                        *eps,
+                        *eps * f
                     ));
-                    steps[i].eps1 *= f;
-                }
-                _ => {
-                    let f = capped(r);
-                    log.push(format!(
-                        "round {round}: step {}: eps2 {} → {}",
-                        st.step,
-                        steps[i].eps2,
-                        steps[i].eps2 * f
-                    ));
-                    steps[i].eps2 *= f;
+                    *eps *= f;
                 }
             }
         }

@@ -24,37 +24,10 @@ pub struct Regressor<S> {
 impl<S: Scalar> Regressor<S> {
     /// Compute ω, ξ_n,2 and v_m at `x`.
     pub fn new(design: &Design, x: &StageInput<S>) -> Self {
-        let (n, m) = (design.n, design.m);
-        let k = &design.k[..n];
-        let zero = S::zero();
-        let mut omega = [zero; MAX_THETA];
-        // ξ_i = A0^i η: entry n−1−i of ω is ξ_i,2.
-        let mut a = x.eta;
-        let mut b = [zero; MAX_N];
-        for i in 0..n {
-            omega[n - 1 - i] = a[1];
-            a0_mul(k, &a[..n], &mut b[..n]);
-            a = b;
-        }
-        let xi_n2 = -a[1];
+        let mut omega = [S::zero(); MAX_THETA];
+        let (xi_n2, v_m) = filter_components(design, x, 1, &mut omega);
         omega[0] += x.y;
-        // v_i = A0^i λ: entry n + m − i of ω is v_i,2.
-        let mut v = x.lambda;
-        for i in 0..=m {
-            omega[n + m - i] = v[1];
-            if i < m {
-                a0_mul(k, &v[..n], &mut b[..n]);
-                v = b;
-            }
-        }
-        for j in 0..design.p {
-            omega[n + m + 1 + j] = x.psi[j * n + 1];
-        }
-        Regressor {
-            xi_n2,
-            omega,
-            v_m: v,
-        }
+        Regressor { xi_n2, omega, v_m }
     }
 
     /// `ẏ̂ = ξ_n,2 + θ̂ᵀω`.
@@ -85,27 +58,40 @@ impl<S: Scalar> Regressor<S> {
 /// # Panics
 /// If `omega1` has fewer than dim θ entries.
 pub fn output_regressor<S: Scalar>(design: &Design, x: &StageInput<S>, omega1: &mut [S]) -> S {
+    filter_components(design, x, 0, omega1).0
+}
+
+/// Component `c` (0-based) of every filter combination in θ's order:
+/// `out = [ξ_(n−1),c, …, ξ_0,c, v_m,c, …, v_0,c, ψ_1,c, …, ψ_p,c]` (dim θ
+/// entries) with `ξ_i = A0^i η`, `v_i = A0^i λ`. Returns `(ξ_n,c, v_m)`,
+/// `ξ_n = −A0^n η`.
+#[inline]
+fn filter_components<S: Scalar>(
+    design: &Design,
+    x: &StageInput<S>,
+    c: usize,
+    out: &mut [S],
+) -> (S, [S; MAX_N]) {
     let (n, m) = (design.n, design.m);
     let k = &design.k[..n];
-    let zero = S::zero();
     let mut a = x.eta;
-    let mut b = [zero; MAX_N];
+    let mut b = [S::zero(); MAX_N];
     for i in 0..n {
-        omega1[n - 1 - i] = a[0];
+        out[n - 1 - i] = a[c];
         a0_mul(k, &a[..n], &mut b[..n]);
         a = b;
     }
-    let xi_n1 = -a[0];
+    let xi_n = -a[c];
     let mut v = x.lambda;
     for i in 0..=m {
-        omega1[n + m - i] = v[0];
+        out[n + m - i] = v[c];
         if i < m {
             a0_mul(k, &v[..n], &mut b[..n]);
             v = b;
         }
     }
     for j in 0..design.p {
-        omega1[n + m + 1 + j] = x.psi[j * n];
+        out[n + m + 1 + j] = x.psi[j * n + c];
     }
-    xi_n1
+    (xi_n, v)
 }
