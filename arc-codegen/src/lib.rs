@@ -19,3 +19,13 @@ pub mod report;
 pub mod sim_cmd;
 pub mod spec;
 pub use arc_graph::trace;
+
+/// Number of proptest cases: `base`, or `base × ARC_PROPTEST_SCALE` when that
+/// environment variable holds a positive integer (run more locally; CI uses the base).
+#[cfg(test)]
+pub(crate) fn test_cases(base: u32) -> u32 {
+    std::env::var("ARC_PROPTEST_SCALE")
+        .ok()
+        .and_then(|s| s.parse::<u32>().ok())
+        .map_or(base, |k| base.saturating_mul(k.max(1)))
+}

@@ -129,9 +129,13 @@ mod tests {
             }
         }
 
-        /// P2 for τ of any magnitude: θ̃ (Γ⁻¹ Proj(Γτ) − τ) ≤ 0 (exactly 0 or
-        /// negative: Proj either passes Γτ unchanged or zeroes it where θ̃ has
-        /// the sign that makes −θ̃τ ≤ 0).
+        /// P2 for τ of any magnitude: θ̃ (Γ⁻¹ Proj(Γτ) − τ) ≤ 0, with the
+        /// projection's decision predicted here from the inputs alone (never
+        /// read back from `project`): on a bound with Γτ pointing out of the
+        /// box, Proj must return exactly 0, and then the bracket is −θ̃τ, which
+        /// is < 0 whenever θ ≠ θ̂; everywhere else Proj must return Γτ itself
+        /// (the bracket is 0). Without the projection (Proj(Γτ) = Γτ) the
+        /// outward cases — about a third of the draws — fail.
         #[test]
         fn p2_any_tau(min in -10.0f64..0.0, width in 0.01f64..10.0, a in 0.0f64..=1.0,
                       b in 0.0f64..=1.0, edge in 0u8..3, tau in any_tau(), log_gamma in -6.0f64..6.0) {
@@ -139,19 +143,44 @@ mod tests {
             let max = min + width;
             let theta = min + a * width;
             let theta_hat = match edge { 0 => min, 1 => max, _ => min + b * width };
-            let p = project(theta_hat, min, max, false, gamma * tau);
-            // Either Proj passed Γτ (then the bracket is rounding of Γ⁻¹Γτ − τ)
-            // or zeroed it (then the product is −θ̃τ, which must be ≤ 0).
-            if p == 0.0 {
-                prop_assert!(-(theta_hat - theta) * tau <= 0.0);
+            let gt = gamma * tau;
+            let outward = (theta_hat >= max && gt > 0.0) || (theta_hat <= min && gt < 0.0);
+            let p = project(theta_hat, min, max, false, gt);
+            if outward {
+                prop_assert_eq!(p, 0.0, "θ̂ = {} on a bound of [{}, {}], Γτ = {} outward", theta_hat, min, max, gt);
+                let bracket = (theta_hat - theta) * (p / gamma - tau);
+                prop_assert!(bracket <= 0.0, "P2: {bracket}");
+                if theta != theta_hat {
+                    prop_assert!(bracket < 0.0, "P2 is strict where Proj acts: {bracket}");
+                }
             } else {
-                prop_assert_eq!(p, gamma * tau);
+                prop_assert_eq!(p, gt);
             }
+        }
+
+        /// What the projection is for: from θ̂ *on* a bound, the continuous
+        /// update `θ̂ + h·Proj(Γτ)` stays in the box for every h ≥ 0 and every
+        /// τ — P1 without the clamp of the sampled update (the clamp alone
+        /// would also keep the box; this is the projection's own share).
+        #[test]
+        fn p1_on_a_bound_without_the_clamp(min in -1e3f64..1e3, width in 1e-3f64..1e3,
+                                           upper in any::<bool>(), tau in any_tau(),
+                                           log_gamma in -6.0f64..6.0, h in 0.0f64..1e3) {
+            let max = min + width;
+            let theta_hat = if upper { max } else { min };
+            let rate = project(theta_hat, min, max, false, 10f64.powf(log_gamma) * tau);
+            let next = theta_hat + h * rate;
+            prop_assert!(next >= min && next <= max, "{next} outside [{min}, {max}] (rate {rate})");
         }
     }
 
     proptest! {
-        /// P2: θ̃ (Γ⁻¹ Proj(Γτ) − τ) ≤ 0 for θ in the box, θ̂ in the box, any τ, Γ > 0.
+        #![proptest_config(ProptestConfig::with_cases(crate::test_cases(256)))]
+
+        /// P2: θ̃ (Γ⁻¹ Proj(Γτ) − τ) ≤ 0 for θ in the box, θ̂ in the box, any τ,
+        /// Γ > 0; and strictly negative (by at least |θ̃ τ|/2, far above
+        /// rounding) where θ̂ sits on a bound with Γτ outward and θ is away from
+        /// θ̂ — which an identity "projection" fails.
         #[test]
         fn p2_holds(min in -10.0f64..0.0, width in 0.01f64..10.0, a in 0.0f64..=1.0,
                     b in 0.0f64..=1.0, edge in 0u8..3, tau in -1e3f64..1e3, gamma in 1e-3f64..1e3) {
@@ -161,6 +190,59 @@ mod tests {
             let p = project(theta_hat, min, max, false, gamma * tau);
             let lhs = (theta_hat - theta) * (p / gamma - tau);
             prop_assert!(lhs <= 1e-12 * (1.0 + tau.abs() * width), "lhs = {lhs}");
+            let outward = (edge == 1 && tau > 0.0) || (edge == 0 && tau < 0.0);
+            let gap = (theta_hat - theta).abs() * tau.abs();
+            if outward && gap > 1e-9 {
+                prop_assert!(lhs <= -0.5 * gap, "Proj did not act: lhs = {lhs}, |θ̃τ| = {gap}");
+            }
         }
+    }
+
+    /// The case table of eq. (16), one row per branch, including the
+    /// boundaries of the comparisons (θ̂ exactly on a bound, Γτ = ±0) and a θ̂
+    /// past its bound (which the clamp prevents, but `project` must still
+    /// refuse to push further out).
+    #[test]
+    fn projection_case_table() {
+        let (lo, hi) = (-1.0, 2.0);
+        #[rustfmt::skip]
+        let rows: [(f64, bool, f64, f64); 14] = [
+            // θ̂,  known,  Γτ,   Proj(Γτ)
+            (hi,   false,  3.0,  0.0),   // on max, outward
+            (hi,   false, -3.0, -3.0),   // on max, inward
+            (lo,   false, -3.0,  0.0),   // on min, outward
+            (lo,   false,  3.0,  3.0),   // on min, inward
+            (0.5,  false,  3.0,  3.0),   // interior
+            (0.5,  false, -3.0, -3.0),
+            (hi,   false,  0.0,  0.0),   // Γτ = 0 on a bound
+            (lo,   false, -0.0, -0.0),
+            (2.5,  false,  1e-300, 0.0), // past max, outward
+            (2.5,  false, -1.0, -1.0),   // past max, inward
+            (-1.5, false, -1e-300, 0.0), // past min, outward
+            (0.5,  true,   3.0,  0.0),   // known: never moves
+            (hi,   true,  -3.0,  0.0),
+            (lo,   true,   3.0,  0.0),
+        ];
+        for (th, known, gt, want) in rows {
+            let got = project(th, lo, hi, known, gt);
+            assert!(
+                got == want && got.is_sign_negative() == want.is_sign_negative(),
+                "Proj(θ̂ = {th}, known = {known}, Γτ = {gt}) = {got}, want {want}"
+            );
+        }
+    }
+
+    /// The clamp of the sampled update, by cases: a step that would cross a
+    /// bound stops on it, a step inside is `θ̂ + h·rate` exactly.
+    #[test]
+    fn clamp_case_table() {
+        let (lo, hi) = (-1.0, 2.0);
+        assert_eq!(advance_clamped(1.5, 10.0, 0.1, lo, hi), hi);
+        assert_eq!(advance_clamped(-0.5, -10.0, 0.1, lo, hi), lo);
+        assert_eq!(advance_clamped(1.5, 4.0, 0.1, lo, hi), 1.5 + 0.1 * 4.0);
+        assert_eq!(advance_clamped(-0.5, -4.0, 0.1, lo, hi), -0.5 - 0.1 * 4.0);
+        assert_eq!(advance_clamped(hi, -1.0, 0.5, lo, hi), hi - 0.5);
+        assert_eq!(advance_clamped(0.0, f64::INFINITY, 1.0, lo, hi), hi);
+        assert_eq!(advance_clamped(0.0, f64::NEG_INFINITY, 1.0, lo, hi), lo);
     }
 }

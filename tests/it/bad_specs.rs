@@ -248,8 +248,5 @@ proptest::proptest! {
 }
 
 fn cases() -> u32 {
-    std::env::var("ARC_PROPTEST_SCALE")
-        .ok()
-        .and_then(|s| s.parse::<u32>().ok())
-        .map_or(256, |k| 256 * k.max(1))
+    crate::common::proptest_cases(256)
 }

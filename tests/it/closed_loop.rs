@@ -133,4 +133,15 @@ fn motor_tracking_error_keeps_falling_and_estimates_stay_in_bounds() {
         max_err[max_err.len() - 1] < 0.97 * max_err[3],
         "{max_err:?}"
     );
+    // And how well: a regression ceiling, not an expected value — 1.5× the
+    // 13.2 µm peak of the worst second measured on this test's base (main at
+    // ff38777: 13.2 µm in the first second, 12.3 µm in the last). A falling
+    // error at ten times the size would pass the checks above.
+    for (w, e) in max_err.iter().enumerate() {
+        assert!(
+            *e <= 20e-6,
+            "second {w}: max |e| = {:.2} µm above the 20 µm ceiling",
+            e * 1e6
+        );
+    }
 }

@@ -1,12 +1,19 @@
 //! K-filters: the algebraic identities ξ_i = A0^i η, ξ_n = −A0^n η, v_i = A0^i λ
 //! against the paper's filters (7) integrated directly, and the exact ZOH
 //! against a fine RK4 integration with the input held.
+//!
+//! The references share nothing with the library's filter code: A0 (first
+//! column −k, ones on the super-diagonal), the observer gains k (the
+//! coefficients of ∏(s − p_i)) and the padded D(s) vector `d = [0_(n−l−1);
+//! d_l … d_0]` are all written out here from their definitions.
 
-use arc::core::filter::{a0_mul, Zoh};
+use arc::core::filter::Zoh;
 use arc::core::stage::{Regressor, StageInput};
 use arc::core::Design;
 
-use crate::common::{rel_close, small_design};
+use crate::common::{
+    a0_times, observer_gains, padded_d, rel_close, small_d, small_design, small_poles,
+};
 
 /// RK4 of x' = A0 x + b w(t) over [0, T] with `steps` steps.
 fn rk4(
@@ -19,8 +26,7 @@ fn rk4(
 ) -> Vec<f64> {
     let n = x0.len();
     let f = |t: f64, x: &[f64]| {
-        let mut o = vec![0.0; n];
-        a0_mul(k, x, &mut o);
+        let mut o = a0_times(k, x);
         for i in 0..n {
             o[i] += b[i] * w(t);
         }
@@ -57,7 +63,7 @@ fn algebraic_filters_equal_integrated_filters() {
     // library's second components in ω.
     let d: Design = small_design(4, 1, 2, false);
     let (n, m) = (d.n(), d.m());
-    let k = d.k().to_vec();
+    let k = observer_gains(&d, &small_poles(n));
     let y = |t: f64| (3.0 * t).sin() + 0.5 * t;
     let u = |t: f64| (1.7 * t).cos();
     let t_end = 1.3;
@@ -103,7 +109,7 @@ fn algebraic_filters_equal_integrated_filters() {
 fn exact_zoh_equals_fine_rk4() {
     for (n, m, l) in [(2, 0, 0), (3, 0, 1), (4, 1, 2), (6, 4, 4)] {
         let d = small_design(n, m, l, false);
-        let k = d.k().to_vec();
+        let k = observer_gains(&d, &small_poles(n));
         let h = 0.05;
         let zoh = Zoh::new(&d, h).expect("positive h");
         let x0: Vec<f64> = (0..n).map(|i| 0.3 - 0.1 * i as f64).collect();
@@ -114,7 +120,7 @@ fn exact_zoh_equals_fine_rk4() {
         // ψ channel: input d q, q held at −1.1.
         let mut p = x0.clone();
         zoh.advance_d(&mut p, -1.1);
-        let want_p = rk4(&k, d.d_vector(), |_| -1.1, &x0, h, 2000);
+        let want_p = rk4(&k, &padded_d(n, &small_d(l)), |_| -1.1, &x0, h, 2000);
         for i in 0..n {
             assert!(
                 rel_close(x[i], want[i], 1e-12, 1e-12),
@@ -195,7 +201,7 @@ fn zoh_of_a_sixth_order_fast_observer_keeps_its_digits() {
     .expect("design");
     let h = 4e-4;
     let zoh = Zoh::new(&d, h).expect("positive h");
-    let k = d.k();
+    let k = observer_gains(&d, &[-200.0; 6]);
     let w: f64 = 200.0;
     // Balanced N' = D⁻¹(A0 + 200 I)D: N'_i0 = −k_i w^(−i) (+200 on (0,0)), N'_(i,i+1) = w.
     let mut nb = vec![vec![0.0; n]; n];

@@ -5,26 +5,32 @@
 //! along a recorded closed-loop run of the motor.
 //!
 //! Needs a C compiler; set `ARC_SKIP_C=1` to skip on a machine without one.
+//! A skipped test says so on the terminal (`SKIPPED <test>: …`, written past
+//! the harness's output capture), and with `ARC_NO_SKIP` set (CI sets it in
+//! `.ci/run`) a skip is a failure instead.
 
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
 use arc::codegen::emit::{c, Model};
-use arc::core::sim::reference::{FadedSine, Reference};
-use arc::core::sim::{LinearMotor, MotorParams, Plant};
+use arc::codegen::spec::Spec;
 use arc::core::{Basis, Controller, Design};
 
-use crate::common::{random_input, rel_close, small_design, Rng, TimeBasis};
+use crate::common::{
+    check_projection, eval_states, rel_close, small_design, ProjectionCounts, Rng, TimeBasis,
+};
 use crate::generated::{flat_input, runtime_output};
 use crate::motor_law::motor_spec;
+use crate::saturating_loop;
 
 const HARNESS: &str = r#"
 #include <stdio.h>
 #include <string.h>
 #include "NAME.h"
 /* E in[IN_LEN]            -> out[OUT_LEN]
-   S t y yr[RHO + 1]       -> rc u eta lambda psi theta_hat t_last (after the step) */
+   S t y yr[RHO + 1]       -> rc u eta lambda psi theta_hat t_last (after the step)
+                              theta_hat_dot (NAME_eval's, at the state before the step) */
 int main(void)
 {
     char tag[4];
@@ -42,27 +48,43 @@ int main(void)
             printf("\n");
         } else {
             double t, y, yr[UPNAME_RHO + 1], u = 12345.0; /* sentinel: a refused step leaves it */
-            int rc;
+            double in[UPNAME_IN_LEN], out[UPNAME_OUT_LEN];
+            int rc, k = 0;
             if (scanf("%lf %lf", &t, &y) != 2) return 2;
             for (i = 0; i <= UPNAME_RHO; ++i) {
                 if (scanf("%lf", &yr[i]) != 1) return 2;
             }
+            in[k++] = t;
+            in[k++] = y;
+            for (i = 0; i < UPNAME_N; ++i) in[k++] = s.eta[i];
+            for (i = 0; i < UPNAME_N; ++i) in[k++] = s.lambda[i];
+            for (i = 0; i < UPNAME_N * UPNAME_P; ++i) in[k++] = s.psi[i];
+            for (i = 0; i < UPNAME_DIM_THETA; ++i) in[k++] = s.theta_hat[i];
+            for (i = 0; i <= UPNAME_RHO; ++i) in[k++] = yr[i];
+            NAME_eval(in, out);
             rc = NAME_step(&s, t, y, yr, &u);
             printf("%d %.17g", rc, u);
             for (i = 0; i < UPNAME_N; ++i) printf(" %.17g", s.eta[i]);
             for (i = 0; i < UPNAME_N; ++i) printf(" %.17g", s.lambda[i]);
             for (i = 0; i < UPNAME_N * UPNAME_P; ++i) printf(" %.17g", s.psi[i]);
             for (i = 0; i < UPNAME_DIM_THETA; ++i) printf(" %.17g", s.theta_hat[i]);
-            printf(" %.17g\n", s.t_last);
+            printf(" %.17g", s.t_last);
+            for (i = 0; i < UPNAME_DIM_THETA; ++i) printf(" %.17g", out[UPNAME_OUT_LEN - UPNAME_DIM_THETA + i]);
+            printf("\n");
         }
     }
     return 0;
 }
 "#;
 
-/// Emit, write and compile `name`; `None` when `ARC_SKIP_C` is set.
-fn build(model: &Model) -> Option<PathBuf> {
+/// Emit, write and compile `name`; `None` when `ARC_SKIP_C` is set (see
+/// [`crate::common::skip`]).
+pub(crate) fn build(model: &Model) -> Option<PathBuf> {
     if std::env::var_os("ARC_SKIP_C").is_some() {
+        crate::common::skip(&format!(
+            "ARC_SKIP_C is set: generated C `{}` not compiled or compared",
+            model.name
+        ));
         return None;
     }
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("c_{}", model.name));
@@ -108,7 +130,7 @@ fn build(model: &Model) -> Option<PathBuf> {
 }
 
 /// Run the harness on `input`, one output line per input line.
-fn run(exe: &PathBuf, input: &str) -> Vec<Vec<f64>> {
+pub(crate) fn run(exe: &PathBuf, input: &str) -> Vec<Vec<f64>> {
     let mut child = Command::new(exe)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -133,7 +155,20 @@ fn run(exe: &PathBuf, input: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn line(tag: &str, values: &[f64]) -> String {
+/// The model of `spec` at its own sample time and actuator limit.
+pub(crate) fn spec_model(name: &str, spec: &Spec) -> Model {
+    let ts = spec.sample_time.expect("the spec sets the sample time");
+    Model::new(name, &spec.design, &spec.basis, ts, spec.u_max, "test").expect("model")
+}
+
+/// Where `t_last` is in an `S` line of the harness: the line is
+/// `[rc, u, η, λ, ψ, θ̂, t_last, θ̂' (of NAME_eval before the step)]`.
+pub(crate) fn t_last_index(d: &Design) -> usize {
+    2 + 2 * d.n() + d.n() * d.p() + d.dim_theta()
+}
+
+/// One harness input line: `tag` and `values` in full precision.
+pub(crate) fn line(tag: &str, values: &[f64]) -> String {
     let mut s = tag.to_string();
     for v in values {
         s += &format!(" {v:e}");
@@ -141,17 +176,29 @@ fn line(tag: &str, values: &[f64]) -> String {
     s + "\n"
 }
 
-fn c_eval_equals_runtime<B: Basis>(name: &str, design: &Design, basis: &B, seed: u64) {
+/// `NAME_eval` at 20 random states and the same 20 with θ̂ components on
+/// their bounds, against the runtime law (every output), and θ̂' against the
+/// projection rule written out in the test; returns the projection cases seen.
+fn c_eval_equals_runtime<B: Basis>(
+    name: &str,
+    design: &Design,
+    basis: &B,
+    seed: u64,
+) -> ProjectionCounts {
+    let mut seen = ProjectionCounts::default();
     let model = Model::new(name, design, basis, 1e-3, None, "test").expect("model");
-    let Some(exe) = build(&model) else { return };
+    let Some(exe) = build(&model) else {
+        return seen;
+    };
     let mut rng = Rng(seed);
-    let states: Vec<_> = (0..20).map(|_| random_input(design, &mut rng)).collect();
+    let states = eval_states(design, &mut rng, 20);
     let input: String = states
         .iter()
         .map(|x| line("E", &flat_input(&model.traced.layout, x)))
         .collect();
     let got = run(&exe, &input);
     assert_eq!(got.len(), states.len());
+    let dim = design.dim_theta();
     for (x, got) in states.iter().zip(&got) {
         let want = runtime_output(design, basis, x);
         assert_eq!(got.len(), want.len(), "OUT_LEN");
@@ -161,61 +208,72 @@ fn c_eval_equals_runtime<B: Basis>(name: &str, design: &Design, basis: &B, seed:
                 "{name} out[{j}]: C {a} vs runtime {b}"
             );
         }
+        // out = [u, z (ρ), α (ρ), τ (dim θ), θ̂' (dim θ)].
+        let tau = 1 + 2 * design.rho();
+        seen += check_projection(
+            design,
+            &x.theta[..dim],
+            &got[tau..tau + dim],
+            &got[tau + dim..tau + 2 * dim],
+            &format!("{name} (C)"),
+        );
     }
+    seen
 }
 
 #[test]
 fn c_eval_equals_the_runtime_law() {
     let spec = motor_spec();
-    c_eval_equals_runtime("motor", &spec.design, &spec.basis, 21);
-    c_eval_equals_runtime("rho3", &small_design(3, 0, 0, false), &TimeBasis, 22);
-    c_eval_equals_runtime("rho3_m1", &small_design(4, 1, 1, true), &TimeBasis, 23);
-    c_eval_equals_runtime("rho4", &small_design(4, 0, 0, true), &TimeBasis, 24);
+    let mut seen = c_eval_equals_runtime("motor", &spec.design, &spec.basis, 21);
+    seen += c_eval_equals_runtime("rho3", &small_design(3, 0, 0, false), &TimeBasis, 22);
+    seen += c_eval_equals_runtime("rho3_m1", &small_design(4, 1, 1, true), &TimeBasis, 23);
+    seen += c_eval_equals_runtime("rho4", &small_design(4, 0, 0, true), &TimeBasis, 24);
+    if std::env::var_os("ARC_SKIP_C").is_none() {
+        // Every branch of the emitted projection ran, many times.
+        eprintln!("projection cases: {seen:?}");
+        assert!(
+            seen.outward >= 20 && seen.inward >= 20 && seen.inside >= 100,
+            "{seen:?}"
+        );
+    }
 }
 
 #[test]
 fn c_step_follows_the_runtime_controller_sample_by_sample() {
-    // A closed loop of the runtime controller on the motor (1 µm encoder,
-    // a 0.1 V limit so that saturation is active at the peaks of the sine's
-    // acceleration); every sample's (t, y_k, y_r…) is also
-    // fed to the generated NAME_step, and u and the whole state are compared.
-    let spec = motor_spec();
-    let ts = 4e-4;
-    let umax = Some(0.1);
-    let reference = FadedSine::new(0.05, 1.0, 0.5, 2).expect("reference");
-    let model =
-        Model::new("motor_step", &spec.design, &spec.basis, ts, umax, "test").expect("model");
-    let Some(exe) = build(&model) else { return };
-    let mut runtime = Controller::new(spec.design, spec.basis.clone(), ts, umax).expect("ctl");
-    let mut plant = LinearMotor::new(MotorParams::default());
-    let mut input = String::new();
-    let mut want = Vec::new();
-    for k in 0..5000 {
-        let t = k as f64 * ts;
-        let y = (plant.output(t) / 1e-6).round() * 1e-6;
-        let mut yr = [0.0; 3];
-        reference.eval(t, &mut yr);
-        input += &line("S", &[t, y, yr[0], yr[1], yr[2]]);
-        let s = runtime.step(t, y, &yr).expect("runtime step");
-        plant.advance(t, ts, s.u, 10);
-        let mut row = vec![0.0, s.u];
-        row.extend_from_slice(runtime.eta());
-        row.extend_from_slice(runtime.lambda());
-        row.extend_from_slice(runtime.psi());
-        row.extend_from_slice(runtime.theta_hat());
-        row.push(t);
-        want.push(row);
-    }
+    // The saturating loop (saturating_loop.rs): a few percent of the samples
+    // saturated, ĉ_1 clamped onto θ_max and held there by the projection.
+    // Every sample's (t, y_k, y_r…) is fed to the generated NAME_step, and u,
+    // the whole state after the sample and θ̂' before it are compared.
+    let spec = saturating_loop::spec();
+    let (rows, events) = saturating_loop::record();
+    saturating_loop::check_events(&events);
+    let Some(exe) = build(&spec_model("motor_step", &spec)) else {
+        return;
+    };
+    let input: String = rows
+        .iter()
+        .map(|r| line("S", &[r.t, r.y, r.yr[0], r.yr[1], r.yr[2]]))
+        .collect();
     let got = run(&exe, &input);
-    assert_eq!(got.len(), want.len());
-    let saturated = want.iter().filter(|r| r[1].abs() == 0.1).count();
-    assert!(saturated > 0, "the run should exercise the limit");
+    assert_eq!(got.len(), rows.len());
+    // [rc, u, state…, t_last, θ̂'…] against [0, u, state…, t, θ̂'…].
+    let want: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| {
+            let mut w = vec![0.0, r.u];
+            w.extend_from_slice(&r.state);
+            w.push(r.t);
+            w.extend_from_slice(&r.theta_dot);
+            w
+        })
+        .collect();
     // Relative to each field's scale over the run: u crosses zero, and near a
     // crossing it is a difference of terms of the size of its peaks.
     let scale: Vec<f64> = (0..want[0].len())
         .map(|j| want.iter().fold(0.0f64, |m, r| m.max(r[j].abs())))
         .collect();
     for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(g.len(), w.len(), "sample {k}: harness line");
         assert_eq!(g[0], 0.0, "sample {k}: NAME_step returned {}", g[0]);
         for (j, (a, b)) in g.iter().zip(w).enumerate().skip(1) {
             assert!(
@@ -272,8 +330,9 @@ fn c_step_refuses_what_the_runtime_refuses_and_keeps_its_state() {
         .step(good[0], good[1], &yr(&good))
         .expect("runtime accepts");
     assert_eq!(got[0][0], 0.0, "C refused the good sample");
-    assert_eq!(*got[0].last().expect("t_last"), t0);
-    let after_good: Vec<u64> = got[0][2..].iter().map(|v| v.to_bits()).collect();
+    let t_last = t_last_index(&spec.design);
+    assert_eq!(got[0][t_last], t0);
+    let after_good: Vec<u64> = got[0][2..=t_last].iter().map(|v| v.to_bits()).collect();
     for (i, b) in bad.iter().enumerate() {
         let want_code = match runtime.step(b[0], b[1], &yr(b)) {
             Ok(s) => panic!("runtime accepted bad sample {i}: {s:?}"),
@@ -285,7 +344,7 @@ fn c_step_refuses_what_the_runtime_refuses_and_keeps_its_state() {
         let row = &got[i + 1];
         assert_eq!(row[0], want_code, "bad sample {i} {b:?}: C code vs runtime");
         assert_eq!(row[1], 12345.0, "bad sample {i}: *u written");
-        let state: Vec<u64> = row[2..].iter().map(|v| v.to_bits()).collect();
+        let state: Vec<u64> = row[2..=t_last].iter().map(|v| v.to_bits()).collect();
         assert_eq!(state, after_good, "bad sample {i}: C state changed");
     }
     let s = runtime
@@ -299,5 +358,5 @@ fn c_step_refuses_what_the_runtime_refuses_and_keeps_its_state() {
         last[1],
         s.u
     );
-    assert_eq!(*last.last().expect("t_last"), next[0]);
+    assert_eq!(last[t_last], next[0]);
 }

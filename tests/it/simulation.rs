@@ -84,7 +84,10 @@ fn rho3_plant_tracking_error_keeps_falling() {
     let rms: Vec<f64> = (0..6)
         .map(|w| Metrics::of(&trace, 10.0 * w as f64, 10.0 * (w + 1) as f64).rms_error)
         .collect();
-    eprintln!("ρ = 3 RMS e per 10 s: {rms:?}");
+    let peak: Vec<f64> = (0..6)
+        .map(|w| Metrics::of(&trace, 10.0 * w as f64, 10.0 * (w + 1) as f64).max_error)
+        .collect();
+    eprintln!("ρ = 3 RMS e per 10 s: {rms:?}, max |e|: {peak:?}");
     for w in 1..rms.len() {
         assert!(
             rms[w] < rms[w - 1],
@@ -92,6 +95,22 @@ fn rho3_plant_tracking_error_keeps_falling() {
         );
     }
     assert!(rms[5] < 0.8 * rms[1], "{rms:?}");
+    // Regression ceilings, not expected values: 1.5× what this test measured
+    // on its base (main at ff38777): after the first window max |e| ≤ 2.79e-3
+    // (window 2) and 2.03e-3 in the last, RMS 1.09e-3 in the last.
+    for (w, e) in peak.iter().enumerate().skip(1) {
+        assert!(*e <= 4.2e-3, "window {w}: max |e| = {e:e} above 4.2e-3");
+    }
+    assert!(
+        peak[5] <= 3.0e-3,
+        "last window: max |e| = {:e} above 3e-3",
+        peak[5]
+    );
+    assert!(
+        rms[5] <= 1.6e-3,
+        "last window: RMS e = {:e} above 1.6e-3",
+        rms[5]
+    );
     for th in &trace.theta_hat {
         for (j, v) in th.iter().enumerate() {
             assert!(*v >= min[j] && *v <= max[j]);
@@ -142,18 +161,46 @@ fn motor_runs_keep_estimates_in_bounds_and_inputs_finite() {
         spec.design.theta_min().to_vec(),
         spec.design.theta_max().to_vec(),
     );
-    for (params, slow) in [
+    // Regression ceilings on max |e| and RMS e over [1, 3] s (µm), one row per
+    // (experiment, Γ mask): 1.5× what each run measured on this test's base
+    // (main at ff38777), rounded up — not expected values. Measured: sine
+    // 18.5/8.6, 50.3/22.3, 52.1/29.0; sine with load 17.7/7.1, 27.5/12.1,
+    // 46.0/24.1; slow p2p 17.6/10.8, 26.8/12.4, 36.9/24.4.
+    let ceilings: [[(f64, f64); 3]; 3] = [
+        [(28.0, 13.0), (76.0, 34.0), (79.0, 44.0)],
+        [(27.0, 11.0), (42.0, 19.0), (70.0, 37.0)],
+        [(27.0, 17.0), (41.0, 19.0), (56.0, 37.0)],
+    ];
+    for ((params, slow), ceiling) in [
         (MotorParams::default(), false),
         (MotorParams::default().with_load(), false),
         (MotorParams::default(), true),
-    ] {
-        for mask in [
+    ]
+    .into_iter()
+    .zip(ceilings)
+    {
+        for (mask, (max_ceiling, rms_ceiling)) in [
             [true; 7],
             [true, true, true, false, false, false, false],
             [false; 7],
-        ] {
-            let (_, thetas, us) = motor_run(params.clone(), &mask, slow, 3.0);
+        ]
+        .into_iter()
+        .zip(ceiling)
+        {
+            let (metrics, thetas, us) = motor_run(params.clone(), &mask, slow, 3.0);
+            eprintln!(
+                "load {}, slow {slow}, Γ mask {mask:?}: max |e| {:.3} µm, RMS {:.3} µm",
+                params.b0 != 50.0,
+                metrics.max_error * 1e6,
+                metrics.rms_error * 1e6
+            );
             assert!(us.iter().all(|u| u.is_finite() && u.abs() <= 10.0));
+            assert!(
+                metrics.max_error <= max_ceiling * 1e-6 && metrics.rms_error <= rms_ceiling * 1e-6,
+                "slow {slow}, mask {mask:?}: max |e| {:.2} µm / RMS {:.2} µm above the ceilings {max_ceiling} / {rms_ceiling} µm",
+                metrics.max_error * 1e6,
+                metrics.rms_error * 1e6
+            );
             for th in &thetas {
                 for j in 0..7 {
                     assert!(
@@ -179,9 +226,19 @@ fn motor_runs_keep_estimates_in_bounds_and_inputs_finite() {
     };
     let trace = simulate(&mut pid, &mut plant, &SCurve::paper_fast(), &cfg).expect("PID run");
     assert!(trace.u.iter().all(|u| u.is_finite()));
+    let pid_metrics = Metrics::of(&trace, 1.0, 3.0);
+    eprintln!(
+        "PID: max |e| {:.3} µm, RMS {:.3} µm",
+        pid_metrics.max_error * 1e6,
+        pid_metrics.rms_error * 1e6
+    );
+    // Regression ceiling: 1.5× the 55.2 µm (RMS 14.4 µm) measured on this
+    // test's base (main at ff38777), not an expected value.
     assert!(
-        Metrics::of(&trace, 1.0, 3.0).max_error < 1e-3,
-        "PID tracks to within a millimetre"
+        pid_metrics.max_error <= 83e-6 && pid_metrics.rms_error <= 22e-6,
+        "PID: max |e| {:.2} µm / RMS {:.2} µm above the 83 / 22 µm ceilings",
+        pid_metrics.max_error * 1e6,
+        pid_metrics.rms_error * 1e6
     );
 }
 

@@ -21,4 +21,15 @@ fn short_soak_meets_the_soak_conditions() {
     eprintln!("{}", run::summary(&report, window));
     let failures = report.failures();
     assert!(failures.is_empty(), "{failures:#?}");
+    // The soak conditions are relative (the last window against the first);
+    // this is the absolute one: a regression ceiling, 1.5× the 33.1 µm max |e|
+    // of both windows measured on this test's base (main at ff38777).
+    let (first, last) = report.first_and_last();
+    for (name, w) in [("first", first), ("last", last)] {
+        assert!(
+            w.max_e <= 50e-6,
+            "{name} window: max |e| {:.2} µm above the 50 µm ceiling",
+            w.max_e * 1e6
+        );
+    }
 }

@@ -2,13 +2,16 @@
 //! without dual numbers: ∂α/∂θ̂ and ∂α/∂y by central finite differences of the
 //! f64 law, and α̇_c by a 4-point time derivative of α along an RK4 trajectory
 //! of the calculable dynamics (θ̂ frozen, any u — α never depends on λ_n).
+//! The vector field is written here from the paper's filter equations (A0,
+//! the padded D(s) vector and the regressor ω from their definitions), not
+//! with the library's filter or regressor code.
 
-use arc::core::filter::a0_mul;
 use arc::core::stage::{eval_stage, stage_jet, StageInput};
 use arc::core::{Basis, Design};
 
 use crate::common::{
-    deep_design, random_input, rel_close, small_design, with_big_stack, Rng, TimeBasis,
+    a0_times, deep_design, observer_gains, padded_d, random_input, rel_close, small_d,
+    small_design, small_poles, with_big_stack, Rng, TimeBasis,
 };
 
 fn alpha(design: &Design, i: usize, x: &StageInput<f64>) -> f64 {
@@ -19,17 +22,15 @@ fn alpha(design: &Design, i: usize, x: &StageInput<f64>) -> f64 {
 /// regressor: ẏ = ξ_n,2 + θ̂ᵀω with ξ_i = A0^i η, v_i = A0^i λ.
 fn field(d: &Design, x: &StageInput<f64>, u: f64) -> StageInput<f64> {
     let (n, m, p, rho) = (d.n(), d.m(), d.p(), d.rho());
-    let k = d.k();
+    let k = &observer_gains(d, &small_poles(n));
     let mut pow = vec![x.eta[..n].to_vec()];
     for i in 0..n {
-        let mut next = vec![0.0; n];
-        a0_mul(k, &pow[i], &mut next);
+        let next = a0_times(k, &pow[i]);
         pow.push(next);
     }
     let mut vpow = vec![x.lambda[..n].to_vec()];
     for i in 0..m {
-        let mut next = vec![0.0; n];
-        a0_mul(k, &vpow[i], &mut next);
+        let next = a0_times(k, &vpow[i]);
         vpow.push(next);
     }
     let mut omega = Vec::new();
@@ -47,18 +48,18 @@ fn field(d: &Design, x: &StageInput<f64>, u: f64) -> StageInput<f64> {
     let mut f = StageInput::zeros();
     f.t = 1.0;
     f.y = y_dot;
-    let mut tmp = vec![0.0; n];
-    a0_mul(k, &x.eta[..n], &mut tmp);
+    let mut tmp = a0_times(k, &x.eta[..n]);
     tmp[n - 1] += x.y;
     f.eta[..n].copy_from_slice(&tmp);
-    a0_mul(k, &x.lambda[..n], &mut tmp);
+    let mut tmp = a0_times(k, &x.lambda[..n]);
     tmp[n - 1] += u;
     f.lambda[..n].copy_from_slice(&tmp);
     let mut q = vec![0.0; p];
     TimeBasis.eval(x.y, x.t, &mut q);
-    let dv = d.d_vector();
+    // small_design and deep_design both use D(s) = small_d(l).
+    let dv = padded_d(n, &small_d(d.l()));
     for j in 0..p {
-        a0_mul(k, &x.psi[j * n..(j + 1) * n], &mut tmp);
+        let tmp = a0_times(k, &x.psi[j * n..(j + 1) * n]);
         for i in 0..n {
             f.psi[j * n + i] = tmp[i] + dv[i] * q[j];
         }

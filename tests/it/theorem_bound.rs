@@ -34,17 +34,31 @@
 //! of `z_i` in `ż_i` ([`loop_gain`]: `b_max/b_min·(k_1s + h_1/(4ε_11) +
 //! 1/(4ε_12))`, `k_is + h_i/(4ε_i1) + (∂α_(i−1)/∂y)²/(4ε_i2)`). Once `κ T_s`
 //! nears 1 the sampled loop is a different (and, past 2, unstable) system, so
-//! the run **asserts** `κ T_s ≤ 0.1` at every sample (`MAX_KAPPA_TS`): a case
-//! outside that premise fails as such, never as a "violation of Theorem 1".
-//! The check allows `V_ρ(t_k) ≤ (1 + 0.05)·bound(t_k) + 10⁻¹²`: 5 % relative
-//! slack for the sampling and an absolute floor for rounding near `V = 0`. The
-//! comparison is live: [`the_check_fails_without_the_robust_floor`] drops the
-//! `ε̄_ρ1/λ_ρ` term of the bound and the same kind of runs violate it. That
-//! only shows the check runs (with `V(0) = 0` the reduced bound is 0); the
-//! random runs stay well below the bound, so this property would not catch,
-//! say, a λ_ρ off by 2 — the near-tight check of (57) is
-//! `assist::bound_57_holds_in_simulation_with_known_delta_bar` (V within 2×
-//! of the bound, δ̄ derived by hand).
+//! the run checks `κ T_s ≤ 0.1` at every sample (`MAX_KAPPA_TS`): a case
+//! outside that premise is run again at `T_s/4` ([`run_within_premise`]) and
+//! fails as a premise failure if it leaves it there too, never as a
+//! "violation of Theorem 1". The check allows `V_ρ(t_k) ≤ (1 + 0.05)·bound(t_k)
+//! + 10⁻¹²`: 5 % relative slack for the sampling and an absolute floor for
+//! rounding near `V = 0`. The random runs stay far below the bound (V/bound ≤
+//! 0.03), so they would not catch a λ_ρ off by 2; the near-tight cases with
+//! V/bound ≈ 1 long after the start, one per ρ = 2, 3, 4, and the positive
+//! controls (a bound with twice the decay rate is violated, one with half of
+//! it is visibly loose) are in `theorem_tight.rs`.
+//!
+//! # Flakiness (fixed)
+//!
+//! The property draws a fresh seed every run, and about one ρ = 2 case in
+//! 150 (found by 2 × 180 release-mode cases: `(n, m, l, p) = (4, 2, 2, 0)`,
+//! seed 3246909716880343978, amplitude 0.3396, ω 2.997, κT_s = 0.10049 at
+//! t = 0.227 s; `(2, 0, 0, 0)`, seed 3846835801737675266, amplitude 0.4690,
+//! ω 2.372, κT_s = 0.10019 at t = 0.124 s) drove the loop gain just past
+//! `0.1/T_s` — large amplitude × frequency makes the regressors, and with them
+//! `k_1s` and `h_1`, large — and the test failed on the sampling premise about
+//! once in 8 full runs. The premise is about the discretisation, not about the
+//! plant or the theorem, so such a case is now checked at a finer sample time
+//! instead (V/bound at `T_s/4` for the two seeds above: see the test log), and
+//! a case that leaves the premise at `T_s/4` as well still fails. Each case
+//! prints its seed, so a failure can be replayed with `random_case`.
 //!
 //! **κ compounds with ρ.** At ρ = 2 (`T_s = 10⁻⁴ s`, `g_i ≤ 4 s⁻¹`, `ε_ij ≥
 //! 0.5`, observer poles in [−12, −3] rad/s, `Γ ≤ 2`) κT_s stays near 10⁻³. At
@@ -89,15 +103,12 @@ use proptest::test_runner::{Config, TestRunner};
 use crate::common::{with_big_stack, Rng};
 
 fn cases() -> u32 {
-    std::env::var("ARC_PROPTEST_SCALE")
-        .ok()
-        .and_then(|s| s.parse::<u32>().ok())
-        .map_or(6, |k| 6 * k.max(1))
+    crate::common::proptest_cases(6)
 }
 
 /// The first `p ≤ 3` of `q = [sin y, cos 2t, tanh y]`.
 #[derive(Clone, Copy, Debug)]
-struct Pick(usize);
+pub(crate) struct Pick(pub usize);
 
 impl Basis for Pick {
     fn len(&self) -> usize {
@@ -110,15 +121,15 @@ impl Basis for Pick {
 }
 
 /// A random plant (true θ), design and reference amplitude.
-struct Case {
-    design: Design,
-    theta: Vec<f64>,
-    p: usize,
+pub(crate) struct Case {
+    pub design: Design,
+    pub theta: Vec<f64>,
+    pub p: usize,
 }
 
 /// The largest loop gain × sample time a run accepts (module docs, "The
 /// sampling margin").
-const MAX_KAPPA_TS: f64 = 0.1;
+pub(crate) const MAX_KAPPA_TS: f64 = 0.1;
 /// Sample time at ρ ≥ 3 (10⁻⁴ s at ρ = 2).
 const TS_DEEP: f64 = 2e-5;
 /// Reference amplitudes at ρ ≥ 3 (0.05–0.5 at ρ = 2).
@@ -142,7 +153,7 @@ fn poly_from_roots(roots: &[f64]) -> Vec<f64> {
     c
 }
 
-fn random_case(n: usize, m: usize, l: usize, p: usize, seed: u64) -> Case {
+pub(crate) fn random_case(n: usize, m: usize, l: usize, p: usize, seed: u64) -> Case {
     let mut rng = Rng(seed | 1);
     let rho = n - m;
     let dim = n + m + 1 + p;
@@ -265,7 +276,7 @@ fn random_case(n: usize, m: usize, l: usize, p: usize, seed: u64) -> Case {
 /// the filters at rest, `z(0) = 0` and `V_ρ(0) = 0` — the loop starts on the
 /// bound instead of with a large initial `z` that the sampled nonlinear
 /// damping (gains growing with `z`) would have to absorb in a few samples.
-fn reference(a: f64, w: f64, rho: usize) -> FadedSine {
+pub(crate) fn reference(a: f64, w: f64, rho: usize) -> FadedSine {
     FadedSine::new(a, w / std::f64::consts::TAU, 0.25, rho).expect("reference")
 }
 
@@ -292,67 +303,148 @@ fn loop_gain(d: &Design, basis: &Pick, x: &StageInput<f64>, law: &LawOutput) -> 
     worst
 }
 
-/// Run one case against the bound with its `ε̄_ρ1` scaled by `eps_scale`
-/// (1 for Theorem 1's bound); returns the worst `V/bound` ratio seen.
-fn run(case: &Case, amp: f64, w: f64, eps_scale: f64) -> Result<(f64, f64), TestCaseError> {
+/// How one run is set up: the reference, the sample time, the plant time
+/// and the bound it is held to — Theorem 1's (57) with `λ_ρ` multiplied by
+/// `lambda_scale` (1 for the theorem itself; other values are the positive
+/// controls of `theorem_tight.rs`).
+pub(crate) struct RunSpec<'a> {
+    pub reference: &'a dyn Reference,
+    pub ts: f64,
+    pub duration: f64,
+    pub lambda_scale: f64,
+}
+
+/// What a run saw.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Stats {
+    /// The largest `V/bound` over the run.
+    pub worst: f64,
+    /// The largest `V/bound` after `t = 3/λ_ρ` (the theorem's λ_ρ), where
+    /// the transient term of the bound has decayed by e³: a bound too loose
+    /// by a factor 2 in λ_ρ is at most e^(−1.5) ≈ 0.22 of a tight one there.
+    pub worst_late: f64,
+    /// The same for the bound with λ_ρ halved (a positive control).
+    pub worst_late_halved: f64,
+    /// The largest loop gain × sample time.
+    pub worst_kts: f64,
+    /// The sample time used.
+    pub ts: f64,
+}
+
+/// Why a run stopped.
+#[derive(Debug)]
+pub(crate) enum RunError {
+    /// κT_s passed [`MAX_KAPPA_TS`]: the sampled loop left the premise under
+    /// which it stands for the continuous one (a finer `T_s` may restore it).
+    Premise(String),
+    /// The check failed: the bound, P1, `z_1 = y − y_r`, a refused sample.
+    Fail(String),
+}
+
+impl From<RunError> for TestCaseError {
+    fn from(e: RunError) -> Self {
+        match e {
+            RunError::Premise(m) | RunError::Fail(m) => TestCaseError::fail(m),
+        }
+    }
+}
+
+/// Run one case against the bound of `spec`; returns what it saw.
+pub(crate) fn run(case: &Case, spec: &RunSpec<'_>) -> Result<Stats, RunError> {
+    let fail = |m: String| Err(RunError::Fail(m));
     let d = &case.design;
     let rho = d.rho();
-    let ts = if rho == 2 { 1e-4 } else { TS_DEEP };
-    let lambda = 2.0 * (1..=rho).map(|i| d.step(i).g).fold(f64::INFINITY, f64::min);
-    let eps_bar: f64 = eps_scale * (1..=rho).map(|i| d.step(i).eps1).sum::<f64>();
+    let ts = spec.ts;
+    let lambda_true = 2.0 * (1..=rho).map(|i| d.step(i).g).fold(f64::INFINITY, f64::min);
+    let lambda = spec.lambda_scale * lambda_true;
+    let eps_bar: f64 = (1..=rho).map(|i| d.step(i).eps1).sum::<f64>();
     let mut ctl = Controller::new(*d, Pick(case.p), ts, None).expect("controller");
     let mut plant = ClassPlant::new(d, &case.theta, Pick(case.p));
     let mut yr = vec![0.0; rho + 1];
-    let reference = reference(amp, w, rho);
-    // Deep recursions are slow: 1 s of plant time at ρ = 2, less beyond.
-    let duration = match rho {
-        2 => 1.0,
-        3 => 0.5,
-        4 => 0.3,
-        _ => 0.1,
+    let steps = (spec.duration / ts).round() as usize;
+    let (mut v0, mut worst, mut worst_late, mut worst_kts) = (0.0, 0.0f64, 0.0f64, 0.0f64);
+    let mut worst_late_halved = 0.0f64;
+    let bound_at = |lambda: f64, v0: f64, t: f64| {
+        let e = (-lambda * t).exp();
+        e * v0 + eps_bar / lambda * (1.0 - e)
     };
-    let steps = (duration / ts) as usize;
-    let mut v0 = 0.0;
-    let mut worst = 0.0f64;
-    let mut worst_kts = 0.0f64;
     for k in 0..steps {
         let t = k as f64 * ts;
         let y = plant.output(t);
-        reference.eval(t, &mut yr);
+        spec.reference.eval(t, &mut yr);
         let x = ctl.stage_input(t, y, &yr).expect("stage input");
-        let s = ctl
-            .step(t, y, &yr)
-            .map_err(|e| TestCaseError::fail(format!("sample {k}: {e}")))?;
-        prop_assert!(
-            (s.law.z[0] - (y - yr[0])).abs() <= 1e-12 * (1.0 + y.abs()),
-            "z_1 = y − y_r"
-        );
+        let s = match ctl.step(t, y, &yr) {
+            Ok(s) => s,
+            Err(e) => return fail(format!("sample {k}: {e}")),
+        };
+        if (s.law.z[0] - (y - yr[0])).abs() > 1e-12 * (1.0 + y.abs()) {
+            return fail(format!(
+                "t = {t}: z_1 = {} but y − y_r = {}",
+                s.law.z[0],
+                y - yr[0]
+            ));
+        }
         let v = 0.5 * s.law.z[..rho].iter().map(|z| z * z).sum::<f64>();
-        prop_assert!(v.is_finite() && s.u.is_finite());
+        if !(v.is_finite() && s.u.is_finite()) {
+            return fail(format!("t = {t}: V = {v}, u = {}", s.u));
+        }
         let kts = ts * loop_gain(d, &Pick(case.p), &x, &s.law);
         worst_kts = worst_kts.max(kts);
-        prop_assert!(
-            kts <= MAX_KAPPA_TS,
-            "t = {t}: loop gain κT_s = {kts:e} above {MAX_KAPPA_TS}: the sampled loop no longer follows the continuous one (the sampling premise, not Theorem 1, fails)"
-        );
+        if kts > MAX_KAPPA_TS {
+            return Err(RunError::Premise(format!(
+                "t = {t}: loop gain κT_s = {kts:e} above {MAX_KAPPA_TS} at T_s = {ts:e}: the sampled loop no longer follows the continuous one (the sampling premise, not Theorem 1, fails)"
+            )));
+        }
         if k == 0 {
             v0 = v;
         }
-        let e = (-lambda * t).exp();
-        let bound = e * v0 + eps_bar / lambda * (1.0 - e);
-        prop_assert!(
-            v <= 1.05 * bound + 1e-12,
-            "t = {t}: V = {v:e} above the bound {bound:e} (V(0) = {v0:e}, λρ = {lambda}, ε̄ρ1 = {eps_bar}, κT_s = {kts:e}, worst so far {worst_kts:e})"
-        );
+        let bound = bound_at(lambda, v0, t);
+        if v > 1.05 * bound + 1e-12 {
+            return fail(format!(
+                "t = {t}: V = {v:e} above the bound {bound:e} (V(0) = {v0:e}, λρ = {lambda}, ε̄ρ1 = {eps_bar}, κT_s = {kts:e}, worst so far {worst_kts:e})"
+            ));
+        }
         if bound > 0.0 {
             worst = worst.max(v / bound);
+            if t >= 3.0 / lambda_true {
+                worst_late = worst_late.max(v / bound);
+                worst_late_halved = worst_late_halved.max(v / bound_at(0.5 * lambda, v0, t));
+            }
         }
         for (j, th) in ctl.theta_hat().iter().enumerate() {
-            prop_assert!(*th >= d.theta_min()[j] && *th <= d.theta_max()[j]);
+            if *th < d.theta_min()[j] || *th > d.theta_max()[j] {
+                return fail(format!("t = {t}: θ̂[{j}] = {th} outside its bounds"));
+            }
         }
         plant.advance(t, ts, s.u, 2);
     }
-    Ok((worst, worst_kts))
+    Ok(Stats {
+        worst,
+        worst_late,
+        worst_late_halved,
+        worst_kts,
+        ts,
+    })
+}
+
+/// [`run`] at `spec.ts`, and once more at `spec.ts / 4` if the first run left
+/// the sampling premise: the premise is a property of the discretisation, so a
+/// case whose loop gain grows past `0.1/T_s` is checked at a finer `T_s`
+/// instead of being reported as a failure (module docs, "Flakiness").
+pub(crate) fn run_within_premise(case: &Case, spec: &RunSpec<'_>) -> Result<Stats, RunError> {
+    match run(case, spec) {
+        Err(RunError::Premise(first)) => {
+            let finer = RunSpec {
+                ts: spec.ts / 4.0,
+                ..*spec
+            };
+            run(case, &finer).map_err(|e| match e {
+                RunError::Premise(m) => RunError::Premise(format!("{first}; and at T_s/4: {m}")),
+                other => other,
+            })
+        }
+        other => other,
+    }
 }
 
 /// (n, m, l, p) with n ≤ 5, any admissible 0 ≤ m ≤ l ≤ n − 2, p ≤ 3, and
@@ -369,20 +461,41 @@ fn structure(
 /// Run `cases` random cases of `structure(rho)` against the bound.
 fn property(rho: std::ops::RangeInclusive<usize>, cases: u32) {
     with_big_stack(move || {
-        let mut runner = TestRunner::new(Config::with_cases(cases));
-        let amp = if *rho.end() == 2 {
-            0.05f64..0.5
-        } else {
-            AMP_DEEP
+        let config = Config {
+            // The runner is not tied to a source file, so proptest could not
+            // persist failures anyway; each case's line below reproduces it.
+            failure_persistence: None,
+            ..Config::with_cases(cases)
         };
+        let mut runner = TestRunner::new(config);
+        let deep = *rho.end() > 2;
+        let amp = if deep { AMP_DEEP } else { 0.05f64..0.5 };
         let strategy = (structure(rho), any::<u64>(), amp, 0.5f64..3.0);
         let worst = std::cell::Cell::new(0.0f64);
         runner
             .run(&strategy, |((n, m, l, p), seed, amp, w)| {
                 let case = random_case(n, m, l, p, seed);
-                let (r, kts) = run(&case, amp, w, 1.0)?;
-                eprintln!("n = {n}, m = {m}, l = {l}, p = {p}: max V/bound = {r:.4}, max κT_s = {kts:.2e}");
-                worst.set(worst.get().max(r));
+                let r = case.design.rho();
+                let reference = reference(amp, w, r);
+                let spec = RunSpec {
+                    reference: &reference,
+                    ts: if deep { TS_DEEP } else { 1e-4 },
+                    // Deep recursions are slow: 1 s of plant time at ρ = 2, less beyond.
+                    duration: match r {
+                        2 => 1.0,
+                        3 => 0.5,
+                        4 => 0.3,
+                        _ => 0.1,
+                    },
+                    lambda_scale: 1.0,
+                };
+                eprintln!("case (n, m, l, p) = ({n}, {m}, {l}, {p}), seed {seed}, amplitude {amp}, ω {w}:");
+                let st = run_within_premise(&case, &spec)?;
+                eprintln!(
+                    "  max V/bound = {:.4}, max κT_s = {:.2e} at T_s = {:e}",
+                    st.worst, st.worst_kts, st.ts
+                );
+                worst.set(worst.get().max(st.worst));
                 Ok(())
             })
             .unwrap_or_else(|e| panic!("{e}"));
@@ -411,24 +524,4 @@ fn lyapunov_bound_at_relative_degree_4_and_5() {
 #[test]
 fn lyapunov_bound_at_relative_degree_3() {
     property(3..=3, cases().div_ceil(2));
-}
-
-#[test]
-fn the_check_fails_without_the_robust_floor() {
-    // Fixed ρ = 2 cases: with ε̄_ρ1 := 0 the "bound" is the pure decay
-    // e^(−λρ t) V(0) = 0 (V(0) = 0), which the loop, driven by a moving
-    // reference, does not meet: the comparison is live, and the same cases
-    // meet the real bound.
-    with_big_stack(|| {
-        for (n, m, l, p, seed) in [(2, 0, 0, 2, 7u64), (3, 1, 1, 3, 13), (4, 2, 2, 1, 17)] {
-            let case = random_case(n, m, l, p, seed);
-            assert!(
-                run(&case, 0.3, 2.0, 0.0).is_err(),
-                "n = {n}, m = {m}: V met the bound without its ε̄ term"
-            );
-            if let Err(e) = run(&case, 0.3, 2.0, 1.0) {
-                panic!("n = {n}, m = {m}: {e}");
-            }
-        }
-    });
 }

@@ -320,6 +320,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig::with_cases(crate::test_cases(256)))]
+
         #[test]
         fn parse_never_panics_on_arbitrary_text(src in any::<String>()) {
             if let Err(e) = parse(&src, &consts()) {

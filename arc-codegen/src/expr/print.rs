@@ -181,6 +181,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig::with_cases(crate::test_cases(256)))]
+
         #[test]
         fn printing_then_parsing_gives_the_same_tree(tree in arb_expr()) {
             let printed = tree.to_string();
