@@ -158,10 +158,11 @@ mod tests {
             }
         }
 
-        /// What the projection is for: from θ̂ *on* a bound, the continuous
-        /// update `θ̂ + h·Proj(Γτ)` stays in the box for every h ≥ 0 and every
-        /// τ — P1 without the clamp of the sampled update (the clamp alone
-        /// would also keep the box; this is the projection's own share).
+        /// What the projection is for: from θ̂ *on* a bound, `Proj(Γτ)` never
+        /// points out of the box, so `θ̂ + h·Proj(Γτ)` does not pass that bound
+        /// for any h ≥ 0 and any τ — the continuous-time invariance behind P1,
+        /// without the clamp of the sampled update (the clamp alone would keep
+        /// the box too; this is the projection's own share).
         #[test]
         fn p1_on_a_bound_without_the_clamp(min in -1e3f64..1e3, width in 1e-3f64..1e3,
                                            upper in any::<bool>(), tau in any_tau(),
@@ -170,7 +171,11 @@ mod tests {
             let theta_hat = if upper { max } else { min };
             let rate = project(theta_hat, min, max, false, 10f64.powf(log_gamma) * tau);
             let next = theta_hat + h * rate;
-            prop_assert!(next >= min && next <= max, "{next} outside [{min}, {max}] (rate {rate})");
+            if upper {
+                prop_assert!(next <= max, "{next} above max {max} (rate {rate})");
+            } else {
+                prop_assert!(next >= min, "{next} below min {min} (rate {rate})");
+            }
         }
     }
 

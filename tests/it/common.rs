@@ -178,8 +178,12 @@ pub fn with_big_stack(f: impl FnOnce() + Send + 'static) {
         .expect("test thread");
 }
 
-/// A random admissible stage input near the tracking manifold (filter values
-/// scaled down by A0's growth so that the stages stay well-conditioned).
+/// A random admissible stage input: filter values scaled down by A0's growth
+/// (`A0^(−n) w`, w = O(0.1)) so that the stages stay well-conditioned, θ̂ in
+/// [0.1, 0.9] of its box, y and the y_r^(k) independent in [−0.2, 0.2]. Not
+/// near the tracking manifold (the z_i are not small): for comparisons of two
+/// evaluations of the same law, not of its size (the SymPy golden states of
+/// `tests/reference` are drawn near the manifold).
 pub fn random_input(design: &Design, rng: &mut Rng) -> StageInput<f64> {
     let (n, p, dim, rho) = (design.n(), design.p(), design.dim_theta(), design.rho());
     let mut x = StageInput::zeros();
