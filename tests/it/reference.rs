@@ -1,18 +1,33 @@
 //! `arc eval`'s library path against the independent SymPy implementation of
 //! the paper (tests/reference/sympy_reference.py: symbolic differentiation, no
 //! dual numbers). Plants no issue lists: ρ = 2 and 3, known parameters, a
-//! time-dependent basis, a named constant, k given directly, active projection.
-//! Tolerance 1e-9 relative (the script's f64 conditioning study shows ≤ 4e-13
-//! for these cases), except the ρ = 4 case, whose own f64 conditioning (the
-//! script evaluates its expressions in f64 too) is 1.9e-5: 1e-4 there.
+//! time-dependent basis, a named constant, k given directly, active projection,
+//! ρ = 4. Every output of `arc eval` is compared at 1e-9 relative (the script's
+//! f64 conditioning study — its plain-f64 evaluation of the same expressions
+//! against the 40-digit values — shows ≤ 1.2e-12 for these cases), and so is
+//! `α̇_(i−1)c`, the derivative along the calculable dynamics that stage i
+//! differentiates — the one quantity `arc eval` does not print, from the
+//! script's `sympy.diff` against the recursion's own jet. The ρ = 4 case's own
+//! f64 conditioning is 1.0e-8 (the runtime is 1.2e-8 from the 40-digit values
+//! at worst): 5e-8 there, four orders below the 1e-4 its former states (u up
+//! to 8·10¹⁵) needed.
+//!
+//! The golden states lie near the tracking manifold (z_i = O(0.1), filter
+//! states scaled by A0⁻ⁿ) where the law is sane: every |u| and k_is below
+//! 10⁵ (asserted here), so that a 1e-9 comparison sees every term — a
+//! dropped robust term or a wrong gain moves u by far more.
 
 use std::path::Path;
 
-use arc::codegen::eval_io::{eval_state, OutputJson, StateJson};
+use arc::codegen::eval_io::{eval_state, stage_input, OutputJson, StateJson};
 use arc::codegen::spec::Spec;
+use arc::core::stage::stage_jet;
 use serde_json::Value;
 
 use crate::common::rel_close;
+
+/// Golden states must be sane: |u| and every k_is at most this.
+const SANE: f64 = 1e5;
 
 fn cases_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference/cases")
@@ -42,12 +57,30 @@ fn compare_with(case: &str, tol: f64) {
             f.extend(&o.theta_hat_dot);
             f
         };
+        assert!(
+            want.u.abs() <= SANE && want.k_s.iter().all(|k| k.abs() <= SANE),
+            "{case} state {index}: not a sane state (u = {}, k_s = {:?})",
+            want.u,
+            want.k_s
+        );
         let (g, w) = (flat(&got), flat(&want));
         assert_eq!(g.len(), w.len(), "{case}: output sizes");
         for (k, (a, b)) in g.iter().zip(&w).enumerate() {
             assert!(
                 rel_close(*a, *b, tol, 1e-12),
                 "{case} state {index} entry {k}: {a} vs {b}"
+            );
+        }
+        // α̇_(i−1)c, i = 2..ρ, against the script's symbolic derivative.
+        let acd: Vec<f64> = serde_json::from_value(v["alpha_dot_c"].clone()).expect("alpha_dot_c");
+        assert_eq!(acd.len(), spec.design.rho() - 1, "{case}: α̇c count");
+        let x = stage_input(&spec, &state).expect("stage input");
+        for (i, want) in acd.iter().enumerate() {
+            let got = stage_jet(&spec.design, &spec.basis, i + 1, &x).dot_c;
+            assert!(
+                rel_close(got, *want, tol, 1e-12),
+                "{case} state {index}: α̇_{}c = {got} vs SymPy {want}",
+                i + 1
             );
         }
         // The projection decisions must agree exactly (zero vs non-zero).
@@ -91,6 +124,7 @@ fn rho3_known_high_frequency_gain_no_basis() {
 
 #[test]
 fn rho4_with_numerator_and_padded_d() {
-    // n = 5, m = 1, l = 1: ρ = 4, three nested dual levels, three known parameters.
-    compare_with("rho4_m1_l1", 1e-4);
+    // n = 5, m = 1, l = 1: ρ = 4, three nested dual levels, three known
+    // parameters; its f64 conditioning is 1.0e-8 (module docs).
+    compare_with("rho4_m1_l1", 5e-8);
 }

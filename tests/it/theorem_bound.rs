@@ -47,18 +47,37 @@
 //!
 //! # Flakiness (fixed)
 //!
-//! The property draws a fresh seed every run, and about one ρ = 2 case in
-//! 150 (found by 2 × 180 release-mode cases: `(n, m, l, p) = (4, 2, 2, 0)`,
-//! seed 3246909716880343978, amplitude 0.3396, ω 2.997, κT_s = 0.10049 at
-//! t = 0.227 s; `(2, 0, 0, 0)`, seed 3846835801737675266, amplitude 0.4690,
-//! ω 2.372, κT_s = 0.10019 at t = 0.124 s) drove the loop gain just past
-//! `0.1/T_s` — large amplitude × frequency makes the regressors, and with them
-//! `k_1s` and `h_1`, large — and the test failed on the sampling premise about
-//! once in 8 full runs. The premise is about the discretisation, not about the
-//! plant or the theorem, so such a case is now checked at a finer sample time
-//! instead (V/bound at `T_s/4` for the two seeds above: see the test log), and
-//! a case that leaves the premise at `T_s/4` as well still fails. Each case
-//! prints its seed, so a failure can be replayed with `random_case`.
+//! The property draws a fresh seed every run, and a few ρ = 2 cases in a
+//! hundred drove the loop gain past `0.1/T_s`: the test then failed on the
+//! sampling premise, about once in 8 full runs. Found by running it many times
+//! in release mode (2 × 180 cases, then 71 at `ARC_PROPTEST_SCALE=25`):
+//!
+//! - `(n, m, l, p) = (4, 2, 2, 0)`, seed 3246909716880343978, amplitude
+//!   0.3396, ω 2.997: κT_s = 0.10049 at t = 0.227 s; `(2, 0, 0, 0)`, seed
+//!   3846835801737675266, amplitude 0.4690, ω 2.372: κT_s = 0.10019 at
+//!   t = 0.124 s. Borderline: at `T_s/4` they stay inside (κT_s ≤ 0.074) and
+//!   meet the bound.
+//! - `(2, 0, 0, 2)`, seed 11272402352536077376, amplitude 0.3084, ω 2.642:
+//!   κT_s = 0.1003 at t = 0.095 s, and at `T_s/4` 0.1001 at t = 0.115 s. Here
+//!   κ itself grows with the reference as it fades in: k_2s ∋ (c_φ2,b Γ_b
+//!   φ_2,b)² with φ_2,b ∝ λ_2, the filtered control, and u ∝ k_2s z_2, so k_2s
+//!   went from 2.5 to 5900 s⁻¹ while y rose to 5 cm (z stayed below 0.6 mm
+//!   and V far below the bound); at the full 0.31 amplitude it is ~10⁵ s⁻¹,
+//!   beyond any affordable T_s.
+//!
+//! The cause is the generator: its ranges (Γ ≤ 2, C_φ up to 0.9, amplitudes up
+//! to 0.5) admit such cases, and the premise is a property of the sampled
+//! check, not of the plant or of Theorem 1. So [`run_within_premise`] checks a
+//! case that leaves the premise again at `T_s/4`, and a case that leaves it
+//! there too is *rejected* (proptest draws another; more than one rejection
+//! per four cases fails the test) instead of failing it; each rejection is
+//! logged with its reason. A case that violates the bound, P1 or `z_1 = y −
+//! y_r` inside the premise still fails. (A 150-case debug-build run at
+//! `ARC_PROPTEST_SCALE=25`: 4 cases left the premise at `T_s = 10⁻⁴`, 3 met the
+//! bound at `T_s/4`, 1 was rejected; worst V/bound 0.039.) The generator stays random (a fixed
+//! seed would only hide the cases); each case prints its seed, and
+//! `theorem_tight::past_premise_failures_meet_the_bound_at_a_finer_sample_time`
+//! replays the three above.
 //!
 //! **κ compounds with ρ.** At ρ = 2 (`T_s = 10⁻⁴ s`, `g_i ≤ 4 s⁻¹`, `ε_ij ≥
 //! 0.5`, observer poles in [−12, −3] rad/s, `Γ ≤ 2`) κT_s stays near 10⁻³. At
@@ -341,14 +360,6 @@ pub(crate) enum RunError {
     Fail(String),
 }
 
-impl From<RunError> for TestCaseError {
-    fn from(e: RunError) -> Self {
-        match e {
-            RunError::Premise(m) | RunError::Fail(m) => TestCaseError::fail(m),
-        }
-    }
-}
-
 /// Run one case against the bound of `spec`; returns what it saw.
 pub(crate) fn run(case: &Case, spec: &RunSpec<'_>) -> Result<Stats, RunError> {
     let fail = |m: String| Err(RunError::Fail(m));
@@ -465,6 +476,9 @@ fn property(rho: std::ops::RangeInclusive<usize>, cases: u32) {
             // The runner is not tied to a source file, so proptest could not
             // persist failures anyway; each case's line below reproduces it.
             failure_persistence: None,
+            // Cases outside the sampling premise are rejected (module docs,
+            // "Flakiness"); more than one per four accepted fails the test.
+            max_global_rejects: cases.div_ceil(4),
             ..Config::with_cases(cases)
         };
         let mut runner = TestRunner::new(config);
@@ -472,6 +486,7 @@ fn property(rho: std::ops::RangeInclusive<usize>, cases: u32) {
         let amp = if deep { AMP_DEEP } else { 0.05f64..0.5 };
         let strategy = (structure(rho), any::<u64>(), amp, 0.5f64..3.0);
         let worst = std::cell::Cell::new(0.0f64);
+        let rejected = std::cell::Cell::new(0usize);
         runner
             .run(&strategy, |((n, m, l, p), seed, amp, w)| {
                 let case = random_case(n, m, l, p, seed);
@@ -490,7 +505,15 @@ fn property(rho: std::ops::RangeInclusive<usize>, cases: u32) {
                     lambda_scale: 1.0,
                 };
                 eprintln!("case (n, m, l, p) = ({n}, {m}, {l}, {p}), seed {seed}, amplitude {amp}, ω {w}:");
-                let st = run_within_premise(&case, &spec)?;
+                let st = match run_within_premise(&case, &spec) {
+                    Ok(st) => st,
+                    Err(RunError::Premise(m)) => {
+                        eprintln!("  rejected, outside the sampling premise: {m}");
+                        rejected.set(rejected.get() + 1);
+                        return Err(TestCaseError::reject(m));
+                    }
+                    Err(RunError::Fail(m)) => return Err(TestCaseError::fail(m)),
+                };
                 eprintln!(
                     "  max V/bound = {:.4}, max κT_s = {:.2e} at T_s = {:e}",
                     st.worst, st.worst_kts, st.ts
@@ -499,7 +522,11 @@ fn property(rho: std::ops::RangeInclusive<usize>, cases: u32) {
                 Ok(())
             })
             .unwrap_or_else(|e| panic!("{e}"));
-        eprintln!("worst V/bound over all cases: {:.4}", worst.get());
+        eprintln!(
+            "worst V/bound over all cases: {:.4}; {} cases rejected (outside the premise)",
+            worst.get(),
+            rejected.get()
+        );
     });
 }
 

@@ -151,24 +151,35 @@ fn theorem_1_bound_is_nearly_tight_at_relative_degree_4() {
 }
 
 /// The cases that made `lyapunov_function_stays_under_the_theorem_1_bound`
-/// fail on the sampling premise (`theorem_bound.rs`, "Flakiness"): each leaves
-/// it at T_s = 10⁻⁴ and meets the bound at T_s/4.
+/// fail on the sampling premise (`theorem_bound.rs`, "Flakiness"): the first
+/// two leave it at T_s = 10⁻⁴ and meet the bound at T_s/4; the third, whose
+/// loop gain grows with the reference, leaves it at both and is therefore
+/// rejected by the property, not failed.
 #[test]
 fn past_premise_failures_meet_the_bound_at_a_finer_sample_time() {
     use crate::theorem_bound::{random_case, reference};
     with_big_stack(|| {
-        for ((n, m, l, p), seed, amp, w) in [
+        for ((n, m, l, p), seed, amp, w, recovers) in [
             (
                 (4, 2, 2, 0),
                 3246909716880343978u64,
                 0.33961408822884526,
                 2.9967641608914266,
+                true,
             ),
             (
                 (2, 0, 0, 0),
                 3846835801737675266,
                 0.4689608040464126,
                 2.3723937719870807,
+                true,
+            ),
+            (
+                (2, 0, 0, 2),
+                11272402352536077376,
+                0.30837539748008386,
+                2.642286141619557,
+                false,
             ),
         ] {
             let case = random_case(n, m, l, p, seed);
@@ -183,10 +194,14 @@ fn past_premise_failures_meet_the_bound_at_a_finer_sample_time() {
                 matches!(run(&case, &spec), Err(RunError::Premise(_))),
                 "seed {seed}: no longer leaves the premise at T_s = 1e-4"
             );
-            let st = run_within_premise(&case, &spec)
-                .unwrap_or_else(|e| panic!("seed {seed} at T_s/4: {e:?}"));
-            eprintln!("seed {seed}: {st:?}");
-            assert_eq!(st.ts, 2.5e-5);
+            match run_within_premise(&case, &spec) {
+                Ok(st) if recovers => {
+                    eprintln!("seed {seed}: {st:?}");
+                    assert_eq!(st.ts, 2.5e-5);
+                }
+                Err(RunError::Premise(m)) if !recovers => eprintln!("seed {seed}: {m}"),
+                other => panic!("seed {seed} at T_s/4: {other:?}"),
+            }
         }
     });
 }

@@ -17,7 +17,7 @@ For each case below the script
   4. self-checks α̇_(i−1)c against a central difference of α_(i−1) along an
      RK4 trajectory of the calculable dynamics.
 
-Regenerate:  python3 tests/reference/sympy_reference.py   (from /work/main)
+Regenerate:  python3 tests/reference/sympy_reference.py   (from the repository root)
 """
 
 import json
@@ -387,6 +387,8 @@ class Law:
         self._f_out = sp.lambdify(self.args, outs, modules="mpmath", cse=True)
         # the same expressions in plain f64 (conditioning indicator only)
         self._f_out64 = sp.lambdify(self.args, outs, modules="math", cse=True)
+        # alpha_dot_(i)c, i = 1..rho-1: what stage i+1 differentiates
+        self._f_acd = sp.lambdify(self.args, alpha_c_dot, modules="mpmath", cse=True)
 
     def vm_of_lambda(self, lam):
         return self._f_vm([mpmath.mpf(x) for x in lam])
@@ -410,6 +412,10 @@ class Law:
             if a != 0:
                 worst = max(worst, float(abs(mpmath.mpf(b) - a) / abs(a)))
         return worst
+
+    def alpha_dot_c(self, st):
+        """alpha_dot_1c .. alpha_dot_(rho-1)c at a state (40 digits)."""
+        return list(self._f_acd(*self.flat(st))) if self.rho > 1 else []
 
     def evaluate(self, st):
         rho, dim = self.rho, self.dim
@@ -582,7 +588,9 @@ CASES = [
     ),
     dict(
         name="rho4_m1_l1",
-        doc="n=5, m=1, l=1 (d padded by 3 zeros), p=1, rho=4",
+        doc="n=5, m=1, l=1 (d padded by 3 zeros), p=1, rho=4; eps_i2 = 50 and small "
+            "c_theta keep the (d alpha/dy)^2/(4 eps_i2) and (d alpha/d theta c_theta)^2 "
+            "damping from compounding, and the states are small and sane (|u|, k_is <= 1e5)",
         n=5, m=1, d=[1.0, 0.5],
         basis=["sin(y)+t"],
         poles=[-2.0, -3.0, -4.0, -5.0, -6.0],
@@ -591,14 +599,23 @@ CASES = [
         theta_init=[-0.9, -0.6, 0.0, -0.8, -0.1, 1.0, 0.6, 0.0],
         gamma=[1.5, 1.0, 0.5, 0.0, 2.0, 2.0, 1.0, 1.2],
         steps=[
-            dict(g=1.5, eps1=1.0, eps2=0.8, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1]),
-            dict(g=3.0, eps1=1.0, eps2=0.9, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[1.5, 2.0, 1.2, 3.0, 2.5, 3.0, 1.8, 1.0]),
-            dict(g=5.0, eps1=1.0, eps2=1.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[1.2, 1.5, 2.0, 3.0, 1.0, 3.0, 2.2, 1.0]),
-            dict(g=7.0, eps1=1.0, eps2=1.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[1.2, 1.5, 2.0, 3.0, 1.0, 3.0, 2.2, 1.0]),
+            dict(g=1.5, eps1=1.0, eps2=50.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1]),
+            dict(g=3.0, eps1=1.0, eps2=50.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[0.3, 0.4, 0.24, 0.6, 0.5, 0.6, 0.36, 0.2]),
+            dict(g=5.0, eps1=1.0, eps2=50.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[0.24, 0.3, 0.4, 0.6, 0.2, 0.6, 0.44, 0.2]),
+            dict(g=7.0, eps1=1.0, eps2=50.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[0.24, 0.3, 0.4, 0.6, 0.2, 0.6, 0.44, 0.2]),
         ],
+        # smaller states (filters w = O(0.1), y_r^(k) = O(0.1), z_i = O(0.05))
+        # and only those where the law is sane: at the default scales most
+        # rho = 4 states have |u| ~ 1e10..1e16, where a 1e-4 comparison of u
+        # hides whole terms
+        scale=dict(filt=0.1, yr0=0.16, yr=0.1, z=0.05, t=0.2),
+        sane=1e5,
         seed=6006,
     ),
 ]
+
+
+DEFAULT_SCALE = dict(filt=0.5, yr0=0.8, yr=0.5, z=0.2, t=2.0)
 
 
 def random_state(law, spec_case, rng):
@@ -609,21 +626,23 @@ def random_state(law, spec_case, rng):
     y is near y_r (z_1 = O(0.1)), and λ_(m+2..n) are then solved for so that
     z_2..z_ρ = O(0.1) too (α_i depends on λ_1..λ_(m+i) only, and
     v_m,i+1 = λ_(m+i+1) + terms in λ_1..λ_m), i.e. the closed loop is near its
-    tracking manifold, as in operation.  θ̂ is strictly inside its bounds."""
+    tracking manifold, as in operation.  θ̂ is strictly inside its bounds.
+    A case's "scale" entry replaces these magnitudes (DEFAULT_SCALE)."""
     n, m, p, rho, dim = law.n, law.m, law.p, law.rho, law.dim
     Ainv = law.A0_inv_n
+    sc = spec_case.get("scale", DEFAULT_SCALE)
 
     def filt(scale):
         w = [rng.uniform(-1, 1) * scale for _ in range(n)]
         return [float(sum(Ainv[i, j] * w[j] for j in range(n))) for i in range(n)]
 
-    yr = [rng.uniform(-1, 1) * (0.8 if r == 0 else 0.5) for r in range(rho + 1)]
+    yr = [rng.uniform(-1, 1) * (sc["yr0"] if r == 0 else sc["yr"]) for r in range(rho + 1)]
     st = {
-        "t": rng.uniform(0.0, 2.0),
-        "y": yr[0] + rng.uniform(-0.2, 0.2),
-        "eta": filt(0.5),
-        "lambda": filt(0.5),
-        "psi": [filt(0.5) for _ in range(p)],
+        "t": rng.uniform(0.0, sc["t"]),
+        "y": yr[0] + rng.uniform(-sc["z"], sc["z"]),
+        "eta": filt(sc["filt"]),
+        "lambda": filt(sc["filt"]),
+        "psi": [filt(sc["filt"]) for _ in range(p)],
         "theta_hat": [],
         "yr": yr,
     }
@@ -634,7 +653,7 @@ def random_state(law, spec_case, rng):
         else:
             w = hi - lo
             st["theta_hat"].append(rng.uniform(lo + 0.1 * w, hi - 0.1 * w))
-    st["_z_targets"] = [rng.uniform(-0.2, 0.2) for _ in range(1, rho)]
+    st["_z_targets"] = [rng.uniform(-sc["z"], sc["z"]) for _ in range(1, rho)]
     place_lambda(law, st)
     return st
 
@@ -702,11 +721,17 @@ def run_case(c):
           f"(built in {time.time() - t0:.1f} s)")
     rng = random.Random(c["seed"])
     lines, nclipped_states, worst_f64 = [], 0, 0.0
+    rejected = 0
     for sidx in range(5):
-        st = random_state(law, c, rng)
-        if c.get("projection") and sidx < 4:
-            st = projection_state(law, st, rng, sidx)
-        ex, gt, clipped, margins = law.evaluate(st)
+        while True:
+            st = random_state(law, c, rng)
+            if c.get("projection") and sidx < 4:
+                st = projection_state(law, st, rng, sidx)
+            ex, gt, clipped, margins = law.evaluate(st)
+            sane = c.get("sane")
+            if sane is None or max(abs(x) for x in [ex["u"]] + ex["k_s"]) <= sane:
+                break
+            rejected += 1
         if clipped:
             nclipped_states += 1
         exj = {
@@ -720,7 +745,8 @@ def run_case(c):
         }
         assert all(mpmath.isfinite(x) for x in [ex["u"]] + ex["alpha"] + ex["tau"])
         st.pop("_z_targets", None)
-        lines.append(json.dumps({"state": st, "expected": exj}))
+        acd = [fl(x) for x in law.alpha_dot_c(st)]
+        lines.append(json.dumps({"state": st, "expected": exj, "alpha_dot_c": acd}))
         worst_f64 = max(worst_f64, law.f64_rel_error(st))
         onb = [j for j, _ in margins]
         print(f"  state {sidx}: u={exj['u']!r} z={[float(f'{x:.4g}') for x in exj['z']]} "
@@ -730,6 +756,8 @@ def run_case(c):
             print("     theta_dot  =", [float(f"{x:.6g}") for x in exj["theta_hat_dot"]])
     with open(os.path.join(CASES_DIR, c["name"] + ".jsonl"), "w") as fh:
         fh.write("\n".join(lines) + "\n")
+    if rejected:
+        print(f"  {rejected} drawn states rejected as not sane (|u| or k_is > {c['sane']:g})")
     print(f"  f64 evaluation of the same expressions: max rel. deviation {worst_f64:.2e}")
     if c.get("projection"):
         assert nclipped_states >= 3, f"only {nclipped_states} states with clipping"
@@ -747,8 +775,12 @@ def main():
     os.makedirs(CASES_DIR, exist_ok=True)
     print(f"sympy {sp.__version__}, mpmath {mpmath.__version__}, python {sys.version.split()[0]}, "
           f"working precision {DPS} digits")
+    start = time.time()
     for c in CASES:
+        t0 = time.time()
         run_case(c)
+        print(f"  ({time.time() - t0:.1f} s)")
+    print(f"all cases: {time.time() - start:.1f} s")
 
 
 if __name__ == "__main__":
