@@ -74,6 +74,8 @@ pub fn observer_poles(k: &[f64]) -> Vec<Complex> {
     out
 }
 
+/// A number for the report: plain when it reads well, else in exponent form
+/// (never 300 digits for a gain of 1e300).
 fn fmt_num(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
         format!("{v:e}")
@@ -115,7 +117,7 @@ pub fn report(spec: &Spec) -> CheckReport {
     let _ = writeln!(
         s,
         "  dim θ = n + m + 1 + p = {dim}; b_m at index {n}, b_min = {}",
-        d.b_min()
+        fmt_num(d.b_min())
     );
     let _ = writeln!(s);
     let _ = writeln!(s, "Parameters θ:");
@@ -136,13 +138,17 @@ pub fn report(spec: &Spec) -> CheckReport {
             j,
             param_name(n, m, j).to_string(),
             kind,
-            d.theta_min()[j],
-            d.theta_max()[j],
-            d.theta_init()[j],
-            d.gamma()[j]
+            fmt_num(d.theta_min()[j]),
+            fmt_num(d.theta_max()[j]),
+            fmt_num(d.theta_init()[j]),
+            fmt_num(d.gamma()[j])
         );
     }
-    let _ = writeln!(s, "  ‖θ_M‖² = {} (uncertain parameters)", d.theta_m_sq());
+    let _ = writeln!(
+        s,
+        "  ‖θ_M‖² = {} (uncertain parameters)",
+        fmt_num(d.theta_m_sq())
+    );
     let _ = writeln!(s);
     let poles = match &spec.observer {
         ObserverGiven::Poles(p) => p.clone(),
@@ -161,7 +167,11 @@ pub fn report(spec: &Spec) -> CheckReport {
     let _ = writeln!(
         s,
         "Sampled loop: sample_time = {}, u_max = {}",
-        ts.map_or("not set".into(), |t| format!("{t} s ({:.4} kHz)", 1e-3 / t)),
+        ts.map_or("not set".into(), |t| format!(
+            "{} s ({} kHz)",
+            fmt_num(t),
+            fmt_num(1e-3 / t)
+        )),
         spec.u_max.map_or("none".into(), fmt_num)
     );
     let _ = writeln!(s);
@@ -171,7 +181,9 @@ pub fn report(spec: &Spec) -> CheckReport {
         let _ = writeln!(
             s,
             "  step {i}: g = {}, eps1 = {}, eps2 = {}",
-            g.g, g.eps1, g.eps2
+            fmt_num(g.g),
+            fmt_num(g.eps1),
+            fmt_num(g.eps2)
         );
     }
     let _ = writeln!(s);

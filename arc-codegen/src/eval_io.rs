@@ -170,27 +170,208 @@ pub fn eval_state(spec: &Spec, s: &StateJson, index: usize) -> Result<OutputJson
 
 /// Evaluate every state in `input` (one JSON object or JSON Lines), in order.
 /// Stops at the first bad state, returning the outputs so far and the error.
+/// For input that does not fit in memory use [`eval_stream`].
 pub fn eval_all(spec: &Spec, input: &str) -> (Vec<OutputJson>, Option<EvalError>) {
     let mut outputs = Vec::new();
-    let mut stream = serde_json::Deserializer::from_str(input).into_iter::<StateJson>();
+    let result = eval_stream(spec, input.as_bytes(), |o| {
+        outputs.push(o.clone());
+        Ok(())
+    }, || ());
+    let err = match result {
+        Ok(_) | Err(StreamError::Empty) => None,
+        Err(StreamError::State { source, .. }) => Some(source),
+        Err(e) => Some(EvalError::Json {
+            index: outputs.len() + 1,
+            line: 0,
+            column: 0,
+            message: e.to_string(),
+        }),
+    };
+    (outputs, err)
+}
+
+/// The longest state [`eval_stream`] reads, in bytes of JSON text (a state of
+/// the largest design is a few kB).
+pub const MAX_STATE_BYTES: usize = 1 << 20;
+
+/// Why [`eval_stream`] stopped.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum StreamError {
+    /// A state could not be read or evaluated.
+    #[error("{}", state_message(*line, source))]
+    State {
+        /// The line the state starts on (1-based).
+        line: usize,
+        /// What is wrong.
+        source: EvalError,
+    },
+    /// A state is longer than [`MAX_STATE_BYTES`].
+    #[error("state {index} (from line {line}) is longer than {max} bytes: not a state of this format")]
+    TooLong {
+        /// 1-based position in the input.
+        index: usize,
+        /// The line it starts on.
+        line: usize,
+        /// [`MAX_STATE_BYTES`].
+        max: usize,
+    },
+    /// Reading the input failed.
+    #[error("cannot read the input: {0}")]
+    Read(String),
+    /// The output sink failed.
+    #[error("{0}")]
+    Sink(std::io::Error),
+    /// The input holds no state.
+    #[error("no state found (expected a JSON object or JSON Lines)")]
+    Empty,
+}
+
+fn state_message(line: usize, e: &EvalError) -> String {
+    match e {
+        // serde_json's position is already in the message.
+        EvalError::Json { .. } => e.to_string(),
+        _ => format!("line {line}: {e}"),
+    }
+}
+
+/// What the reader under the JSON parser has seen (shared with the loop).
+#[derive(Default)]
+struct Frame {
+    /// Bytes of the current state so far.
+    bytes: std::cell::Cell<usize>,
+    /// Whether the current state hit [`MAX_STATE_BYTES`].
+    over: std::cell::Cell<bool>,
+    /// Newlines read so far.
+    newlines: std::cell::Cell<usize>,
+    /// The line of the current state's first non-blank byte (0: none yet).
+    start_line: std::cell::Cell<usize>,
+}
+
+impl Frame {
+    fn next_state(&self) {
+        self.bytes.set(0);
+        self.start_line.set(0);
+    }
+}
+
+/// The reader under the JSON parser, with its own buffer: counts the bytes of
+/// the current state (refusing more than [`MAX_STATE_BYTES`]) and the lines,
+/// skips a UTF-8 byte-order mark, and calls `before_wait` whenever its buffer
+/// is empty, before it blocks on the input.
+struct Framed<'a, R, F> {
+    inner: R,
+    buf: Box<[u8]>,
+    pos: usize,
+    len: usize,
+    at_start: bool,
+    frame: &'a Frame,
+    before_wait: F,
+}
+
+impl<R: std::io::Read, F: FnMut()> std::io::Read for Framed<'_, R, F> {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        let f = self.frame;
+        if f.bytes.get() >= MAX_STATE_BYTES {
+            f.over.set(true);
+            return Err(std::io::Error::other("state too long"));
+        }
+        if self.pos == self.len {
+            (self.before_wait)();
+            self.len = loop {
+                match self.inner.read(&mut self.buf) {
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                    r => break r?,
+                }
+            };
+            self.pos = 0;
+            if self.at_start && self.len > 0 {
+                self.at_start = false;
+                if self.buf[..self.len].starts_with(b"\xEF\xBB\xBF") {
+                    self.pos = 3;
+                }
+            }
+        }
+        let avail = &self.buf[self.pos..self.len];
+        let n = avail
+            .len()
+            .min(out.len())
+            .min(MAX_STATE_BYTES - f.bytes.get());
+        for &b in &avail[..n] {
+            if f.start_line.get() == 0 && !b.is_ascii_whitespace() {
+                f.start_line.set(f.newlines.get() + 1);
+            }
+            if b == b'\n' {
+                f.newlines.set(f.newlines.get() + 1);
+            }
+        }
+        out[..n].copy_from_slice(&avail[..n]);
+        self.pos += n;
+        f.bytes.set(f.bytes.get() + n);
+        Ok(n)
+    }
+}
+
+/// Evaluate the states read from `input` one at a time, handing each output
+/// to `sink` as soon as it is computed: memory does not grow with the input.
+/// `before_wait` is called whenever the next read may block on `input` (flush
+/// the outputs there, so that a reader at the other end of a pipe sees each
+/// answer before it sends the next state).
+///
+/// The input is one JSON object or JSON Lines (any whitespace between states;
+/// a leading UTF-8 byte-order mark is skipped); a state is at most
+/// [`MAX_STATE_BYTES`] long. **Policy for a bad state: stop there.** Every
+/// output before it has gone to `sink` (so the k-th output line is always the
+/// k-th state's), and the error says which state, on which line, and what is
+/// wrong. Returns the number of states evaluated.
+pub fn eval_stream<R: std::io::Read>(
+    spec: &Spec,
+    input: R,
+    mut sink: impl FnMut(&OutputJson) -> std::io::Result<()>,
+    before_wait: impl FnMut(),
+) -> Result<usize, StreamError> {
+    let frame = Frame::default();
+    let reader = Framed {
+        inner: input,
+        buf: vec![0u8; 1 << 16].into_boxed_slice(),
+        pos: 0,
+        len: 0,
+        at_start: true,
+        frame: &frame,
+        before_wait,
+    };
+    let mut stream = serde_json::Deserializer::from_reader(reader).into_iter::<StateJson>();
     let mut index = 0;
     loop {
+        frame.next_state();
+        let item = stream.next();
         index += 1;
-        match stream.next() {
-            None => return (outputs, None),
+        let line = frame.start_line.get().max(1);
+        match item {
+            None if index == 1 => return Err(StreamError::Empty),
+            None => return Ok(index - 1),
+            Some(Err(_)) if frame.over.get() => {
+                return Err(StreamError::TooLong {
+                    index,
+                    line,
+                    max: MAX_STATE_BYTES,
+                })
+            }
+            Some(Err(e)) if e.is_io() => return Err(StreamError::Read(e.to_string())),
             Some(Err(e)) => {
-                let err = EvalError::Json {
+                let source = EvalError::Json {
                     index,
                     line: e.line(),
                     column: e.column(),
                     message: e.to_string(),
                 };
-                return (outputs, Some(err));
+                return Err(StreamError::State { line, source });
             }
-            Some(Ok(state)) => match eval_state(spec, &state, index) {
-                Ok(o) => outputs.push(o),
-                Err(e) => return (outputs, Some(e)),
-            },
+            Some(Ok(state)) => {
+                let out = eval_state(spec, &state, index)
+                    .map_err(|source| StreamError::State { line, source })?;
+                sink(&out).map_err(StreamError::Sink)?;
+            }
         }
     }
 }

@@ -62,12 +62,19 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, Strin
         GenError::Name(_) if opts.name.is_none() => {
             format!("{e} (the spec file's name {name:?} is not usable: give --name)")
         }
+        // A sample time from the flag is named as the flag.
+        GenError::Design(_) if opts.sample_time.is_some() => {
+            e.to_string().replacen("controller.sample_time", "--sample-time", 1)
+        }
         e => e.to_string(),
     })
 }
 
 /// Generate and write the files; returns their paths.
 pub fn run(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Vec<PathBuf>, String> {
+    if opts.out.as_os_str().is_empty() {
+        return Err("--out: the output directory is an empty path".into());
+    }
     let m = model(spec, path, opts)?;
     std::fs::create_dir_all(&opts.out)
         .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;

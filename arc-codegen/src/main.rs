@@ -299,48 +299,49 @@ fn cmd_eval(args: &[String]) -> ExitCode {
         Ok(s) => s,
         Err(code) => return code,
     };
-    let input = if state_path == "-" {
-        let mut s = String::new();
-        if let Err(e) = std::io::stdin().read_to_string(&mut s) {
-            report!("error: cannot read standard input: {e}");
-            return ExitCode::from(1);
-        }
-        s
+    let input: Box<dyn Read> = if state_path == "-" {
+        Box::new(std::io::stdin().lock())
     } else {
-        match std::fs::read_to_string(state_path) {
-            Ok(s) => s,
+        match std::fs::File::open(state_path) {
+            Ok(f) => Box::new(f),
             Err(e) => {
                 report!("error: cannot read {state_path}: {e}");
                 return ExitCode::from(1);
             }
         }
     };
-    let (outputs, err) = eval_io::eval_all(&spec, &input);
-    let mut text = String::new();
-    for o in &outputs {
-        match serde_json::to_string(o) {
-            Ok(line) => {
-                text.push_str(&line);
-                text.push('\n');
-            }
-            Err(e) => {
-                report!("error: {e}");
-                return ExitCode::from(1);
-            }
+    // One state in, one line out: each output is written as soon as it is
+    // computed and flushed whenever the input would block.
+    let out = std::cell::RefCell::new(std::io::BufWriter::new(std::io::stdout().lock()));
+    let result = eval_io::eval_stream(
+        &spec,
+        input,
+        |o| {
+            let mut w = out.borrow_mut();
+            serde_json::to_writer(&mut *w, o).map_err(std::io::Error::from)?;
+            w.write_all(b"\n")
+        },
+        || {
+            let _ = out.borrow_mut().flush();
+        },
+    );
+    let flushed = out.borrow_mut().flush();
+    match (result, flushed) {
+        (Err(eval_io::StreamError::Sink(e)), _) | (Ok(_), Err(e))
+            if e.kind() == std::io::ErrorKind::BrokenPipe =>
+        {
+            ExitCode::SUCCESS
         }
+        (Err(eval_io::StreamError::Sink(e)), _) | (Ok(_), Err(e)) => {
+            report!("error: cannot write the output: {e}");
+            ExitCode::from(1)
+        }
+        (Err(e), _) => {
+            report!("error: {state_path}: {e}");
+            ExitCode::from(1)
+        }
+        (Ok(_), Ok(())) => ExitCode::SUCCESS,
     }
-    if let Err(code) = emit(&text) {
-        return code;
-    }
-    if let Some(e) = err {
-        report!("error: {state_path}: {e}");
-        return ExitCode::from(1);
-    }
-    if outputs.is_empty() {
-        report!("error: {state_path}: no state found (expected a JSON object or JSON Lines)");
-        return ExitCode::from(1);
-    }
-    ExitCode::SUCCESS
 }
 
 /// `--flag value` or `--flag=value` pairs.
@@ -410,10 +411,14 @@ fn cmd_gen(args: &[String]) -> ExitCode {
                     }
                 }
             }
-            "--sample-time" => match value.parse::<f64>() {
-                Ok(v) => o.sample_time = Some(v),
-                Err(_) => {
-                    report!("error: --sample-time: `{value}` is not a number");
+            "--sample-time" => match number(flag, value) {
+                Ok(v) if v > 0.0 => o.sample_time = Some(v),
+                Ok(v) => {
+                    report!("error: --sample-time: {v} must be > 0");
+                    return ExitCode::from(2);
+                }
+                Err(e) => {
+                    report!("error: {e}");
                     return ExitCode::from(2);
                 }
             },
@@ -493,7 +498,9 @@ fn cmd_sim(args: &[String]) -> ExitCode {
                 "--substeps" => {
                     o.substeps = value
                         .parse()
-                        .map_err(|_| format!("--substeps: `{value}` is not a count"))?
+                        .ok()
+                        .filter(|&m| m >= 1)
+                        .ok_or_else(|| format!("--substeps: `{value}` is not a count ≥ 1"))?
                 }
                 "--quantum" => o.quantum = num(value)?,
                 "--theta-true" => {
@@ -549,6 +556,7 @@ fn cmd_sim(args: &[String]) -> ExitCode {
         }
     });
     o.reference = refs.choice();
+    o.progress = true;
     match sim_cmd::run(&spec, &o) {
         Ok(report) => {
             let m = &report.metrics;
@@ -562,6 +570,12 @@ fn cmd_sim(args: &[String]) -> ExitCode {
                 100.0 * m.saturated_fraction,
                 m.theta_hat_final
             );
+            if report.trace_every > 1 {
+                text.push_str(&format!(
+                    "{} samples: trace.csv and the figures keep every {}th (the metrics are over all)\n",
+                    report.samples, report.trace_every
+                ));
+            }
             for f in &report.files {
                 text.push_str(&format!("wrote {}\n", f.display()));
             }
@@ -626,21 +640,20 @@ fn cmd_identify(args: &[String]) -> ExitCode {
         Err(code) => return code,
     };
     let t0 = std::time::Instant::now();
-    let text = match std::fs::read_to_string(data_path) {
-        Ok(t) => t,
+    let file = match std::fs::File::open(data_path) {
+        Ok(f) => f,
         Err(e) => {
             report!("error: cannot read {data_path}: {e}");
             return ExitCode::from(1);
         }
     };
-    let data = match Data::parse(&text) {
+    let data = match Data::read(std::io::BufReader::new(file)) {
         Ok(d) => d,
         Err(e) => {
             report!("error: {data_path}: {e}");
             return ExitCode::from(1);
         }
     };
-    drop(text);
     let t_parse = t0.elapsed().as_secs_f64();
     let id = match identify::identify(&spec, &data, &o) {
         Ok(id) => id,
@@ -657,8 +670,12 @@ fn cmd_identify(args: &[String]) -> ExitCode {
         t_all - t_parse
     ));
     if let Some(path) = &out {
+        if path.is_empty() {
+            report!("error: --out: the file name is an empty path");
+            return ExitCode::from(2);
+        }
         if let Err(e) = std::fs::write(path, identify::toml_fragment(&spec, &id)) {
-            report!("error: {path}: {e}");
+            report!("error: cannot write {path}: {e}");
             return ExitCode::from(1);
         }
         text.push_str(&format!("wrote {path}\n"));

@@ -7,13 +7,13 @@ use std::path::{Path, PathBuf};
 
 use arc_core::sim::reference::{FadedSine, Reference, SCurve, SCurveSpec, SmoothMove};
 use arc_core::sim::{
-    quantise, simulate, ClassPlant, LinearMotor, Metrics, MotorParams, Plant, SampledController,
-    SimConfig, Trace,
+    simulate_into, ClassPlant, LinearMotor, Metrics, MetricsRecorder, MotorParams, Plant, Recorder,
+    SampleRecord, SampledController, SimConfig, Trace, TraceRecorder,
 };
 use arc_core::theta::param_name;
 use arc_core::Controller;
 
-use crate::excite::{write_csv, Excitation, Excited, Signal};
+use crate::excite::{Excitation, Excited, Signal};
 use crate::report::svg::{Figure, Panel, Series};
 use crate::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
 use crate::spec::Spec;
@@ -71,7 +71,21 @@ pub struct SimOptions {
     pub record: Option<PathBuf>,
     /// The simulated plant.
     pub plant: PlantChoice,
+    /// Report progress on standard error (every 10 % of runs of more than
+    /// [`PROGRESS_FROM`] samples).
+    pub progress: bool,
 }
+
+/// The most rows `trace.csv` and the figures get: longer runs keep every m-th
+/// sample, m the smallest integer that brings them within it (the metrics are
+/// over every sample regardless).
+pub const MAX_TRACE_ROWS: usize = 200_000;
+
+/// The most samples `--record` writes (what `arc identify` reads at most).
+pub const MAX_RECORD_ROWS: usize = 10_000_000;
+
+/// Runs of more samples than this report their progress.
+pub const PROGRESS_FROM: usize = 1_000_000;
 
 /// Which plant `arc sim` runs against.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,14 +116,19 @@ impl Default for SimOptions {
             excite: None,
             record: None,
             plant: PlantChoice::Class,
+            progress: false,
         }
     }
 }
 
 /// The result of `arc sim`.
 pub struct SimReport {
-    /// The recorded run.
+    /// The recorded run: every [`SimReport::trace_every`]-th sample.
     pub trace: Trace,
+    /// The decimation of [`SimReport::trace`] (1: every sample).
+    pub trace_every: usize,
+    /// Samples simulated.
+    pub samples: usize,
     /// Its metrics.
     pub metrics: Metrics,
     /// Files written.
@@ -155,8 +174,113 @@ pub fn build_reference(choice: &ReferenceChoice, rho: usize) -> Result<Box<dyn R
     })
 }
 
+/// Check the options that do not need the spec: an output directory, a
+/// positive duration and an evaluation window inside it.
+fn check_options(opts: &SimOptions) -> Result<(), String> {
+    if opts.out.as_os_str().is_empty() {
+        return Err("--out: the output directory is an empty path".into());
+    }
+    if opts.record.as_ref().is_some_and(|p| p.as_os_str().is_empty()) {
+        return Err("--record: the file name is an empty path".into());
+    }
+    if !(opts.duration.is_finite() && opts.duration > 0.0) {
+        return Err(format!(
+            "--duration {}: must be a finite number of seconds > 0 (a run without samples has no error to report)",
+            opts.duration
+        ));
+    }
+    if !(opts.eval_from.is_finite() && opts.eval_from >= 0.0) {
+        return Err(format!("--eval-from {}: must be a finite number of seconds ≥ 0", opts.eval_from));
+    }
+    if opts.eval_from >= opts.duration {
+        return Err(format!(
+            "--eval-from {} s is not before the end of the run (--duration {} s): the evaluation window [{}, {}] s would be empty",
+            opts.eval_from, opts.duration, opts.eval_from, opts.duration
+        ));
+    }
+    Ok(())
+}
+
+/// `--record`: `t,u,y` (applied u, measured y) of every sample, streamed to the file.
+struct CsvRecorder {
+    path: PathBuf,
+    out: std::io::BufWriter<std::fs::File>,
+}
+
+impl CsvRecorder {
+    fn create(path: &Path) -> Result<Self, String> {
+        use std::io::Write;
+        let file = std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let mut out = std::io::BufWriter::new(file);
+        writeln!(out, "t,u,y").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            out,
+        })
+    }
+
+    fn finish(mut self) -> Result<(), String> {
+        use std::io::Write;
+        self.out
+            .flush()
+            .map_err(|e| format!("cannot write {}: {e}", self.path.display()))
+    }
+}
+
+impl Recorder for CsvRecorder {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), String> {
+        use std::io::Write;
+        writeln!(self.out, "{},{},{}", s.t, s.u, s.y_measured)
+            .map_err(|e| format!("cannot write {}: {e}", self.path.display()))
+    }
+}
+
+/// Every recorder of a run, and the progress report.
+struct Recorders {
+    metrics: MetricsRecorder,
+    trace: TraceRecorder,
+    csv: Option<CsvRecorder>,
+    /// `(samples, next tenth)` when progress is reported.
+    progress: Option<(usize, usize)>,
+    duration: f64,
+}
+
+impl Recorder for Recorders {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), String> {
+        self.metrics.record(s)?;
+        self.trace.record(s)?;
+        if let Some(csv) = &mut self.csv {
+            csv.record(s)?;
+        }
+        if let Some((total, next)) = &mut self.progress {
+            if (s.k + 1) * 10 >= *next * *total {
+                use std::io::Write;
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "progress: {}0% ({} of {} samples, t = {:.6} of {} s)",
+                    *next,
+                    s.k + 1,
+                    *total,
+                    s.t,
+                    self.duration
+                );
+                *next += 1;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Run the simulation and write the report files.
+///
+/// Memory does not grow with the duration: the metrics are accumulated over
+/// every sample, `trace.csv` and the figures keep at most [`MAX_TRACE_ROWS`]
+/// rows (every m-th sample of longer runs), and `--record` streams every
+/// sample to its file (at most [`MAX_RECORD_ROWS`]). The duration and sample
+/// time are bounded by [`arc_core::sim::MAX_SAMPLES`], the sub-steps by
+/// [`arc_core::sim::MAX_SUBSTEPS`].
 pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
+    check_options(opts)?;
     let d = &spec.design;
     let rho = d.rho();
     let motor = MotorParams::default();
@@ -194,6 +318,21 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         .sample_time
         .or(spec.sample_time)
         .ok_or("no sample time: give [controller] sample_time in the spec or --sample-time")?;
+    let cfg = SimConfig {
+        duration: opts.duration,
+        sample_time: ts,
+        substeps: opts.substeps,
+        quantum: opts.quantum,
+        rho,
+        record_every: 1,
+    };
+    let samples = cfg.samples().map_err(|e| e.to_string())?;
+    if opts.record.is_some() && samples > MAX_RECORD_ROWS {
+        return Err(format!(
+            "--record writes every sample, and this run has {samples} (--duration {} s at T_s = {ts} s): at most {MAX_RECORD_ROWS}, what arc identify reads",
+            opts.duration
+        ));
+    }
     // With an excitation the limit is applied after e(t) is added (by `Excited`).
     let ctl_limit = if opts.excite.is_some() {
         None
@@ -206,34 +345,38 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         PlantChoice::Motor => Box::new(LinearMotor::new(motor)),
     };
     let reference = build_reference(&opts.reference, rho)?;
-    let cfg = SimConfig {
-        duration: opts.duration,
-        sample_time: ts,
-        substeps: opts.substeps,
-        quantum: opts.quantum,
-        rho,
-        record_every: 1,
-    };
     let mut ctl: Box<dyn SampledController> = match &opts.excite {
         Some(e) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
         None => Box::new(ctl),
     };
-    let trace = simulate(ctl.as_mut(), plant.as_mut(), reference.as_ref(), &cfg)
+    std::fs::create_dir_all(&opts.out)
+        .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;
+    let every = samples.div_ceil(MAX_TRACE_ROWS).max(1);
+    let mut rec = Recorders {
+        metrics: MetricsRecorder::new(opts.eval_from, opts.duration),
+        trace: TraceRecorder::new(every, samples),
+        csv: opts.record.as_deref().map(CsvRecorder::create).transpose()?,
+        progress: (opts.progress && samples > PROGRESS_FROM).then_some((samples, 1)),
+        duration: opts.duration,
+    };
+    simulate_into(ctl.as_mut(), plant.as_mut(), reference.as_ref(), &cfg, &mut rec)
         .map_err(|e| e.to_string())?;
-    let metrics = Metrics::of(&trace, opts.eval_from, opts.duration);
-    std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
-    let mut files =
-        write_report(spec, opts, &trace, &metrics, &theta).map_err(|e| e.to_string())?;
-    if let Some(path) = &opts.record {
-        // The applied u and the measured (quantised) y of every sample.
-        let rows: Vec<[f64; 3]> = (0..trace.t.len())
-            .map(|k| [trace.t[k], trace.u[k], quantise(trace.y[k], opts.quantum)])
-            .collect();
-        write_csv(path, &rows).map_err(|e| format!("{}: {e}", path.display()))?;
+    let metrics = rec.metrics.metrics().ok_or_else(|| {
+        format!(
+            "the evaluation window [{}, {}] s holds no sample (T_s = {ts} s): lower --eval-from",
+            opts.eval_from, opts.duration
+        )
+    })?;
+    let trace = rec.trace.trace;
+    let mut files = write_report(spec, opts, &trace, &metrics, &theta, ts)?;
+    if let (Some(csv), Some(path)) = (rec.csv, &opts.record) {
+        csv.finish()?;
         files.push(path.clone());
     }
     Ok(SimReport {
         trace,
+        trace_every: every,
+        samples,
         metrics,
         files,
     })
@@ -245,12 +388,17 @@ fn write_report(
     trace: &Trace,
     m: &Metrics,
     theta: &[f64],
-) -> std::io::Result<Vec<PathBuf>> {
+    sample_time: f64,
+) -> Result<Vec<PathBuf>, String> {
+    let at = |p: &Path| {
+        let p = p.to_path_buf();
+        move |e: std::io::Error| format!("cannot write {}: {e}", p.display())
+    };
     let d = &spec.design;
     let dir: &Path = &opts.out;
     let plant = serde_json::json!({
         "n": d.n(), "m": d.m(), "d": d.d_vector(), "basis": spec.basis_src, "theta_true": theta,
-        "sample_time_s": trace.t.get(1).copied().unwrap_or(0.0), "rk4_substeps": opts.substeps,
+        "sample_time_s": sample_time, "rk4_substeps": opts.substeps,
         "quantum": opts.quantum, "u_max": spec.u_max,
     });
     let run = RunRecord::new("sim", "ARC", m, theta);
@@ -261,9 +409,10 @@ fn write_report(
             plant,
             runs: vec![run],
         },
-    )?;
+    )
+    .map_err(at(&metrics))?;
     let csv = dir.join("trace.csv");
-    write_trace_csv(&csv, trace)?;
+    write_trace_csv(&csv, trace).map_err(at(&csv))?;
     let line = |label: &str, y: Vec<f64>| Series {
         label: label.into(),
         x: trace.t.clone(),
@@ -290,7 +439,7 @@ fn write_report(
         ],
     };
     let f1 = dir.join("error_and_input.svg");
-    std::fs::write(&f1, fig.to_svg(900, 220))?;
+    std::fs::write(&f1, fig.to_svg(900, 220)).map_err(at(&f1))?;
     let panels = d
         .uncertain()
         .iter()
@@ -313,6 +462,6 @@ fn write_report(
         panels,
     };
     let f2 = dir.join("theta.svg");
-    std::fs::write(&f2, fig.to_svg(900, 160))?;
+    std::fs::write(&f2, fig.to_svg(900, 160)).map_err(at(&f2))?;
     Ok(vec![metrics, csv, f1, f2])
 }

@@ -298,6 +298,19 @@ pub enum DesignError {
         /// The given value.
         value: f64,
     },
+    /// The exact ZOH of the K-filters is not finite in f64 for this sample
+    /// time and observer (their product is astronomically large).
+    #[error(
+        "{} = {sample_time:e} s: the K-filters' exact ZOH e^(A0·T_s) is not finite in f64 with the observer's pole scale ω = k_n^(1/n) = {omega:e} rad/s (ω·T_s = {:e}): shorten the sample time or slow the observer (observer.poles / observer.k)",
+        Field::SampleTime,
+        omega * sample_time
+    )]
+    Discretisation {
+        /// The sample time (s).
+        sample_time: f64,
+        /// The observer's pole scale `k_n^(1/n)` (rad/s).
+        omega: f64,
+    },
     /// Actuator limit not positive.
     #[error(
         "{} = {value}: must be a finite number > 0 (or omitted for no limit)",
@@ -337,7 +350,7 @@ impl DesignError {
             Negative { field, index, .. } | CThetaNotPositive { field, index, .. } => {
                 (field, Some(index))
             }
-            SampleTime { .. } => (Field::SampleTime, None),
+            SampleTime { .. } | Discretisation { .. } => (Field::SampleTime, None),
             UMax { .. } => (Field::UMax, None),
         }
     }

@@ -108,6 +108,9 @@ pub fn terms_at<B: Basis>(
         .collect()
 }
 
+/// The most samples of a nominal run (each keeps its κ terms).
+pub const MAX_NOMINAL_SAMPLES: usize = 1_000_000;
+
 /// What the nominal run needs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NominalRun {
@@ -207,6 +210,22 @@ pub fn nominal(spec: &Spec, design: &Design, run: &NominalRun) -> Result<KappaRe
         ),
     };
     let rho = design.rho();
+    let cfg = SimConfig {
+        duration: run.duration,
+        sample_time: run.sample_time,
+        substeps: run.substeps,
+        quantum: run.quantum,
+        rho,
+        record_every: 1,
+    };
+    // The κ terms of every sample are kept (for the percentiles): bounded.
+    let planned = cfg.samples().map_err(|e| format!("nominal run: {e}"))?;
+    if planned > MAX_NOMINAL_SAMPLES {
+        return Err(format!(
+            "nominal run: {planned} samples (--duration {} s at T_s = {} s), at most {MAX_NOMINAL_SAMPLES}: shorten --duration",
+            run.duration, run.sample_time
+        ));
+    }
     let ctl = Controller::new(*design, spec.basis.clone(), run.sample_time, spec.u_max)
         .map_err(|e| e.to_string())?;
     let mut rec = Recording {
@@ -217,14 +236,6 @@ pub fn nominal(spec: &Spec, design: &Design, run: &NominalRun) -> Result<KappaRe
     };
     let mut plant = ClassPlant::new(design, &theta, spec.basis.clone());
     let reference = build_reference(&run.reference, rho)?;
-    let cfg = SimConfig {
-        duration: run.duration,
-        sample_time: run.sample_time,
-        substeps: run.substeps,
-        quantum: run.quantum,
-        rho,
-        record_every: 1,
-    };
     let trace = simulate(&mut rec, &mut plant, reference.as_ref(), &cfg)
         .map_err(|e| format!("nominal run: {e}"))?;
     if rec.out.is_empty() {

@@ -116,9 +116,50 @@ fn kappa_text(s: &mut String, k: &KappaReport, ts: f64) {
     }
 }
 
+/// `Err` unless every figure of Theorem 1's bounds is finite (a δ̄ of 1e308
+/// squares to infinity: printing `|z_1| ≤ inf` would say nothing).
+fn finite_figures(d: &Design, delta_bar: f64) -> Result<(), String> {
+    if !(delta_bar.is_finite() && delta_bar >= 0.0) {
+        return Err(format!("--delta-bar {delta_bar}: must be a finite number ≥ 0"));
+    }
+    let b = Theorem1Bounds::of(d, delta_bar);
+    let figures = [
+        ("λρ = 2 min g_i", b.lambda),
+        ("ε̄ρ1 = Σ ε_i1", b.eps1_sum),
+        ("ε̄ρ2 = Σ ε_i2", b.eps2_sum),
+        ("V_∞ = (ε̄ρ1 + ε̄ρ2 δ̄²)/λρ", b.v_inf),
+        ("√(2 V_∞)", b.z1_inf),
+        ("1/λρ", b.tau_v),
+    ];
+    match figures.iter().find(|(_, v)| !v.is_finite()) {
+        Some((what, v)) => Err(format!(
+            "Theorem 1's bound (57) with δ̄ = {delta_bar:e} (--delta-bar): {what} = {v} is not finite; \
+             give a δ̄ that bounds |Δ̄_1| realistically"
+        )),
+        None => Ok(()),
+    }
+}
+
+/// `Err` unless every κ figure of the nominal run is finite.
+fn finite_kappa(k: &KappaReport) -> Result<(), String> {
+    for st in &k.steps {
+        let values = [st.max, st.p99, st.median]
+            .into_iter()
+            .chain(st.at_max.parts.iter().copied());
+        if let Some(v) = values.into_iter().find(|v| !v.is_finite()) {
+            return Err(format!(
+                "sampled-loop check: step {}: κ_i·T_s or one of its terms is {v} along the nominal run: the gains overflow f64 there",
+                st.step
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Run the assistant on `spec`.
 pub fn report(spec: &Spec, o: &AssistOptions) -> Result<AssistReport, String> {
     let d = &spec.design;
+    finite_figures(d, o.delta_bar)?;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -131,6 +172,7 @@ pub fn report(spec: &Spec, o: &AssistOptions) -> Result<AssistReport, String> {
         "Sampled-loop check (κ_i = total coefficient of z_i in α_i; warn above 1):"
     );
     let check = nominal(spec, d, &o.run)?;
+    finite_kappa(&check)?;
     kappa_text(&mut s, &check, o.run.sample_time);
     let mut suggestion_passes = None;
     let mut fragment = None;

@@ -30,6 +30,45 @@ pub struct CSource {
     pub source: String,
 }
 
+/// The suffixes of the header's macros, `NAME_H`, `NAME_N`, … (upper-cased name).
+pub const MACRO_SUFFIXES: &[&str] = &[
+    "H",
+    "N",
+    "P",
+    "DIM_THETA",
+    "RHO",
+    "IN_LEN",
+    "OUT_LEN",
+    "SAMPLE_TIME",
+    "OK",
+    "NONFINITE_INPUT",
+    "NONFINITE_LAW",
+    "NONFINITE_BASIS",
+    "TIME_NOT_INCREASING",
+];
+
+/// The suffixes of the public C symbols, `NAME_eval`, `NAME_state`, ….
+pub const PUBLIC_SUFFIXES: &[&str] = &["eval", "init", "step", "state"];
+
+/// The file-scope symbols of `NAME.c` that do not carry the name (all
+/// `static`). None ends in `_` and a [`PUBLIC_SUFFIXES`] entry, and they are
+/// lower case where the macros are upper case, so no accepted `--name` can
+/// make a public symbol or macro equal to one of them.
+pub const INTERNAL_SYMBOLS: &[&str] = &[
+    "arc_phi",
+    "arc_gamma_en",
+    "arc_gamma_d",
+    "arc_theta_min",
+    "arc_theta_max",
+    "arc_theta_start",
+    "arc_gamma",
+    "arc_gains",
+    "arc_known",
+    "arc_project",
+    "arc_law",
+    "arc_advance",
+];
+
 /// C: one `const double` per temporary.
 const C: Syntax = Syntax {
     temp: |k| format!("t{k}"),
@@ -106,7 +145,7 @@ pub fn emit(model: &Model) -> CSource {
          * control or apply a safe value). */\n\
          int {name}_step({name}_state *s, double t, double y, const double *yr, double *u);\n\n\
          #endif\n",
-        origin = model.origin.replace("*/", "* /"),
+        origin = super::comment_text(&model.origin, true),
         ts = model.sample_time,
         r1 = rho + 1,
         inl = l.in_len(),
@@ -124,7 +163,7 @@ pub fn emit(model: &Model) -> CSource {
     c += &table("arc_gamma_d", &model.gamma_d);
     c += &table("arc_theta_min", &model.theta_min);
     c += &table("arc_theta_max", &model.theta_max);
-    c += &table("arc_theta_init", &model.theta_init);
+    c += &table("arc_theta_start", &model.theta_init);
     c += &table("arc_gamma", &model.gamma);
     if model.traced.gains.is_some() {
         c += &table("arc_gains", &model.gains);
@@ -171,7 +210,7 @@ pub fn emit(model: &Model) -> CSource {
         "void {name}_init({name}_state *s)\n{{\n    int i;\n    \
          for (i = 0; i < {n}; ++i) {{\n        s->eta[i] = 0.0;\n        s->lambda[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {psi_len}; ++i) {{\n        s->psi[i] = 0.0;\n    }}\n    \
-         for (i = 0; i < {dim}; ++i) {{\n        s->theta_hat[i] = arc_theta_init[i];\n    }}\n    \
+         for (i = 0; i < {dim}; ++i) {{\n        s->theta_hat[i] = arc_theta_start[i];\n    }}\n    \
          s->t_last = -HUGE_VAL;\n}}\n\n"
     );
     let sat = match model.u_max {
@@ -230,5 +269,22 @@ pub fn emit(model: &Model) -> CSource {
     CSource {
         header: h,
         source: c,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_name_can_reach_an_internal_symbol() {
+        // `NAME_suffix` equals an internal symbol only if the symbol ends in
+        // `_suffix`; macros are upper case, the internal symbols lower case.
+        for sym in INTERNAL_SYMBOLS {
+            for suffix in PUBLIC_SUFFIXES {
+                assert!(!sym.ends_with(&format!("_{suffix}")), "{sym} ends in _{suffix}");
+            }
+            assert_eq!(sym.to_lowercase(), *sym);
+        }
     }
 }

@@ -61,8 +61,8 @@ pub struct Model {
 /// Why generation failed.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum GenError {
-    /// The name is not an identifier in both C and Rust.
-    #[error("--name {0:?}: a generated controller's name must match [A-Za-z_][A-Za-z0-9_]* and not be a C or Rust keyword")]
+    /// The name is not usable for the generated controller (see [`name_problem`]).
+    #[error("--name {name:?}: {why}", name = .0, why = name_problem(.0).unwrap_or_default())]
     Name(String),
     /// The sample time or the limit was rejected.
     #[error("{0}")]
@@ -70,6 +70,9 @@ pub enum GenError {
     /// The trace failed.
     #[error("tracing the law: {0}")]
     Trace(String),
+    /// A constant of the generated code is not finite.
+    #[error("{0}")]
+    NonFinite(String),
 }
 
 const KEYWORDS: &[&str] = &[
@@ -80,16 +83,84 @@ const KEYWORDS: &[&str] = &[
     "false", "fn", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref",
     "self", "Self", "super", "trait", "true", "type", "unsafe", "use", "where", "abstract",
     "become", "box", "final", "macro", "override", "priv", "try", "typeof", "unsized", "virtual",
-    "yield", "gen",
+    "yield", "gen", "bool", "nullptr", "alignas", "alignof", "static_assert", "thread_local",
+    "constexpr",
 ];
 
-/// Whether `name` is usable as the generated controller's name.
-pub fn valid_name(name: &str) -> bool {
+/// Macros of the C and POSIX headers a controller's header is included next
+/// to that a generated macro `NAME_…` could redefine (`R_OK` of `<unistd.h>`
+/// for `--name r`).
+const LIBRARY_MACROS: &[&str] = &["F_OK", "R_OK", "W_OK", "X_OK"];
+
+/// Why `name` cannot name a generated controller, or `None` if it can.
+///
+/// The name prefixes every public C symbol (`NAME_eval`, `NAME_state`, …),
+/// upper-cased every macro (`NAME_H`, `NAME_OK`, …) and is the Rust module's
+/// file name, so it must be an identifier in both languages that is not a
+/// keyword, and must not produce a name reserved to the C implementation: no
+/// leading underscore (reserved at file scope, and `_` + capital — the header
+/// guard of `--name _math` is glibc's `_MATH_H` — everywhere), no double
+/// underscore, no macro of the C/POSIX headers. The generated file's internal
+/// symbols cannot collide with any accepted name (see [`c::INTERNAL_SYMBOLS`]).
+pub fn name_problem(name: &str) -> Option<String> {
     let mut chars = name.chars();
-    matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
-        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && !KEYWORDS.contains(&name)
-        && name != "_"
+    let shape = matches!(chars.next(), Some(c) if c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if name.starts_with('_') {
+        return Some(format!(
+            "a name starting with `_` is reserved in C (its header guard would be `{}_H`, the form of the system headers' own guards such as `_MATH_H`); start with a letter",
+            name.to_uppercase()
+        ));
+    }
+    if !shape {
+        return Some(
+            "a generated controller's name must be a letter followed by letters, digits or `_` ([A-Za-z][A-Za-z0-9_]*)"
+                .into(),
+        );
+    }
+    if name.contains("__") {
+        return Some("a double underscore is reserved to C and C++ implementations".into());
+    }
+    if KEYWORDS.contains(&name) {
+        return Some(format!("`{name}` is a C or Rust keyword"));
+    }
+    let up = name.to_uppercase();
+    if let Some(m) = c::MACRO_SUFFIXES
+        .iter()
+        .map(|s| format!("{up}_{s}"))
+        .find(|m| LIBRARY_MACROS.contains(&m.as_str()))
+    {
+        return Some(format!(
+            "its macro `{m}` would redefine the C library's (<unistd.h>)"
+        ));
+    }
+    None
+}
+
+/// Whether `name` is usable as the generated controller's name ([`name_problem`]).
+pub fn valid_name(name: &str) -> bool {
+    name_problem(name).is_none()
+}
+
+/// `text` made safe inside a generated comment — `//` or `//!` in Rust,
+/// `/* */` in C: control characters (a newline would end the comment and let
+/// the rest be code), Unicode line separators and bidirectional controls are
+/// written as `\u{…}` escapes; with `c_block`, also `*/`, `/*` and `??`
+/// (a trigraph) are broken up.
+pub fn comment_text(text: &str, c_block: bool) -> String {
+    let mut out = String::with_capacity(text.len());
+    for ch in text.chars() {
+        let bidi = matches!(ch, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{200E}' | '\u{200F}' | '\u{061C}');
+        if ch.is_control() || bidi || matches!(ch, '\u{2028}' | '\u{2029}' | '\u{85}') {
+            out.push_str(&format!("\\u{{{:x}}}", ch as u32));
+        } else {
+            out.push(ch);
+        }
+    }
+    if c_block {
+        out = out.replace("*/", "*\\/").replace("/*", "/\\*").replace("??", "?\\?");
+    }
+    out
 }
 
 impl Model {
@@ -127,7 +198,7 @@ impl Model {
         origin: &str,
         tuning: TuningInputs,
     ) -> Result<Self, GenError> {
-        if !valid_name(name) {
+        if name_problem(name).is_some() {
             return Err(GenError::Name(name.to_string()));
         }
         if let Some(value) = u_max {
@@ -137,10 +208,21 @@ impl Model {
         }
         let zoh = Zoh::new(design, sample_time)?;
         let basis = ProgramBasis::trace(basis).map_err(GenError::Trace)?;
-        let traced = trace_law_with(design, &basis, tuning).map_err(GenError::Trace)?;
+        let traced = trace_law_with(design, &basis, tuning).map_err(|e| {
+            if e.contains("constant") && tuning == TuningInputs::Baked {
+                GenError::NonFinite(format!(
+                    "{e}: the spec's gains and bounds, folded together at generation, overflow f64 \
+                     (the most extreme: {}); moderate them, or generate with --tuning runtime \
+                     (Rust), which computes them at run time",
+                    most_extreme_gain(design)
+                ))
+            } else {
+                GenError::Trace(e)
+            }
+        })?;
         let n = design.n();
         let dim = design.dim_theta();
-        Ok(Self {
+        Self {
             name: name.to_string(),
             traced,
             sample_time,
@@ -161,8 +243,72 @@ impl Model {
             .flatten(&design.gains()),
             u_max,
             origin: origin.to_string(),
-        })
+        }
+        .checked()
     }
+
+    fn checked(self) -> Result<Self, GenError> {
+        self.check_finite()?;
+        Ok(self)
+    }
+
+    /// `Err` naming the first constant of the generated code that is not
+    /// finite (none should be: the design, the ZOH and the trace check theirs;
+    /// this keeps the emitters from ever printing `NaN` or `inf`).
+    pub fn check_finite(&self) -> Result<(), GenError> {
+        let phi: Vec<f64> = self.phi.iter().flatten().copied().collect();
+        let u_max: Vec<f64> = self.u_max.into_iter().collect();
+        let lists: [(&str, &[f64]); 10] = [
+            ("the sample time", std::slice::from_ref(&self.sample_time)),
+            ("adaptation.theta_min", &self.theta_min),
+            ("adaptation.theta_max", &self.theta_max),
+            ("adaptation.theta_init", &self.theta_init),
+            ("adaptation.gamma", &self.gamma),
+            ("the gains", &self.gains),
+            ("the ZOH matrix Φ = e^(A0·T_s) (row by row)", &phi),
+            ("the ZOH vector Γ_en", &self.gamma_en),
+            ("the ZOH vector Γ_d", &self.gamma_d),
+            ("controller.u_max", &u_max),
+        ];
+        for (what, values) in lists {
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(GenError::NonFinite(format!(
+                    "{what}[{i}] = {} is not finite: refusing to generate code with it",
+                    values[i]
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The gain or bound of `design` furthest from 1 in decades, as `field = value`.
+fn most_extreme_gain(design: &Design) -> String {
+    let decades = |v: f64| if v == 0.0 { 0.0 } else { v.abs().log10().abs() };
+    let mut best = (String::new(), 0.0, -1.0);
+    let mut consider = |field: String, v: f64| {
+        if decades(v) > best.2 {
+            best = (field, v, decades(v));
+        }
+    };
+    for i in 1..=design.rho() {
+        let s = design.step(i);
+        consider(format!("step[{i}].g"), s.g);
+        consider(format!("step[{i}].eps1"), s.eps1);
+        consider(format!("step[{i}].eps2"), s.eps2);
+        for j in 0..design.dim_theta() {
+            consider(format!("step[{i}].c_phi[{j}]"), s.c_phi[j]);
+            if i > 1 {
+                consider(format!("step[{i}].c_theta[{j}]"), s.c_theta[j]);
+            }
+        }
+    }
+    for j in 0..design.dim_theta() {
+        consider(format!("adaptation.gamma[{j}]"), design.gamma()[j]);
+        consider(format!("adaptation.theta_min[{j}]"), design.theta_min()[j]);
+        consider(format!("adaptation.theta_max[{j}]"), design.theta_max()[j]);
+    }
+    format!("{} = {:e}", best.0, best.1)
 }
 
 /// How one target language spells the straight-line code of a [`Program`].

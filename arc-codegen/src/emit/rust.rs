@@ -276,7 +276,7 @@ pub fn emit(model: &Model) -> Result<String, String> {
          //! `no_std`; depends on `core` and the `libm` crate only.\n\
          #![allow(clippy::all, clippy::pedantic, unused_parens, unused_mut, unused_variables, non_snake_case, dead_code)]\n{items}",
         name = model.name,
-        origin = model.origin,
+        origin = super::comment_text(&model.origin, false),
         n = l.n,
         p = l.p,
         dim = l.dim,

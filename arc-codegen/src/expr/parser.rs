@@ -140,6 +140,7 @@ impl<'s> Parser<'s, '_> {
             }
         };
         let mut lhs = operand(self)?;
+        let mut terms = 1;
         while let Some(token) = self.peek() {
             let op = match (token.tok, sums) {
                 (Tok::Plus, true) => BinOp::Add,
@@ -150,7 +151,16 @@ impl<'s> Parser<'s, '_> {
             };
             self.pos += 1;
             let rhs = operand(self)?;
-            lhs = self.binary(op, lhs, rhs, token)?;
+            terms += 1;
+            let rhs_height = rhs.height;
+            lhs = self.binary(op, lhs, rhs, token).map_err(|e| {
+                // A long flat chain, not nesting, reached the limit: say so.
+                if rhs_height < terms {
+                    self.too_many_terms(token, sums)
+                } else {
+                    e
+                }
+            })?;
         }
         Ok(lhs)
     }
@@ -266,6 +276,22 @@ impl<'s> Parser<'s, '_> {
 
     // The errors are built out of line, so that the frames of the recursive
     // functions above stay small (this matters in unoptimized builds).
+
+    #[cold]
+    #[inline(never)]
+    fn too_many_terms(&self, at: Token<'_>, sums: bool) -> Box<ExprError> {
+        let (what, ops, example) = if sums {
+            ("sum", "`+` or `-`", "(a + b + …) + (c + d + …)")
+        } else {
+            ("product", "`*` or `/`", "(a*b*…)*(c*d*…)")
+        };
+        let message = format!(
+            "this {what} has too many terms: each {ops} of a chain adds one level to the \
+             expression's tree, which may be at most {MAX_DEPTH} levels tall; group the terms \
+             in parentheses, as in {example}"
+        );
+        self.error(Kind::TooDeep, at.span(), message)
+    }
 
     #[cold]
     #[inline(never)]

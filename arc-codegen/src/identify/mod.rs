@@ -35,6 +35,12 @@ use data::{Data, DataError};
 use lstsq::LstsqError;
 pub use regress::Hold;
 
+/// The most sub-steps per sample of [`Hold::Linear`].
+pub const MAX_HOLD_SUBSTEPS: usize = 1000;
+
+/// The most filter sub-steps one identification may take (rows × sub-steps).
+pub const MAX_FILTER_STEPS: u64 = 1_000_000_000;
+
 /// Options of [`identify`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct IdentifyOptions {
@@ -161,6 +167,19 @@ pub fn identify(
             o.sigmas, o.margin
         )));
     }
+    let m = o.hold.substeps();
+    if m > MAX_HOLD_SUBSTEPS {
+        return Err(IdentifyError::Options(format!(
+            "--hold linear:{m}: at most {MAX_HOLD_SUBSTEPS} sub-steps per sample"
+        )));
+    }
+    if data.len() as u64 * m as u64 > MAX_FILTER_STEPS {
+        return Err(IdentifyError::Options(format!(
+            "--hold linear:{m} on {} rows is {} filter steps, more than {MAX_FILTER_STEPS}: use fewer sub-steps",
+            data.len(),
+            data.len() as u64 * m as u64
+        )));
+    }
     let d = &spec.design;
     let (n, dim) = (d.n(), d.dim_theta());
     let unc = d.uncertain().to_vec();
@@ -228,6 +247,18 @@ pub fn identify(
             .max(o.margin * scale);
         theta_min[j] = theta[j] - w;
         theta_max[j] = theta[j] + w;
+        if !(theta_min[j].is_finite() && theta_max[j].is_finite()) {
+            let which = if (o.sigmas * std[j]).is_finite() {
+                format!("--margin {}", o.margin)
+            } else {
+                format!("--sigmas {}", o.sigmas)
+            };
+            return Err(IdentifyError::Options(format!(
+                "{which} makes the suggested range of θ[{j}] {} = {:e} ± {w:e} not finite: choose a smaller one",
+                param_name(n, d.m(), j),
+                theta[j]
+            )));
+        }
     }
     theta_min[n] = theta_min[n].max(0.5 * theta[n]);
     Ok(Identification {

@@ -19,7 +19,12 @@ pub struct SpecError {
 
 impl fmt::Display for SpecError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}: {}", self.line, self.column, self.message)
+        if self.line == 0 {
+            // Not in the text (the file could not be read).
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "{}:{}: {}", self.line, self.column, self.message)
+        }
     }
 }
 
@@ -39,6 +44,7 @@ impl fmt::Display for SpecErrors {
                 writeln!(f)?;
             }
             match &self.file {
+                Some(file) if e.line == 0 => write!(f, "{file}: {e}")?,
                 Some(file) => write!(f, "{file}:{e}")?,
                 None => write!(f, "{e}")?,
             }
@@ -55,6 +61,15 @@ pub(crate) fn line_col(src: &str, offset: usize) -> (usize, usize) {
     let before = &src[..floor_char_boundary(src, offset)];
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// 1-based (line, column) of byte `offset` in bytes that are not all UTF-8
+/// (columns count bytes).
+pub(crate) fn line_col_bytes(bytes: &[u8], offset: usize) -> (usize, usize) {
+    let before = &bytes[..offset.min(bytes.len())];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let col = before.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
     (line, col)
 }
 

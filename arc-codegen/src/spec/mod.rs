@@ -9,6 +9,7 @@
 
 mod error;
 mod file;
+pub mod nominal;
 
 pub use error::{SpecError, SpecErrors};
 
@@ -72,6 +73,9 @@ pub struct Spec {
     pub theta_true: Option<Vec<f64>>,
 }
 
+/// The largest spec file [`Spec::from_path`] reads (bytes); specs are a few kB.
+pub const MAX_SPEC_BYTES: usize = 1 << 20;
+
 /// How strictly a spec is read.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ParseOptions {
@@ -90,14 +94,31 @@ impl Spec {
     /// Read and validate a spec file with `options`.
     pub fn from_path_with(path: &Path, options: ParseOptions) -> Result<Spec, SpecErrors> {
         let file = Some(path.display().to_string());
-        let src = std::fs::read_to_string(path).map_err(|e| SpecErrors {
+        let fail_at = |line: usize, column: usize, message: String| SpecErrors {
             file: file.clone(),
             errors: vec![SpecError {
                 field: String::new(),
-                line: 0,
-                column: 0,
-                message: format!("cannot read: {e}"),
+                line,
+                column,
+                message,
             }],
+        };
+        let fail = |message: String| fail_at(0, 0, message);
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| {
+                use std::io::Read;
+                f.take(MAX_SPEC_BYTES as u64 + 1).read_to_end(&mut bytes)
+            })
+            .map_err(|e| fail(format!("cannot read: {e}")))?;
+        if bytes.len() > MAX_SPEC_BYTES {
+            return Err(fail(format!(
+                "larger than {MAX_SPEC_BYTES} bytes: not a spec file"
+            )));
+        }
+        let src = String::from_utf8(bytes).map_err(|e| {
+            let (line, column) = error::line_col_bytes(e.as_bytes(), e.utf8_error().valid_up_to());
+            fail_at(line, column, "not UTF-8 text".into())
         })?;
         Spec::parse_with(&src, options).map_err(|mut e| {
             e.file = file;
@@ -110,8 +131,10 @@ impl Spec {
         Spec::parse_with(src, ParseOptions::default())
     }
 
-    /// Parse and validate spec text with `options`.
+    /// Parse and validate spec text with `options` (a leading UTF-8
+    /// byte-order mark is skipped).
     pub fn parse_with(src: &str, options: ParseOptions) -> Result<Spec, SpecErrors> {
+        let src = src.strip_prefix('\u{feff}').unwrap_or(src);
         let errs = |errors| SpecErrors { file: None, errors };
         let file: SpecFile = toml::from_str(src).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
@@ -144,6 +167,10 @@ impl Spec {
                     format!("constants.{n}"),
                     format!("constants.{n}: must be finite"),
                 ));
+                // Known to the expressions all the same, so that their errors
+                // are their own and not a cascade of "unknown name" (the spec
+                // is refused anyway).
+                constants.insert(n.clone(), 1.0);
             } else {
                 constants.insert(n.clone(), *value.get_ref());
             }
@@ -259,17 +286,27 @@ impl Spec {
             })
             .map_err(|e| errs(vec![design_error(src, &file, &e)]))?;
 
+        let basis = BasisExprs { exprs };
+        if let Err(e) = nominal::law_at_nominal(&design, &basis) {
+            let owned = nominal::OwnedDesign::from_spec(&spec);
+            let found = nominal::culprits(&owned, &constants, &basis, &basis_src);
+            return Err(errs(vec![overflow_error(
+                src, &file, &owned, &basis, &basis_src, &constants, &found, e,
+            )]));
+        }
+
         let controller = file.controller.as_ref().map(|c| c.get_ref());
         let sample_time = controller.and_then(|c| c.sample_time.as_ref());
         let u_max = controller.and_then(|c| c.u_max.as_ref());
         if let Some(ts) = sample_time {
             let v = *ts.get_ref();
-            if !(v.is_finite() && v > 0.0) {
+            // Finite and positive, and the filters discretise at it.
+            if let Err(e) = arc_core::filter::Zoh::new(&design, v) {
                 return Err(errs(vec![at(
                     src,
                     ts.span(),
                     "controller.sample_time",
-                    DesignError::SampleTime { value: v }.to_string(),
+                    e.to_string(),
                 )]));
             }
         }
@@ -315,7 +352,7 @@ impl Spec {
         Ok(Spec {
             theta_true,
             design,
-            basis: BasisExprs { exprs },
+            basis,
             basis_src,
             constants,
             observer: observer_given,
@@ -484,4 +521,134 @@ fn design_error(src: &str, file: &SpecFile, e: &DesignError) -> SpecError {
         None => field.to_string(),
     };
     at(src, span, name, e.to_string())
+}
+
+/// The overflow rule's error (see [`nominal`]): the first field that makes the
+/// law non-finite at the nominal states, at its TOML location, naming the
+/// others that are needed too.
+#[allow(clippy::too_many_arguments)]
+fn overflow_error(
+    src: &str,
+    file: &SpecFile,
+    owned: &nominal::OwnedDesign,
+    basis: &BasisExprs,
+    basis_src: &[String],
+    constants: &BTreeMap<String, f64>,
+    found: &[nominal::Culprit],
+    err: arc_core::StateError,
+) -> SpecError {
+    use nominal::{extremeness, Culprit};
+    let what = match err {
+        arc_core::StateError::NonFiniteLaw { what } => what,
+        _ => "u",
+    };
+    let plant = file.plant.get_ref();
+    let ad = file.adaptation.get_ref();
+    let observer = file.observer.get_ref();
+    let steps = file.step.get_ref();
+    let step_span = |i: usize, f: &dyn Fn(&file::StepTable) -> Range<usize>| {
+        steps.get(i).map_or(file.step.span(), |s| f(s.get_ref()))
+    };
+    // (field, its TOML span, the value as text) of a culprit.
+    let describe = |c: &Culprit| -> (String, Range<usize>, String) {
+        let num = |v: f64| format!("{v:e}");
+        match c {
+            Culprit::Constant(name) => {
+                let span = file
+                    .constants
+                    .iter()
+                    .find(|(k, _)| k.get_ref() == name)
+                    .map_or(0..0, |(_, v)| v.span());
+                (format!("constants.{name}"), span, num(constants[name]))
+            }
+            Culprit::D => ("plant.d".into(), plant.d.span(), format!("{:?}", owned.d)),
+            Culprit::Basis(j) => {
+                let span = plant
+                    .basis
+                    .as_ref()
+                    .and_then(|b| b.get_ref().get(*j).map(|s| s.span()))
+                    .unwrap_or(file.plant.span());
+                (format!("plant.basis[{j}]"), span, format!("`{}`", basis_src[*j]))
+            }
+            Culprit::Observer => match (&observer.poles, &observer.k) {
+                (Some(p), _) => ("observer.poles".into(), p.span(), poles_text(p.get_ref())),
+                (None, Some(k)) => ("observer.k".into(), k.span(), format!("{:?}", owned_k(owned))),
+                (None, None) => ("observer".into(), file.observer.span(), String::new()),
+            },
+            Culprit::Param(j) => {
+                let j = *j;
+                let cands = [
+                    ("theta_min", owned.theta_min[j], ad.theta_min.span()),
+                    ("theta_max", owned.theta_max[j], ad.theta_max.span()),
+                    ("theta_init", owned.theta_init[j], ad.theta_init.span()),
+                ];
+                let (name, v, span) = cands
+                    .into_iter()
+                    .reduce(|a, b| if extremeness(b.1) > extremeness(a.1) { b } else { a })
+                    .expect("three candidates");
+                (format!("adaptation.{name}[{j}]"), span, num(v))
+            }
+            Culprit::Gamma(j) => (format!("adaptation.gamma[{j}]"), ad.gamma.span(), num(owned.gamma[*j])),
+            Culprit::G(i) => (format!("step[{}].g", i + 1), step_span(*i, &|s| s.g.span()), num(owned.steps[*i].g)),
+            Culprit::Eps1(i) => (format!("step[{}].eps1", i + 1), step_span(*i, &|s| s.eps1.span()), num(owned.steps[*i].eps1)),
+            Culprit::Eps2(i) => (format!("step[{}].eps2", i + 1), step_span(*i, &|s| s.eps2.span()), num(owned.steps[*i].eps2)),
+            Culprit::CPhi(i, j) => (
+                format!("step[{}].c_phi[{j}]", i + 1),
+                step_span(*i, &|s| s.c_phi.span()),
+                num(owned.steps[*i].c_phi[*j]),
+            ),
+            Culprit::CTheta(i, j) => (
+                format!("step[{}].c_theta[{j}]", i + 1),
+                step_span(*i, &|s| s.c_theta.as_ref().map_or(s.g.span(), |c| c.span())),
+                num(owned.steps[*i].c_theta[*j]),
+            ),
+        }
+    };
+    let state = "the design's nominal states (y = ±1e-3, small non-zero filters, θ̂ = θ_init)";
+    let Some(first) = found.first() else {
+        return at(
+            src,
+            file.step.span(),
+            "step",
+            format!("the control law ({what}) is not finite at {state}, and no single field explains it"),
+        );
+    };
+    let (field, span, value) = describe(first);
+    let mut message = match first {
+        Culprit::Basis(j) => {
+            let q = nominal::nominal_basis_values(&basis.exprs[*j]);
+            format!(
+                "{field} = {value}: evaluates to {q} at {state}, and so does the control law ({what})"
+            )
+        }
+        Culprit::Constant(_) => format!(
+            "{field} = {value}: with it the basis, and so the control law ({what}), is not finite even at {state}"
+        ),
+        _ => format!(
+            "{field} = {value}: so extreme that the control law ({what}) overflows f64 even at {state}"
+        ),
+    };
+    if found.len() > 1 {
+        let others: Vec<String> = found[1..].iter().map(|c| describe(c).0).collect();
+        message.push_str(&format!(" (together with {})", others.join(", ")));
+    }
+    at(src, span, field, message)
+}
+
+fn poles_text(poles: &[PoleEntry]) -> String {
+    let items: Vec<String> = poles
+        .iter()
+        .map(|p| match *p {
+            PoleEntry::Real(re) => format!("{re:e}"),
+            PoleEntry::Complex([re, im]) => format!("[{re:e}, {im:e}]"),
+        })
+        .collect();
+    format!("[{}]", items.join(", "))
+}
+
+fn owned_k(owned: &nominal::OwnedDesign) -> Vec<f64> {
+    match &owned.observer {
+        nominal::OwnedObserver::Gains(k) => k.clone(),
+        nominal::OwnedObserver::Poles(_) => Vec::new(),
+    }
 }

@@ -60,6 +60,20 @@ impl Zoh {
             zoh.gamma_en[i] = e[i][n] * pow(i as i32);
             zoh.gamma_d[i] = e[i][n + 1] * pow(i as i32);
         }
+        // e^(A0 h) of a Hurwitz A0 is bounded, but in f64 the scaling and
+        // squaring breaks down when ω·h is astronomically large (a sample time
+        // of 1e300 s, or poles of 1e100 rad/s): refuse rather than hand NaN on.
+        let finite = (0..n).all(|i| {
+            zoh.phi[i][..n].iter().all(|v| v.is_finite())
+                && zoh.gamma_en[i].is_finite()
+                && zoh.gamma_d[i].is_finite()
+        });
+        if !finite {
+            return Err(DesignError::Discretisation {
+                sample_time: h,
+                omega,
+            });
+        }
         Ok(zoh)
     }
 

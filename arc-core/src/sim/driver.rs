@@ -84,6 +84,16 @@ pub struct Trace {
     pub theta_hat: Vec<Vec<f64>>,
 }
 
+/// The most samples one run may have: a limit on the work a duration and a
+/// sample time can ask for (10⁹ samples take about an hour at the runtime
+/// controller's speed). Memory does not grow with the run when it is recorded
+/// through a [`Recorder`] that keeps a bounded amount ([`simulate_into`]).
+pub const MAX_SAMPLES: u64 = 1_000_000_000;
+/// The most RK4 sub-steps per sample.
+pub const MAX_SUBSTEPS: usize = 10_000;
+/// The most RK4 steps one run may take (samples × sub-steps).
+pub const MAX_RK4_STEPS: u64 = 10_000_000_000;
+
 /// Why a simulation stopped.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -114,6 +124,38 @@ pub enum SimError {
         /// What is valid.
         why: &'static str,
     },
+    /// The duration and the sample time ask for more samples than [`MAX_SAMPLES`].
+    #[error("a duration of {} s at a sample time of {} s is {samples:.3e} samples, more than the {max:.0e} one run may have: shorten the duration or lengthen the sample time", readable(*duration), readable(*sample_time))]
+    TooManySamples {
+        /// Duration (s).
+        duration: f64,
+        /// Sample time (s).
+        sample_time: f64,
+        /// `duration / sample_time`.
+        samples: f64,
+        /// [`MAX_SAMPLES`].
+        max: f64,
+    },
+    /// Sub-steps out of `1..=MAX_SUBSTEPS`, or samples × sub-steps above [`MAX_RK4_STEPS`].
+    #[error("{substeps} RK4 sub-steps per sample: {why}")]
+    Substeps {
+        /// The sub-steps asked for.
+        substeps: usize,
+        /// What is valid.
+        why: String,
+    },
+    /// The recorder failed (a file could not be written, say).
+    #[error("{0}")]
+    Recorder(String),
+}
+
+/// `v` as written by a person: plain from 1e-3 to 1e6, else in exponent form.
+fn readable(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 /// The encoder model: `y` rounded to a multiple of `q` (`q = 0`: exact).
@@ -125,36 +167,154 @@ pub fn quantise(y: f64, q: f64) -> f64 {
     }
 }
 
-/// Run `ctl` against `plant` following `reference` (DESIGN.md §4).
+impl SimConfig {
+    /// Check the settings and return the number of samples, `round(duration /
+    /// sample_time)`: the sample time finite and positive, the duration finite
+    /// and ≥ 0, the quantum finite and ≥ 0, at most [`MAX_SAMPLES`] samples,
+    /// `1..=MAX_SUBSTEPS` sub-steps and at most [`MAX_RK4_STEPS`] RK4 steps.
+    pub fn samples(&self) -> Result<usize, SimError> {
+        let bad = |field, value, why| Err(SimError::Config { field, value, why });
+        if !(self.sample_time.is_finite() && self.sample_time > 0.0) {
+            return bad("sample_time", self.sample_time, "must be positive");
+        }
+        if !(self.duration.is_finite() && self.duration >= 0.0) {
+            return bad("duration", self.duration, "must be ≥ 0");
+        }
+        if !(self.quantum.is_finite() && self.quantum >= 0.0) {
+            return bad("quantum", self.quantum, "must be ≥ 0");
+        }
+        let samples = (self.duration / self.sample_time).round();
+        if !(samples <= MAX_SAMPLES as f64) {
+            return Err(SimError::TooManySamples {
+                duration: self.duration,
+                sample_time: self.sample_time,
+                samples,
+                max: MAX_SAMPLES as f64,
+            });
+        }
+        if !(1..=MAX_SUBSTEPS).contains(&self.substeps) {
+            return Err(SimError::Substeps {
+                substeps: self.substeps,
+                why: format!("must be between 1 and {MAX_SUBSTEPS}"),
+            });
+        }
+        let rk4 = samples * self.substeps as f64;
+        if rk4 > MAX_RK4_STEPS as f64 {
+            return Err(SimError::Substeps {
+                substeps: self.substeps,
+                why: format!(
+                    "{samples:.3e} samples × {} sub-steps = {rk4:.3e} RK4 steps, more than the {:.0e} one run may take",
+                    self.substeps, MAX_RK4_STEPS as f64
+                ),
+            });
+        }
+        // `samples` ≤ 10⁹: exact as an integer.
+        Ok(samples as usize)
+    }
+}
+
+/// One sample of a run, as a [`Recorder`] sees it (after the controller, before
+/// the plant advances).
+#[derive(Clone, Copy, Debug)]
+pub struct SampleRecord<'a> {
+    /// Sample index `k` (0-based).
+    pub k: usize,
+    /// Time `t_k = k T_s` (s).
+    pub t: f64,
+    /// True output `y(t_k)`.
+    pub y: f64,
+    /// Measured output (quantised `y`) given to the controller.
+    pub y_measured: f64,
+    /// Reference `y_r(t_k)`.
+    pub yr: f64,
+    /// Applied control `u_k`.
+    pub u: f64,
+    /// Whether `u_k` was saturated.
+    pub saturated: bool,
+    /// θ̂ after the sample's update (empty for controllers without θ̂).
+    pub theta_hat: &'a [f64],
+}
+
+/// What a run does with each sample: keep every `m`-th in memory, stream it to
+/// a file, accumulate metrics. An error stops the run ([`SimError::Recorder`]).
+pub trait Recorder {
+    /// Called once per sample, in order.
+    fn record(&mut self, sample: &SampleRecord<'_>) -> Result<(), String>;
+}
+
+/// Keeps every `every`-th sample in a [`Trace`] (memory grows with the run
+/// divided by `every`).
+#[derive(Clone, Debug, Default)]
+pub struct TraceRecorder {
+    /// Keep sample `k` when `k % every == 0` (0 is taken as 1).
+    pub every: usize,
+    /// The samples kept.
+    pub trace: Trace,
+}
+
+impl TraceRecorder {
+    /// A recorder keeping every `every`-th sample, with room reserved for a run
+    /// of `samples` samples (at most 2²⁰ rows are reserved up front).
+    pub fn new(every: usize, samples: usize) -> Self {
+        let every = every.max(1);
+        let cap = (samples / every + 1).min(1 << 20);
+        let mut trace = Trace::default();
+        for v in [
+            &mut trace.t,
+            &mut trace.y,
+            &mut trace.yr,
+            &mut trace.e,
+            &mut trace.u,
+        ] {
+            v.reserve(cap);
+        }
+        trace.saturated.reserve(cap);
+        trace.theta_hat.reserve(cap);
+        Self { every, trace }
+    }
+}
+
+impl Recorder for TraceRecorder {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), String> {
+        if s.k % self.every.max(1) == 0 {
+            let tr = &mut self.trace;
+            tr.t.push(s.t);
+            tr.y.push(s.y);
+            tr.yr.push(s.yr);
+            tr.e.push(s.y - s.yr);
+            tr.u.push(s.u);
+            tr.saturated.push(s.saturated);
+            tr.theta_hat.push(s.theta_hat.to_vec());
+        }
+        Ok(())
+    }
+}
+
+/// Run `ctl` against `plant` following `reference` (DESIGN.md §4) and keep
+/// every `cfg.record_every`-th sample in memory. For long runs use
+/// [`simulate_into`] with a recorder of bounded memory.
 pub fn simulate(
     ctl: &mut dyn SampledController,
     plant: &mut dyn Plant,
     reference: &dyn Reference,
     cfg: &SimConfig,
 ) -> Result<Trace, SimError> {
-    let bad = |field, value, why| Err(SimError::Config { field, value, why });
-    if !(cfg.sample_time.is_finite() && cfg.sample_time > 0.0) {
-        return bad("sample_time", cfg.sample_time, "must be positive");
-    }
-    if !(cfg.duration.is_finite() && cfg.duration >= 0.0) {
-        return bad("duration", cfg.duration, "must be ≥ 0");
-    }
-    if !(cfg.quantum.is_finite() && cfg.quantum >= 0.0) {
-        return bad("quantum", cfg.quantum, "must be ≥ 0");
-    }
-    let steps = (cfg.duration / cfg.sample_time).round() as usize;
-    let every = cfg.record_every.max(1);
-    let mut trace = Trace::default();
-    let cap = steps / every + 1;
-    for v in [
-        &mut trace.t,
-        &mut trace.y,
-        &mut trace.yr,
-        &mut trace.e,
-        &mut trace.u,
-    ] {
-        v.reserve(cap);
-    }
+    let mut rec = TraceRecorder::new(cfg.record_every, cfg.samples()?);
+    simulate_into(ctl, plant, reference, cfg, &mut rec)?;
+    Ok(rec.trace)
+}
+
+/// Run `ctl` against `plant` following `reference`, handing every sample to
+/// `recorder`; returns the number of samples. The settings are checked first
+/// ([`SimConfig::samples`]); nothing is allocated per sample here.
+pub fn simulate_into(
+    ctl: &mut dyn SampledController,
+    plant: &mut dyn Plant,
+    reference: &dyn Reference,
+    cfg: &SimConfig,
+    recorder: &mut dyn Recorder,
+) -> Result<usize, SimError> {
+    let steps = cfg.samples()?;
     let mut yr = vec![0.0; cfg.rho + 1];
     for k in 0..steps {
         let t = k as f64 * cfg.sample_time;
@@ -163,19 +323,23 @@ pub fn simulate(
             return Err(SimError::Diverged { t });
         }
         reference.eval(t, &mut yr);
+        let y_measured = quantise(y, cfg.quantum);
         let s = ctl
-            .sample(t, quantise(y, cfg.quantum), &yr)
+            .sample(t, y_measured, &yr)
             .map_err(|source| SimError::Controller { t, k, source })?;
-        if k % every == 0 {
-            trace.t.push(t);
-            trace.y.push(y);
-            trace.yr.push(yr[0]);
-            trace.e.push(y - yr[0]);
-            trace.u.push(s.u);
-            trace.saturated.push(s.saturated);
-            trace.theta_hat.push(ctl.theta_hat().to_vec());
-        }
+        recorder
+            .record(&SampleRecord {
+                k,
+                t,
+                y,
+                y_measured,
+                yr: yr[0],
+                u: s.u,
+                saturated: s.saturated,
+                theta_hat: ctl.theta_hat(),
+            })
+            .map_err(SimError::Recorder)?;
         plant.advance(t, cfg.sample_time, s.u, cfg.substeps);
     }
-    Ok(trace)
+    Ok(steps)
 }

@@ -1,6 +1,6 @@
 //! Metrics of a run: tracking error after the transient, effort, saturation.
 
-use super::Trace;
+use super::{Recorder, SampleRecord, Trace};
 
 /// Summary of a [`Trace`] over an evaluation window.
 #[derive(Clone, Debug, PartialEq)]
@@ -43,5 +43,75 @@ impl Metrics {
             saturated_fraction: trace.saturated.iter().filter(|s| **s).count() as f64 / n,
             theta_hat_final: trace.theta_hat.last().cloned().unwrap_or_default(),
         }
+    }
+}
+
+/// [`Metrics`] accumulated sample by sample (a [`Recorder`]): the same
+/// figures as [`Metrics::of`] on a trace of every sample, in constant memory.
+#[derive(Clone, Debug)]
+pub struct MetricsRecorder {
+    window: (f64, f64),
+    max_error: f64,
+    sum_sq: f64,
+    in_window: usize,
+    samples: usize,
+    saturated: usize,
+    max_abs_u: f64,
+    theta_hat: Vec<f64>,
+}
+
+impl MetricsRecorder {
+    /// Errors taken over `t0 ≤ t ≤ t1`.
+    pub fn new(t0: f64, t1: f64) -> Self {
+        Self {
+            window: (t0, t1),
+            max_error: 0.0,
+            sum_sq: 0.0,
+            in_window: 0,
+            samples: 0,
+            saturated: 0,
+            max_abs_u: 0.0,
+            theta_hat: Vec::new(),
+        }
+    }
+
+    /// Samples seen inside the evaluation window.
+    pub fn window_samples(&self) -> usize {
+        self.in_window
+    }
+
+    /// Samples seen.
+    pub fn samples(&self) -> usize {
+        self.samples
+    }
+
+    /// The metrics so far; `None` when no sample fell inside the window (an
+    /// empty window has no error to report, and 0 would read as perfect).
+    pub fn metrics(&self) -> Option<Metrics> {
+        (self.in_window > 0).then(|| Metrics {
+            max_error: self.max_error,
+            rms_error: (self.sum_sq / self.in_window as f64).sqrt(),
+            eval_window: self.window,
+            max_abs_u: self.max_abs_u,
+            saturated_fraction: self.saturated as f64 / self.samples.max(1) as f64,
+            theta_hat_final: self.theta_hat.clone(),
+        })
+    }
+}
+
+impl Recorder for MetricsRecorder {
+    fn record(&mut self, s: &SampleRecord<'_>) -> Result<(), String> {
+        let e = s.y - s.yr;
+        if s.t >= self.window.0 && s.t <= self.window.1 {
+            self.max_error = self.max_error.max(e.abs());
+            self.sum_sq += e * e;
+            self.in_window += 1;
+        }
+        self.samples += 1;
+        self.saturated += usize::from(s.saturated);
+        self.max_abs_u = self.max_abs_u.max(s.u.abs());
+        self.theta_hat.clear();
+        self.theta_hat.extend_from_slice(s.theta_hat);
+        Ok(())
     }
 }

@@ -16,9 +16,10 @@ mod plant;
 pub mod reference;
 
 pub use driver::{
-    quantise, simulate, ControlSample, SampledController, SimConfig, SimError, Trace,
+    quantise, simulate, simulate_into, ControlSample, Recorder, SampleRecord, SampledController,
+    SimConfig, SimError, Trace, TraceRecorder, MAX_RK4_STEPS, MAX_SAMPLES, MAX_SUBSTEPS,
 };
-pub use metrics::Metrics;
+pub use metrics::{Metrics, MetricsRecorder};
 pub use motor::{Harmonic, LinearMotor, MotorParams};
 pub use parallel::run_parallel;
 pub use pid::{Pid, PidGains};
