@@ -76,7 +76,7 @@ pub fn observer_poles(k: &[f64]) -> Vec<Complex> {
 
 /// A number for the report: plain when it reads well, else in exponent form
 /// (never 300 digits for a gain of 1e300).
-fn fmt_num(v: f64) -> String {
+pub(crate) fn fmt_num(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
         format!("{v:e}")
     } else {

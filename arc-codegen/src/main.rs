@@ -572,7 +572,7 @@ fn cmd_sim(args: &[String]) -> ExitCode {
             );
             if report.trace_every > 1 {
                 text.push_str(&format!(
-                    "{} samples: trace.csv and the figures keep every {}th (the metrics are over all)\n",
+                    "{} samples: trace.csv and the figures keep one in {} (the metrics are over all)\n",
                     report.samples, report.trace_every
                 ));
             }

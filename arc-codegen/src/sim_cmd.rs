@@ -79,13 +79,13 @@ pub struct SimOptions {
 /// The most rows `trace.csv` and the figures get: longer runs keep every m-th
 /// sample, m the smallest integer that brings them within it (the metrics are
 /// over every sample regardless).
-pub const MAX_TRACE_ROWS: usize = 200_000;
+pub const MAX_TRACE_ROWS: usize = 100_000;
 
 /// The most samples `--record` writes (what `arc identify` reads at most).
 pub const MAX_RECORD_ROWS: usize = 10_000_000;
 
 /// Runs of more samples than this report their progress.
-pub const PROGRESS_FROM: usize = 1_000_000;
+pub const PROGRESS_FROM: usize = 100_000;
 
 /// Which plant `arc sim` runs against.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -9,6 +9,21 @@ use std::process::{Command, Stdio};
 
 use serde_json::Value;
 
+// The hardening tests (issue 17): every refusal with its `error:` line, within
+// seconds, and the streamed `arc eval`.
+#[path = "cli/bounds.rs"]
+mod bounds;
+#[path = "cli/eval_stream.rs"]
+mod eval_stream;
+#[path = "cli/gen.rs"]
+mod gen;
+#[path = "cli/messages.rs"]
+mod messages;
+#[path = "cli/spec_rule.rs"]
+mod spec_rule;
+#[path = "cli/support.rs"]
+mod support;
+
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()

@@ -69,6 +69,19 @@ const CASES: &[(&str, &str, &str, &str, &str)] = &[
     ("duplicate key", "g = 200.0", "g = 200.0\ng = 201.0", "step[1].g: duplicate key", "g = 201.0"),
     ("sample time not a number", "sample_time = 4e-4", "sample_time = nan", "controller.sample_time", "sample_time = nan"),
     ("theta_true length", "u_max = 10.0                              # V", "u_max = 10.0\n\n[simulation]\ntheta_true = [1.0]", "simulation.theta_true", "theta_true = [1.0]"),
+    // The overflow rule: the law is not finite even at the design's nominal state.
+    ("gain overflows the law", "g = 200.0", "g = 1e308", "step[1].g", "g = 1e308"),
+    ("tiny eps overflows the law", "eps1 = 5e-3", "eps1 = 1e-308", "step[1].eps1", "eps1 = 1e-308"),
+    ("wide bounds overflow the law", "theta_min  = [-30.0,", "theta_min  = [-1e150,", "adaptation.theta_min[0]", "theta_min  ="),
+    ("tiny b_min overflows the law", "theta_min  = [-30.0, 0.0, 10.0,", "theta_min  = [-30.0, 0.0, 1e-320,", "adaptation.theta_min[2]", "theta_min  ="),
+    ("huge observer gains", "poles = [-200.0, -200.0]", "k = [1e300, 1e300]", "observer.k", "k = [1e300"),
+    ("huge complex poles", "poles = [-200.0, -200.0]", "poles = [[-200.0, 1e100], [-200.0, -1e100]]", "observer.poles", "poles = [["),
+    ("huge c_phi", "c_phi = [1e-5, 0.0, 1e-5,", "c_phi = [1e308, 0.0, 1e-5,", "step[1].c_phi[0]", "c_phi = [1e308"),
+    ("basis NaN", "\"cos(2*pi*y/P)\"", "\"0/0\"", "plant.basis[0]", "basis ="),
+    ("basis infinite", "\"sin(2*pi*y/P)\"", "\"ln(0)*y\"", "plant.basis[1]", "basis ="),
+    ("constant overflows the basis", "P = 0.06", "P = 1e-320", "constants.P", "P = 1e-320"),
+    ("sample time beyond the ZOH", "sample_time = 4e-4", "sample_time = 1e308", "controller.sample_time", "sample_time = 1e308"),
+    ("sum with too many terms", "\"cos(2*pi*y/P)\"", "\"y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y+y\"", "plant.basis[0]", "basis ="),
 ];
 
 fn line_of(text: &str, needle: &str) -> usize {

@@ -30,6 +30,7 @@ use std::fmt::{self, Write};
 use arc_core::filter::Zoh;
 use arc_core::theta::param_name;
 
+use crate::check::fmt_num;
 use crate::spec::Spec;
 use data::{Data, DataError};
 use lstsq::LstsqError;
@@ -249,9 +250,9 @@ pub fn identify(
         theta_max[j] = theta[j] + w;
         if !(theta_min[j].is_finite() && theta_max[j].is_finite()) {
             let which = if (o.sigmas * std[j]).is_finite() {
-                format!("--margin {}", o.margin)
+                format!("--margin {}", fmt_num(o.margin))
             } else {
-                format!("--sigmas {}", o.sigmas)
+                format!("--sigmas {}", fmt_num(o.sigmas))
             };
             return Err(IdentifyError::Options(format!(
                 "{which} makes the suggested range of θ[{j}] {} = {:e} ± {w:e} not finite: choose a smaller one",

@@ -85,10 +85,11 @@ pub struct Trace {
 }
 
 /// The most samples one run may have: a limit on the work a duration and a
-/// sample time can ask for (10⁹ samples take about an hour at the runtime
-/// controller's speed). Memory does not grow with the run when it is recorded
-/// through a [`Recorder`] that keeps a bounded amount ([`simulate_into`]).
-pub const MAX_SAMPLES: u64 = 1_000_000_000;
+/// sample time can ask for (10⁸ samples, 11 hours of a 2.5 kHz loop, take
+/// about ten minutes with the runtime controller). Memory does not grow with
+/// the run when it is recorded through a [`Recorder`] that keeps a bounded
+/// amount ([`simulate_into`]).
+pub const MAX_SAMPLES: u64 = 100_000_000;
 /// The most RK4 sub-steps per sample.
 pub const MAX_SUBSTEPS: usize = 10_000;
 /// The most RK4 steps one run may take (samples × sub-steps).
@@ -208,7 +209,7 @@ impl SimConfig {
                 ),
             });
         }
-        // `samples` ≤ 10⁹: exact as an integer.
+        // `samples` ≤ 10⁸: exact as an integer.
         Ok(samples as usize)
     }
 }
