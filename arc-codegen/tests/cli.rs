@@ -196,7 +196,14 @@ fn sim_writes_metrics_trace_and_figures() {
 
     // Without a true θ it says what to give.
     let (code, _, stderr) = arc(
-        &["sim", "examples/specs/motor.toml", "--duration", "0.1"],
+        &[
+            "sim",
+            "examples/specs/motor.toml",
+            "--duration",
+            "0.1",
+            "--eval-from",
+            "0",
+        ],
         None,
     );
     assert_ne!(code, 0);

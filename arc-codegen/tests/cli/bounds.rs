@@ -75,7 +75,8 @@ fn endless_inputs_are_refused_after_a_bounded_read() {
     }
     let m = motor();
     arc(&["check", "/dev/zero"]).refused(&["/dev/zero", "larger than 1048576 bytes"]);
-    arc(&["eval", &m, "/dev/zero"]).refused(&["/dev/zero", "longer than 1048576 bytes"]);
+    // NUL is not JSON: refused at the first byte.
+    arc(&["eval", &m, "/dev/zero"]).refused(&["/dev/zero", "state 1", "expected value"]);
     arc(&["identify", &m, "/dev/zero"]).refused(&["/dev/zero", "line 1 is longer than 65536 bytes"]);
 }
 
@@ -100,4 +101,19 @@ fn a_long_sim_shows_progress_and_keeps_a_bounded_trace() {
     assert!(run.stdout.contains("150000 samples: trace.csv and the figures keep one in 2"), "{}", run.stdout);
     let csv = std::fs::read_to_string(out.join("trace.csv")).expect("trace.csv");
     assert_eq!(csv.lines().count(), 75_001, "header + every 2nd of 1.5e5 samples");
+}
+
+#[test]
+fn eval_refuses_a_state_longer_than_its_limit() {
+    // An endless JSON array (2 MB and counting): read up to the 1 MiB limit only.
+    let mut input = String::from("{\"t\": 0, \"eta\": [");
+    while input.len() < 2 << 20 {
+        input.push_str("0.125, ");
+    }
+    let run = super::support::arc_limited(
+        &["eval", &motor(), "-"],
+        Some(input.into_bytes()),
+        std::time::Duration::from_secs(60),
+    );
+    run.refused(&["state 1 (from line 1) is longer than 1048576 bytes"]);
 }

@@ -18,7 +18,7 @@ fn states() -> Vec<String> {
 
 #[test]
 fn eval_answers_each_state_before_the_next_arrives() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_arc"))
+    let mut child = Command::new(super::support::arc_bin())
         .args(["eval", &motor(), "-"])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -66,7 +66,7 @@ fn eval_memory_stays_flat_over_many_lines() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(200_000);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_arc"))
+    let mut child = Command::new(super::support::arc_bin())
         .args(["eval", &motor(), "-"])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())

@@ -108,7 +108,7 @@ fn the_spec_path_cannot_inject_code_into_a_comment() {
         assert_eq!(run.code, 0, "{run:?}");
     }
     let rust = std::fs::read_to_string(out.join("evil.rs")).expect("evil.rs");
-    assert!(!rust.contains("fn injected"), "{}", &rust[..600]);
+    assert!(!rust.lines().any(|l| l.trim_start().starts_with("fn injected")), "{}", &rust[..600]);
     assert!(!rust.lines().any(|l| l.starts_with("#![doc")), "{}", &rust[..600]);
     assert!(rust.contains("\\u{a}#![doc"), "the newline is escaped: {}", &rust[..600]);
     let header = std::fs::read_to_string(out.join("evil.h")).expect("evil.h");

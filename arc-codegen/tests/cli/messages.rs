@@ -24,10 +24,18 @@ fn untimed(s: &str) -> String {
 
 #[test]
 fn huge_values_are_printed_in_exponent_form_not_300_digits() {
-    // Γ = 1e300 keeps the law finite at the nominal state (θ̂' = Γτ with a
-    // tiny τ), so the spec is valid and check prints it.
+    // Large but valid (the law stays finite at the nominal state): printed
+    // with `{}`, 1e25 is 26 digits, 1e300 is 301.
     let dir = scratch("msg-digits");
-    let spec = motor_with(&dir, "g.toml", &[("gamma      = [1e6,", "gamma      = [1e300,")]);
+    let spec = motor_with(
+        &dir,
+        "g.toml",
+        &[
+            ("gamma      = [1e6,", "gamma      = [1e25,"),
+            ("theta_max  = [-1.5,  0.0, 80.0,  10.0,", "theta_max  = [-1.5,  0.0, 80.0,  1e30,"),
+            ("u_max = 10.0", "u_max = 1e300"),
+        ],
+    );
     let run = arc(&["check", &spec]);
     assert_eq!(run.code, 0, "{run:?}");
     let longest = run
