@@ -173,10 +173,15 @@ pub fn eval_state(spec: &Spec, s: &StateJson, index: usize) -> Result<OutputJson
 /// For input that does not fit in memory use [`eval_stream`].
 pub fn eval_all(spec: &Spec, input: &str) -> (Vec<OutputJson>, Option<EvalError>) {
     let mut outputs = Vec::new();
-    let result = eval_stream(spec, input.as_bytes(), |o| {
-        outputs.push(o.clone());
-        Ok(())
-    }, || ());
+    let result = eval_stream(
+        spec,
+        input.as_bytes(),
+        |o| {
+            outputs.push(o.clone());
+            Ok(())
+        },
+        || (),
+    );
     let err = match result {
         Ok(_) | Err(StreamError::Empty) => None,
         Err(StreamError::State { source, .. }) => Some(source),
@@ -207,7 +212,9 @@ pub enum StreamError {
         source: EvalError,
     },
     /// A state is longer than [`MAX_STATE_BYTES`].
-    #[error("state {index} (from line {line}) is longer than {max} bytes: not a state of this format")]
+    #[error(
+        "state {index} (from line {line}) is longer than {max} bytes: not a state of this format"
+    )]
     TooLong {
         /// 1-based position in the input.
         index: usize,

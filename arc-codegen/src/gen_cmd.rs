@@ -64,7 +64,8 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, Strin
         }
         // A sample time from the flag is named as the flag.
         GenError::Design(_) if opts.sample_time.is_some() => {
-            e.to_string().replacen("controller.sample_time", "--sample-time", 1)
+            e.to_string()
+                .replacen("controller.sample_time", "--sample-time", 1)
         }
         e => e.to_string(),
     })

@@ -9,6 +9,7 @@ pub mod assist;
 pub mod check;
 pub mod emit;
 pub mod eval_io;
+pub mod excerpt;
 pub mod excite;
 pub mod expr;
 pub mod gen_cmd;

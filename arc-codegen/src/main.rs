@@ -282,6 +282,8 @@ fn cmd_check(args: &[String]) -> ExitCode {
                 }
             }
             Err(e) => {
+                // The sample time here is the flag's, not the spec's.
+                let e = e.replacen("controller.sample_time", "--sample-time", 1);
                 report!("error: {file}: {e}");
                 return ExitCode::from(1);
             }
@@ -337,7 +339,12 @@ fn cmd_eval(args: &[String]) -> ExitCode {
             ExitCode::from(1)
         }
         (Err(e), _) => {
-            report!("error: {state_path}: {e}");
+            let from = if state_path == "-" {
+                "standard input"
+            } else {
+                state_path
+            };
+            report!("error: {from}: {e}");
             ExitCode::from(1)
         }
         (Ok(_), Ok(())) => ExitCode::SUCCESS,

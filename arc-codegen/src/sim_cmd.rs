@@ -180,7 +180,11 @@ fn check_options(opts: &SimOptions) -> Result<(), String> {
     if opts.out.as_os_str().is_empty() {
         return Err("--out: the output directory is an empty path".into());
     }
-    if opts.record.as_ref().is_some_and(|p| p.as_os_str().is_empty()) {
+    if opts
+        .record
+        .as_ref()
+        .is_some_and(|p| p.as_os_str().is_empty())
+    {
         return Err("--record: the file name is an empty path".into());
     }
     if !(opts.duration.is_finite() && opts.duration > 0.0) {
@@ -190,13 +194,37 @@ fn check_options(opts: &SimOptions) -> Result<(), String> {
         ));
     }
     if !(opts.eval_from.is_finite() && opts.eval_from >= 0.0) {
-        return Err(format!("--eval-from {}: must be a finite number of seconds ≥ 0", opts.eval_from));
+        return Err(format!(
+            "--eval-from {}: must be a finite number of seconds ≥ 0",
+            opts.eval_from
+        ));
     }
     if opts.eval_from >= opts.duration {
         return Err(format!(
             "--eval-from {} s is not before the end of the run (--duration {} s): the evaluation window [{}, {}] s would be empty",
             opts.eval_from, opts.duration, opts.eval_from, opts.duration
         ));
+    }
+    Ok(())
+}
+
+/// `Err` when the reference or one of its ρ derivatives is not finite at a
+/// few times of the run (an amplitude of 1e300, or a frequency whose ρ-th
+/// power overflows): the flags are named instead of the first refused sample.
+pub fn finite_reference(
+    reference: &dyn Reference,
+    rho: usize,
+    duration: f64,
+) -> Result<(), String> {
+    let mut yr = vec![0.0; rho + 1];
+    for t in [0.0, 0.25, 0.5, 1.0].map(|f| f * duration) {
+        reference.eval(t, &mut yr);
+        if let Some(k) = yr.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "the reference's derivative y_r^({k}) is {} at t = {t} s: its amplitude and frequency (or distance, speed and acceleration) are beyond f64",
+                yr[k]
+            ));
+        }
     }
     Ok(())
 }
@@ -210,7 +238,8 @@ struct CsvRecorder {
 impl CsvRecorder {
     fn create(path: &Path) -> Result<Self, String> {
         use std::io::Write;
-        let file = std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let file = std::fs::File::create(path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         let mut out = std::io::BufWriter::new(file);
         writeln!(out, "t,u,y").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         Ok(Self {
@@ -345,6 +374,7 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         PlantChoice::Motor => Box::new(LinearMotor::new(motor)),
     };
     let reference = build_reference(&opts.reference, rho)?;
+    finite_reference(reference.as_ref(), rho, opts.duration)?;
     let mut ctl: Box<dyn SampledController> = match &opts.excite {
         Some(e) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
         None => Box::new(ctl),
@@ -355,12 +385,22 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     let mut rec = Recorders {
         metrics: MetricsRecorder::new(opts.eval_from, opts.duration),
         trace: TraceRecorder::new(every, samples),
-        csv: opts.record.as_deref().map(CsvRecorder::create).transpose()?,
+        csv: opts
+            .record
+            .as_deref()
+            .map(CsvRecorder::create)
+            .transpose()?,
         progress: (opts.progress && samples > PROGRESS_FROM).then_some((samples, 1)),
         duration: opts.duration,
     };
-    simulate_into(ctl.as_mut(), plant.as_mut(), reference.as_ref(), &cfg, &mut rec)
-        .map_err(|e| e.to_string())?;
+    simulate_into(
+        ctl.as_mut(),
+        plant.as_mut(),
+        reference.as_ref(),
+        &cfg,
+        &mut rec,
+    )
+    .map_err(|e| e.to_string())?;
     let metrics = rec.metrics.metrics().ok_or_else(|| {
         format!(
             "the evaluation window [{}, {}] s holds no sample (T_s = {ts} s): lower --eval-from",

@@ -120,7 +120,9 @@ fn kappa_text(s: &mut String, k: &KappaReport, ts: f64) {
 /// squares to infinity: printing `|z_1| ≤ inf` would say nothing).
 fn finite_figures(d: &Design, delta_bar: f64) -> Result<(), String> {
     if !(delta_bar.is_finite() && delta_bar >= 0.0) {
-        return Err(format!("--delta-bar {delta_bar}: must be a finite number ≥ 0"));
+        return Err(format!(
+            "--delta-bar {delta_bar}: must be a finite number ≥ 0"
+        ));
     }
     let b = Theorem1Bounds::of(d, delta_bar);
     let figures = [

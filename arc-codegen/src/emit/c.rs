@@ -282,7 +282,10 @@ mod tests {
         // `_suffix`; macros are upper case, the internal symbols lower case.
         for sym in INTERNAL_SYMBOLS {
             for suffix in PUBLIC_SUFFIXES {
-                assert!(!sym.ends_with(&format!("_{suffix}")), "{sym} ends in _{suffix}");
+                assert!(
+                    !sym.ends_with(&format!("_{suffix}")),
+                    "{sym} ends in _{suffix}"
+                );
             }
             assert_eq!(sym.to_lowercase(), *sym);
         }

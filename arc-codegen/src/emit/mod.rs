@@ -76,14 +76,85 @@ pub enum GenError {
 }
 
 const KEYWORDS: &[&str] = &[
-    "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
-    "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register",
-    "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch", "typedef",
-    "union", "unsigned", "void", "volatile", "while", "as", "async", "await", "crate", "dyn",
-    "false", "fn", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref",
-    "self", "Self", "super", "trait", "true", "type", "unsafe", "use", "where", "abstract",
-    "become", "box", "final", "macro", "override", "priv", "try", "typeof", "unsized", "virtual",
-    "yield", "gen", "bool", "nullptr", "alignas", "alignof", "static_assert", "thread_local",
+    "auto",
+    "break",
+    "case",
+    "char",
+    "const",
+    "continue",
+    "default",
+    "do",
+    "double",
+    "else",
+    "enum",
+    "extern",
+    "float",
+    "for",
+    "goto",
+    "if",
+    "inline",
+    "int",
+    "long",
+    "register",
+    "restrict",
+    "return",
+    "short",
+    "signed",
+    "sizeof",
+    "static",
+    "struct",
+    "switch",
+    "typedef",
+    "union",
+    "unsigned",
+    "void",
+    "volatile",
+    "while",
+    "as",
+    "async",
+    "await",
+    "crate",
+    "dyn",
+    "false",
+    "fn",
+    "impl",
+    "in",
+    "let",
+    "loop",
+    "match",
+    "mod",
+    "move",
+    "mut",
+    "pub",
+    "ref",
+    "self",
+    "Self",
+    "super",
+    "trait",
+    "true",
+    "type",
+    "unsafe",
+    "use",
+    "where",
+    "abstract",
+    "become",
+    "box",
+    "final",
+    "macro",
+    "override",
+    "priv",
+    "try",
+    "typeof",
+    "unsized",
+    "virtual",
+    "yield",
+    "gen",
+    "bool",
+    "nullptr",
+    "alignas",
+    "alignof",
+    "static_assert",
+    "thread_local",
     "constexpr",
 ];
 
@@ -91,6 +162,9 @@ const KEYWORDS: &[&str] = &[
 /// to that a generated macro `NAME_…` could redefine (`R_OK` of `<unistd.h>`
 /// for `--name r`).
 const LIBRARY_MACROS: &[&str] = &["F_OK", "R_OK", "W_OK", "X_OK"];
+
+/// The longest accepted name of a generated controller.
+pub const MAX_NAME_LEN: usize = 64;
 
 /// Why `name` cannot name a generated controller, or `None` if it can.
 ///
@@ -117,6 +191,12 @@ pub fn name_problem(name: &str) -> Option<String> {
             "a generated controller's name must be a letter followed by letters, digits or `_` ([A-Za-z][A-Za-z0-9_]*)"
                 .into(),
         );
+    }
+    if name.len() > MAX_NAME_LEN {
+        return Some(format!(
+            "{} characters: at most {MAX_NAME_LEN} (it names the files and prefixes every symbol)",
+            name.len()
+        ));
     }
     if name.contains("__") {
         return Some("a double underscore is reserved to C and C++ implementations".into());
@@ -158,7 +238,10 @@ pub fn comment_text(text: &str, c_block: bool) -> String {
         }
     }
     if c_block {
-        out = out.replace("*/", "*\\/").replace("/*", "/\\*").replace("??", "?\\?");
+        out = out
+            .replace("*/", "*\\/")
+            .replace("/*", "/\\*")
+            .replace("??", "?\\?");
     }
     out
 }

@@ -124,15 +124,39 @@ impl ExprError {
     /// lines up; wide characters (as in CJK text) are counted as one column.
     /// `src` should be the string that was parsed; any other string gives a
     /// meaningless picture but never a panic.
+    ///
+    /// A line longer than 100 characters is shown as a window of it around
+    /// the caret, cut ends marked `…`.
     pub fn render(&self, src: &str) -> String {
         let start = floor_char_boundary(src, self.span.start);
-        let line_start = src[..start].rfind('\n').map_or(0, |i| i + 1);
-        let line_end = src[start..].find('\n').map_or(src.len(), |i| start + i);
+        let mut line_start = src[..start].rfind('\n').map_or(0, |i| i + 1);
+        let mut line_end = src[start..].find('\n').map_or(src.len(), |i| start + i);
+        let (mut before, mut after) = ("", "");
+        if src[line_start..line_end].chars().count() > 100 {
+            // 40 characters before the caret, 60 after.
+            let from = src[line_start..start]
+                .char_indices()
+                .rev()
+                .nth(39)
+                .map_or(line_start, |(i, _)| line_start + i);
+            let to = src[start..line_end]
+                .char_indices()
+                .nth(60)
+                .map_or(line_end, |(i, _)| start + i);
+            (before, after) = (
+                if from > line_start { "…" } else { "" },
+                if to < line_end { "…" } else { "" },
+            );
+            (line_start, line_end) = (from, to);
+        }
         let line = &src[line_start..line_end];
         let line = line.strip_suffix('\r').unwrap_or(line);
-        let mut out = String::with_capacity(2 * line.len() + 2);
+        let mut out = String::with_capacity(2 * line.len() + 8);
+        out.push_str(before);
         out.push_str(line);
+        out.push_str(after);
         out.push('\n');
+        out.push_str(if before.is_empty() { "" } else { " " });
         for c in src[line_start..start].chars() {
             out.push(if c == '\t' { '\t' } else { ' ' });
         }
@@ -161,7 +185,8 @@ pub(crate) fn unknown_name_message(name: &str, constants: &BTreeMap<String, f64>
         format!("y, t, pi, a constant ({listed})")
     };
     let mut message = format!(
-        "unknown name `{name}`: expected {expected} or a function ({})",
+        "unknown name `{}`: expected {expected} or a function ({})",
+        crate::excerpt::excerpt(name),
         functions.join(", ")
     );
     let mut known = ["y", "t", "pi"].into_iter().chain(functions).chain(shown);

@@ -8,6 +8,8 @@
 use std::fmt;
 use std::io::BufRead;
 
+use crate::excerpt::excerpt;
+
 /// The longest line [`Data::read`] accepts (bytes).
 pub const MAX_LINE_BYTES: usize = 1 << 16;
 
@@ -159,15 +161,6 @@ impl fmt::Display for DataError {
 }
 
 impl std::error::Error for DataError {}
-
-/// `text` for a message: at most 40 characters, the length said when cut.
-fn excerpt(text: &str) -> String {
-    const MAX: usize = 40;
-    match text.char_indices().nth(MAX) {
-        None => text.to_string(),
-        Some((cut, _)) => format!("{}… ({} bytes)", &text[..cut], text.len()),
-    }
-}
 
 /// The next line of `r` without its `\n` (and `\r`), or `None` at the end;
 /// at most [`MAX_LINE_BYTES`] are read into memory.

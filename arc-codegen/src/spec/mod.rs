@@ -138,8 +138,9 @@ impl Spec {
         let errs = |errors| SpecErrors { file: None, errors };
         let file: SpecFile = toml::from_str(src).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
-            let key = key_at(src, span.start);
-            let msg = e.message().trim_end();
+            let key = crate::excerpt::excerpt(&key_at(src, span.start));
+            let msg = crate::excerpt::shorten_quoted(e.message().trim_end());
+            let msg = msg.as_str();
             let msg = if key.is_empty() {
                 msg.to_string()
             } else {
@@ -157,8 +158,8 @@ impl Spec {
                 errors.push(at(
                     src,
                     name.span(),
-                    format!("constants.{n}"),
-                    format!("constants.{n}: `{n}` cannot name a constant: use a letter followed by letters, digits or `_`, other than y, t, pi and the function names"),
+                    format!("constants.{}", crate::excerpt::excerpt(n)),
+                    format!("constants.{n}: `{n}` cannot name a constant: use a letter followed by letters, digits or `_`, other than y, t, pi and the function names", n = crate::excerpt::excerpt(n)),
                 ));
             } else if !value.get_ref().is_finite() {
                 errors.push(at(
@@ -568,11 +569,19 @@ fn overflow_error(
                     .as_ref()
                     .and_then(|b| b.get_ref().get(*j).map(|s| s.span()))
                     .unwrap_or(file.plant.span());
-                (format!("plant.basis[{j}]"), span, format!("`{}`", basis_src[*j]))
+                (
+                    format!("plant.basis[{j}]"),
+                    span,
+                    format!("`{}`", basis_src[*j]),
+                )
             }
             Culprit::Observer => match (&observer.poles, &observer.k) {
                 (Some(p), _) => ("observer.poles".into(), p.span(), poles_text(p.get_ref())),
-                (None, Some(k)) => ("observer.k".into(), k.span(), format!("{:?}", owned_k(owned))),
+                (None, Some(k)) => (
+                    "observer.k".into(),
+                    k.span(),
+                    format!("{:?}", owned_k(owned)),
+                ),
                 (None, None) => ("observer".into(), file.observer.span(), String::new()),
             },
             Culprit::Param(j) => {
@@ -584,14 +593,36 @@ fn overflow_error(
                 ];
                 let (name, v, span) = cands
                     .into_iter()
-                    .reduce(|a, b| if extremeness(b.1) > extremeness(a.1) { b } else { a })
+                    .reduce(|a, b| {
+                        if extremeness(b.1) > extremeness(a.1) {
+                            b
+                        } else {
+                            a
+                        }
+                    })
                     .expect("three candidates");
                 (format!("adaptation.{name}[{j}]"), span, num(v))
             }
-            Culprit::Gamma(j) => (format!("adaptation.gamma[{j}]"), ad.gamma.span(), num(owned.gamma[*j])),
-            Culprit::G(i) => (format!("step[{}].g", i + 1), step_span(*i, &|s| s.g.span()), num(owned.steps[*i].g)),
-            Culprit::Eps1(i) => (format!("step[{}].eps1", i + 1), step_span(*i, &|s| s.eps1.span()), num(owned.steps[*i].eps1)),
-            Culprit::Eps2(i) => (format!("step[{}].eps2", i + 1), step_span(*i, &|s| s.eps2.span()), num(owned.steps[*i].eps2)),
+            Culprit::Gamma(j) => (
+                format!("adaptation.gamma[{j}]"),
+                ad.gamma.span(),
+                num(owned.gamma[*j]),
+            ),
+            Culprit::G(i) => (
+                format!("step[{}].g", i + 1),
+                step_span(*i, &|s| s.g.span()),
+                num(owned.steps[*i].g),
+            ),
+            Culprit::Eps1(i) => (
+                format!("step[{}].eps1", i + 1),
+                step_span(*i, &|s| s.eps1.span()),
+                num(owned.steps[*i].eps1),
+            ),
+            Culprit::Eps2(i) => (
+                format!("step[{}].eps2", i + 1),
+                step_span(*i, &|s| s.eps2.span()),
+                num(owned.steps[*i].eps2),
+            ),
             Culprit::CPhi(i, j) => (
                 format!("step[{}].c_phi[{j}]", i + 1),
                 step_span(*i, &|s| s.c_phi.span()),

@@ -358,3 +358,51 @@ pub(crate) fn nominal_basis_values(e: &Expr) -> String {
         format!("{a} and {b}")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::spec::Spec;
+
+    const MOTOR: &str = include_str!("../../../examples/specs/motor.toml");
+
+    fn first_error(edits: &[(&str, &str)]) -> crate::spec::SpecError {
+        let mut text = MOTOR.to_string();
+        for (from, to) in edits {
+            assert!(text.contains(from), "{from}");
+            text = text.replacen(from, to, 1);
+        }
+        Spec::parse(&text).expect_err("refused").errors[0].clone()
+    }
+
+    #[test]
+    fn every_field_needed_is_named_and_the_others_are_not() {
+        // Two independent culprits: both named, the first at its line; with
+        // one of them, the fields repaired on the way to it are not named.
+        let e = first_error(&[("g = 200.0", "g = 1e308"), ("g = 210.0", "g = 1e308")]);
+        assert_eq!(e.field, "step[1].g", "{e}");
+        assert!(e.message.ends_with("(together with step[2].g)"), "{e}");
+        let e = first_error(&[("g = 210.0", "g = 1e308")]);
+        assert_eq!(e.field, "step[2].g", "{e}");
+        assert!(!e.message.contains("together"), "{e}");
+    }
+
+    #[test]
+    fn a_parameter_names_its_most_extreme_entry() {
+        let e = first_error(&[
+            ("theta_max  = [-1.5,", "theta_max  = [1e150,"),
+            ("theta_min  = [-30.0,", "theta_min  = [-10.0,"),
+        ]);
+        assert_eq!(e.field, "adaptation.theta_max[0]", "{e}");
+        let e = first_error(&[(
+            "theta_min  = [-30.0, 0.0, 10.0,",
+            "theta_min  = [-30.0, 0.0, 1e-320,",
+        )]);
+        assert_eq!(e.field, "adaptation.theta_min[2]", "{e}");
+    }
+
+    #[test]
+    fn a_constant_is_named_before_the_expressions_that_use_it() {
+        let e = first_error(&[("P = 0.06", "P = 0.0")]);
+        assert_eq!(e.field, "constants.P", "{e}");
+    }
+}

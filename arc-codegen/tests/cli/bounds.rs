@@ -34,7 +34,11 @@ fn sim_refuses_a_spec_sample_time_whose_sample_count_overflows() {
     // 5e-324 made the step count saturate at usize::MAX: a loop without end.
     let dir = scratch("bounds-spec-ts");
     for ts in ["1e-308", "5e-324"] {
-        let spec = motor_with(&dir, "ts.toml", &[("sample_time = 4e-4", &format!("sample_time = {ts}"))]);
+        let spec = motor_with(
+            &dir,
+            "ts.toml",
+            &[("sample_time = 4e-4", &format!("sample_time = {ts}"))],
+        );
         let out = dir.join("out").to_string_lossy().into_owned();
         arc(&["sim", &spec, THETA_TRUE, "--out", &out]).refused(&["samples, more than"]);
     }
@@ -42,7 +46,8 @@ fn sim_refuses_a_spec_sample_time_whose_sample_count_overflows() {
 
 #[test]
 fn sim_refuses_absurd_substeps() {
-    sim(&["--substeps", "1000000000"]).refused(&["1000000000 RK4 sub-steps", "between 1 and 10000"]);
+    sim(&["--substeps", "1000000000"])
+        .refused(&["1000000000 RK4 sub-steps", "between 1 and 10000"]);
     sim(&["--substeps", "0"]).refused(&["--substeps", "≥ 1"]);
     // 10⁴ sub-steps are allowed per sample, but not over 2000 s at 4e-4 s:
     // 5e6 samples × 1e4 = 5e10 RK4 steps, beyond the 1e10 limit.
@@ -77,7 +82,8 @@ fn endless_inputs_are_refused_after_a_bounded_read() {
     arc(&["check", "/dev/zero"]).refused(&["/dev/zero", "larger than 1048576 bytes"]);
     // NUL is not JSON: refused at the first byte.
     arc(&["eval", &m, "/dev/zero"]).refused(&["/dev/zero", "state 1", "expected value"]);
-    arc(&["identify", &m, "/dev/zero"]).refused(&["/dev/zero", "line 1 is longer than 65536 bytes"]);
+    arc(&["identify", &m, "/dev/zero"])
+        .refused(&["/dev/zero", "line 1 is longer than 65536 bytes"]);
 }
 
 #[test]
@@ -95,12 +101,29 @@ fn a_long_sim_shows_progress_and_keeps_a_bounded_trace() {
         std::time::Duration::from_secs(600),
     );
     assert_eq!(run.code, 0, "{run:?}");
-    let progress: Vec<&str> = run.stderr.lines().filter(|l| l.starts_with("progress: ")).collect();
+    let progress: Vec<&str> = run
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with("progress: "))
+        .collect();
     assert_eq!(progress.len(), 10, "{}", run.stderr);
-    assert!(progress[9].contains("150000 of 150000 samples"), "{}", progress[9]);
-    assert!(run.stdout.contains("150000 samples: trace.csv and the figures keep one in 2"), "{}", run.stdout);
+    assert!(
+        progress[9].contains("150000 of 150000 samples"),
+        "{}",
+        progress[9]
+    );
+    assert!(
+        run.stdout
+            .contains("150000 samples: trace.csv and the figures keep one in 2"),
+        "{}",
+        run.stdout
+    );
     let csv = std::fs::read_to_string(out.join("trace.csv")).expect("trace.csv");
-    assert_eq!(csv.lines().count(), 75_001, "header + every 2nd of 1.5e5 samples");
+    assert_eq!(
+        csv.lines().count(),
+        75_001,
+        "header + every 2nd of 1.5e5 samples"
+    );
 }
 
 #[test]

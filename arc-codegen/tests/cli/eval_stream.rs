@@ -98,7 +98,10 @@ fn eval_memory_stays_flat_over_many_lines() {
     assert_eq!(count, n, "one answer per state");
     if let Some(kb) = peak {
         eprintln!("arc eval: {n} states, peak resident memory {kb} kB");
-        assert!(kb < 64 * 1024, "peak RSS {kb} kB for {n} states: memory grows with the input");
+        assert!(
+            kb < 64 * 1024,
+            "peak RSS {kb} kB for {n} states: memory grows with the input"
+        );
     }
 }
 
@@ -114,7 +117,11 @@ fn a_bad_line_stops_eval_after_the_good_ones_are_printed() {
         Some(input.into_bytes()),
         Duration::from_secs(60),
     );
-    assert_eq!(run.stdout.lines().count(), 3, "the three good states before it");
+    assert_eq!(
+        run.stdout.lines().count(),
+        3,
+        "the three good states before it"
+    );
     // State 4 is on line 5 (line 3 is blank).
     run.refused(&["state 4", "line 5", "missing field"]);
 }
@@ -137,7 +144,11 @@ fn eval_skips_a_byte_order_mark() {
     let lines = states();
     let mut input = vec![0xEF, 0xBB, 0xBF];
     input.extend_from_slice(format!("{}\n", lines[0]).as_bytes());
-    let run = arc_limited(&["eval", &motor(), "-"], Some(input), Duration::from_secs(60));
+    let run = arc_limited(
+        &["eval", &motor(), "-"],
+        Some(input),
+        Duration::from_secs(60),
+    );
     assert_eq!(run.code, 0, "{run:?}");
     assert_eq!(run.stdout.lines().count(), 1);
 }

@@ -21,18 +21,37 @@ fn gen_refuses_a_zoh_that_is_not_finite_instead_of_printing_nan() {
     let dir = scratch("gen-zoh");
     let out = dir.join("out");
     let o = out.to_string_lossy().into_owned();
-    let spec_ts = motor_with(&dir, "ts.toml", &[("sample_time = 4e-4", "sample_time = 1e308")]);
+    let spec_ts = motor_with(
+        &dir,
+        "ts.toml",
+        &[("sample_time = 4e-4", "sample_time = 1e308")],
+    );
     let spec_poles = motor_with(
         &dir,
         "poles.toml",
-        &[("poles = [-200.0, -200.0]", "poles = [[-200.0, 1e100], [-200.0, -1e100]]")],
+        &[(
+            "poles = [-200.0, -200.0]",
+            "poles = [[-200.0, 1e100], [-200.0, -1e100]]",
+        )],
     );
     let m = motor();
     for lang in ["c", "rust"] {
-        arc(&["gen", "--lang", lang, &spec_ts, "--out", &o])
-            .refused(&["controller.sample_time = 1e308 s", "ZOH", "not finite"]);
-        arc(&["gen", "--lang", lang, &m, "--sample-time", "1e300", "--out", &o])
-            .refused(&["--sample-time = 1e300 s", "not finite"]);
+        arc(&["gen", "--lang", lang, &spec_ts, "--out", &o]).refused(&[
+            "controller.sample_time = 1e308 s",
+            "ZOH",
+            "not finite",
+        ]);
+        arc(&[
+            "gen",
+            "--lang",
+            lang,
+            &m,
+            "--sample-time",
+            "1e300",
+            "--out",
+            &o,
+        ])
+        .refused(&["--sample-time = 1e300 s", "not finite"]);
         arc(&["gen", "--lang", lang, &spec_poles, "--out", &o]).refused(&["observer.poles"]);
     }
     assert!(files(&out).is_empty(), "nothing written: {:?}", files(&out));
@@ -59,7 +78,14 @@ fn names_next_to_internal_symbols_generate_code_that_compiles() {
     let dir = scratch("gen-names");
     let o = dir.to_string_lossy().into_owned();
     let m = motor();
-    for name in ["arc_theta", "arc_gamma", "arc", "arc_known", "arc_law", "Motor"] {
+    for name in [
+        "arc_theta",
+        "arc_gamma",
+        "arc",
+        "arc_known",
+        "arc_law",
+        "Motor",
+    ] {
         let run = arc(&["gen", "--lang", "c", &m, "--name", name, "--out", &o]);
         assert_eq!(run.code, 0, "{name}: {run:?}");
         match compiles(&dir.join(format!("{name}.c"))) {
@@ -108,11 +134,28 @@ fn the_spec_path_cannot_inject_code_into_a_comment() {
         assert_eq!(run.code, 0, "{run:?}");
     }
     let rust = std::fs::read_to_string(out.join("evil.rs")).expect("evil.rs");
-    assert!(!rust.lines().any(|l| l.trim_start().starts_with("fn injected")), "{}", &rust[..600]);
-    assert!(!rust.lines().any(|l| l.starts_with("#![doc")), "{}", &rust[..600]);
-    assert!(rust.contains("\\u{a}#![doc"), "the newline is escaped: {}", &rust[..600]);
+    assert!(
+        !rust
+            .lines()
+            .any(|l| l.trim_start().starts_with("fn injected")),
+        "{}",
+        &rust[..600]
+    );
+    assert!(
+        !rust.lines().any(|l| l.starts_with("#![doc")),
+        "{}",
+        &rust[..600]
+    );
+    assert!(
+        rust.contains("\\u{a}#![doc"),
+        "the newline is escaped: {}",
+        &rust[..600]
+    );
     let header = std::fs::read_to_string(out.join("evil.h")).expect("evil.h");
-    assert!(!header.contains("int injected;\n") && !header.contains("*/ int"), "{header}");
+    assert!(
+        !header.contains("int injected;\n") && !header.contains("*/ int"),
+        "{header}"
+    );
     assert!(!header.contains("??/"), "no trigraph left: {header}");
     if let Some(ok) = compiles(&out.join("evil.c")) {
         assert!(ok, "evil.c does not compile");

@@ -9,9 +9,27 @@ fn record(dir: &std::path::Path) -> String {
     let out = dir.join("sim").to_string_lossy().into_owned();
     let m = motor();
     let run = arc(&[
-        "sim", &m, THETA_TRUE, "--amplitude", "0.1", "--frequency", "2", "--excite", "prbs",
-        "--excite-f1", "40", "--duration", "3", "--eval-from", "1", "--quantum", "1e-6",
-        "--record", &csv, "--out", &out,
+        "sim",
+        &m,
+        THETA_TRUE,
+        "--amplitude",
+        "0.1",
+        "--frequency",
+        "2",
+        "--excite",
+        "prbs",
+        "--excite-f1",
+        "40",
+        "--duration",
+        "3",
+        "--eval-from",
+        "1",
+        "--quantum",
+        "1e-6",
+        "--record",
+        &csv,
+        "--out",
+        &out,
     ]);
     assert_eq!(run.code, 0, "{run:?}");
     csv
@@ -19,7 +37,10 @@ fn record(dir: &std::path::Path) -> String {
 
 /// `arc identify`'s output without its timing line.
 fn untimed(s: &str) -> String {
-    s.lines().filter(|l| !l.starts_with("# time:")).collect::<Vec<_>>().join("\n")
+    s.lines()
+        .filter(|l| !l.starts_with("# time:"))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 #[test]
@@ -32,7 +53,10 @@ fn huge_values_are_printed_in_exponent_form_not_300_digits() {
         "g.toml",
         &[
             ("gamma      = [1e6,", "gamma      = [1e25,"),
-            ("theta_max  = [-1.5,  0.0, 80.0,  10.0,", "theta_max  = [-1.5,  0.0, 80.0,  1e30,"),
+            (
+                "theta_max  = [-1.5,  0.0, 80.0,  10.0,",
+                "theta_max  = [-1.5,  0.0, 80.0,  1e30,",
+            ),
             ("u_max = 10.0", "u_max = 1e300"),
         ],
     );
@@ -52,9 +76,17 @@ fn huge_values_are_printed_in_exponent_form_not_300_digits() {
 fn a_huge_csv_cell_is_quoted_in_part() {
     let dir = scratch("msg-cell");
     let csv = dir.join("d.csv");
-    std::fs::write(&csv, format!("t,u,y\n0,0,0\n0.0004,{},0\n", "9".repeat(60_000) + "x")).expect("csv");
+    std::fs::write(
+        &csv,
+        format!("t,u,y\n0,0,0\n0.0004,{},0\n", "9".repeat(60_000) + "x"),
+    )
+    .expect("csv");
     let run = arc(&["identify", &motor(), &csv.to_string_lossy()]);
-    let line = run.refused(&["line 3: column `u`", "… (60001 bytes)", "is not a finite number"]);
+    let line = run.refused(&[
+        "line 3: column `u`",
+        "… (60001 bytes)",
+        "is not a finite number",
+    ]);
     assert!(line.len() < 300, "{} bytes of message", line.len());
 }
 
@@ -71,11 +103,27 @@ fn decreasing_times_are_called_so() {
 fn a_long_flat_sum_is_called_too_many_terms() {
     let dir = scratch("msg-sum");
     let sum = vec!["y"; 200].join("+");
-    let spec = motor_with(&dir, "sum.toml", &[("\"cos(2*pi*y/P)\"", &format!("\"{sum}\""))]);
-    arc(&["check", &spec]).refused(&["plant.basis[0]", "this sum has too many terms", "parentheses"]);
+    let spec = motor_with(
+        &dir,
+        "sum.toml",
+        &[("\"cos(2*pi*y/P)\"", &format!("\"{sum}\""))],
+    );
+    arc(&["check", &spec]).refused(&[
+        "plant.basis[0]",
+        "this sum has too many terms",
+        "parentheses",
+    ]);
     // Grouped, the same sum is accepted.
-    let grouped = format!("({})+({})", vec!["y"; 100].join("+"), vec!["y"; 100].join("+"));
-    let spec = motor_with(&dir, "sum.toml", &[("\"cos(2*pi*y/P)\"", &format!("\"{grouped}\""))]);
+    let grouped = format!(
+        "({})+({})",
+        vec!["y"; 100].join("+"),
+        vec!["y"; 100].join("+")
+    );
+    let spec = motor_with(
+        &dir,
+        "sum.toml",
+        &[("\"cos(2*pi*y/P)\"", &format!("\"{grouped}\""))],
+    );
     assert_eq!(arc(&["check", &spec]).code, 0);
 }
 
@@ -90,7 +138,10 @@ fn a_byte_order_mark_is_skipped_in_csv_and_spec() {
     std::fs::write(&bom, bytes).expect("bom csv");
     let with_bom = arc(&["identify", &motor(), &bom.to_string_lossy()]);
     assert_eq!(plain.code, 0, "{plain:?}");
-    assert_eq!((with_bom.code, untimed(&with_bom.stdout)), (0, untimed(&plain.stdout)));
+    assert_eq!(
+        (with_bom.code, untimed(&with_bom.stdout)),
+        (0, untimed(&plain.stdout))
+    );
     let mut spec = vec![0xEF, 0xBB, 0xBF];
     spec.extend(std::fs::read(motor()).expect("motor.toml"));
     let spec_path = dir.join("bom.toml");
@@ -116,16 +167,39 @@ fn write_errors_name_the_path() {
     std::fs::create_dir_all(blocked.join("metrics.json")).expect("dir");
     let o = blocked.to_string_lossy().into_owned();
     let m = motor();
-    arc(&["sim", &m, THETA_TRUE, "--duration", "0.1", "--eval-from", "0", "--out", &o])
-        .refused(&["cannot write", &blocked.join("metrics.json").to_string_lossy()]);
+    arc(&[
+        "sim",
+        &m,
+        THETA_TRUE,
+        "--duration",
+        "0.1",
+        "--eval-from",
+        "0",
+        "--out",
+        &o,
+    ])
+    .refused(&[
+        "cannot write",
+        &blocked.join("metrics.json").to_string_lossy(),
+    ]);
     std::fs::create_dir_all(blocked.join("motor.h")).expect("dir");
     arc(&["gen", "--lang", "c", &m, "--out", &o])
         .refused(&["cannot write", &blocked.join("motor.h").to_string_lossy()]);
     let file = dir.join("file");
     std::fs::write(&file, "").expect("file");
     let under_file = file.join("sub").to_string_lossy().into_owned();
-    arc(&["sim", &m, THETA_TRUE, "--duration", "0.1", "--eval-from", "0", "--out", &under_file])
-        .refused(&["cannot create", &under_file]);
+    arc(&[
+        "sim",
+        &m,
+        THETA_TRUE,
+        "--duration",
+        "0.1",
+        "--eval-from",
+        "0",
+        "--out",
+        &under_file,
+    ])
+    .refused(&["cannot create", &under_file]);
 }
 
 #[test]
@@ -134,14 +208,40 @@ fn empty_and_infinite_results_are_errors() {
     let o = dir.join("out").to_string_lossy().into_owned();
     let m = motor();
     arc(&["sim", &m, THETA_TRUE, "--duration", "0", "--out", &o]).refused(&["--duration 0", "> 0"]);
-    arc(&["sim", &m, THETA_TRUE, "--duration", "1", "--eval-from", "5", "--out", &o])
-        .refused(&["--eval-from 5 s is not before the end", "[5, 1] s would be empty"]);
+    arc(&[
+        "sim",
+        &m,
+        THETA_TRUE,
+        "--duration",
+        "1",
+        "--eval-from",
+        "5",
+        "--out",
+        &o,
+    ])
+    .refused(&[
+        "--eval-from 5 s is not before the end",
+        "[5, 1] s would be empty",
+    ]);
     // A window inside the run but between two samples holds none.
-    arc(&["sim", &m, THETA_TRUE, "--duration", "0.0009", "--eval-from", "0.00081", "--out", &o])
-        .refused(&["holds no sample"]);
+    arc(&[
+        "sim",
+        &m,
+        THETA_TRUE,
+        "--duration",
+        "0.0009",
+        "--eval-from",
+        "0.00081",
+        "--out",
+        &o,
+    ])
+    .refused(&["holds no sample"]);
     arc(&["sim", &m, THETA_TRUE, "--duration", "1", "--out", ""]).refused(&["--out", "empty path"]);
-    arc(&["check", &m, "--sample-time", "4e-4", "--delta-bar", "1e308"])
-        .refused(&["--delta-bar", "V_∞", "inf is not finite"]);
+    arc(&["check", &m, "--sample-time", "4e-4", "--delta-bar", "1e308"]).refused(&[
+        "--delta-bar",
+        "V_∞",
+        "inf is not finite",
+    ]);
     let csv = record(&dir);
     arc(&["identify", &m, &csv, "--margin", "1e308"]).refused(&["--margin 1e308", "not finite"]);
     arc(&["identify", &m, &csv, "--out", ""]).refused(&["--out", "empty path"]);

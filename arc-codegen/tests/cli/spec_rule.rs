@@ -9,13 +9,37 @@ use super::support::{arc, motor_with, scratch, THETA_TRUE};
 const NEVER_FINITE: &[(&str, &str, &str)] = &[
     ("g = 200.0", "g = 1e308", "step[1].g = 1e308"),
     ("eps1 = 5e-3", "eps1 = 1e-308", "step[1].eps1 = 1e-308"),
-    ("theta_min  = [-30.0,", "theta_min  = [-1e150,", "adaptation.theta_min[0] = -1e150"),
-    ("poles = [-200.0, -200.0]", "k = [1e300, 1e300]", "observer.k = [1e300, 1e300]"),
-    ("c_phi = [1e-5, 0.0, 1e-5,", "c_phi = [1e308, 0.0, 1e-5,", "step[1].c_phi[0] = 1e308"),
-    ("\"cos(2*pi*y/P)\"", "\"0/0\"", "plant.basis[0] = `0/0`: evaluates to NaN"),
-    ("\"sin(2*pi*y/P)\"", "\"ln(0)*y\"", "plant.basis[1] = `ln(0)*y`"),
+    (
+        "theta_min  = [-30.0,",
+        "theta_min  = [-1e150,",
+        "adaptation.theta_min[0] = -1e150",
+    ),
+    (
+        "poles = [-200.0, -200.0]",
+        "k = [1e300, 1e300]",
+        "observer.k = [1e300, 1e300]",
+    ),
+    (
+        "c_phi = [1e-5, 0.0, 1e-5,",
+        "c_phi = [1e308, 0.0, 1e-5,",
+        "step[1].c_phi[0] = 1e308",
+    ),
+    (
+        "\"cos(2*pi*y/P)\"",
+        "\"0/0\"",
+        "plant.basis[0] = `0/0`: evaluates to NaN",
+    ),
+    (
+        "\"sin(2*pi*y/P)\"",
+        "\"ln(0)*y\"",
+        "plant.basis[1] = `ln(0)*y`",
+    ),
     ("P = 0.06", "P = 1e-320", "constants.P = 1e-320"),
-    ("theta_min  = [-30.0, 0.0, 10.0,", "theta_min  = [-30.0, 0.0, 1e-320,", "adaptation.theta_min[2] = 1e-320"),
+    (
+        "theta_min  = [-30.0, 0.0, 10.0,",
+        "theta_min  = [-30.0, 0.0, 1e-320,",
+        "adaptation.theta_min[2] = 1e-320",
+    ),
 ];
 
 #[test]
@@ -26,13 +50,31 @@ fn never_finite_laws_are_refused_alike_by_check_gen_and_sim() {
         let spec = motor_with(&dir, "bad.toml", &[(from, to)]);
         let check = arc(&["check", &spec, "--strict"]);
         let line = check.refused(&[field]).to_string();
-        assert!(check.stdout.is_empty(), "{field}: no report for a refused spec");
+        assert!(
+            check.stdout.is_empty(),
+            "{field}: no report for a refused spec"
+        );
         let gen = arc(&["gen", "--lang", "c", &spec, "--out", &out]);
         assert_eq!(gen.refused(&[field]), line, "gen and check disagree");
-        let sim = arc(&["sim", &spec, THETA_TRUE, "--duration", "0.1", "--eval-from", "0", "--out", &out]);
+        let sim = arc(&[
+            "sim",
+            &spec,
+            THETA_TRUE,
+            "--duration",
+            "0.1",
+            "--eval-from",
+            "0",
+            "--out",
+            &out,
+        ]);
         assert_eq!(sim.refused(&[field]), line, "sim and check disagree");
         // One error, at the field's line.
-        assert_eq!(check.stderr.lines().filter(|l| l.contains("error")).count(), 1, "{}", check.stderr);
+        assert_eq!(
+            check.stderr.lines().filter(|l| l.contains("error")).count(),
+            1,
+            "{}",
+            check.stderr
+        );
     }
 }
 
@@ -46,4 +88,31 @@ fn a_basis_defined_on_one_side_is_not_refused() {
         let run = arc(&["check", &spec]);
         assert_eq!(run.code, 0, "{basis}: {run:?}");
     }
+}
+
+#[test]
+fn every_shipped_spec_passes_the_rule() {
+    // No false alarm on the specs of the repository: examples, the SymPy
+    // reference cases, the benches' designs and the fuzz seeds that parse.
+    let root = super::support::root();
+    let mut checked = 0;
+    for dir in [
+        "examples/specs",
+        "tests/reference/cases",
+        "benches/specs",
+        "fuzz/corpus/spec",
+    ] {
+        let Ok(entries) = std::fs::read_dir(root.join(dir)) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let path = e.path();
+            if path.extension().is_some_and(|x| x == "toml") {
+                let run = arc(&["check", &path.to_string_lossy()]);
+                assert_eq!(run.code, 0, "{}: {}", path.display(), run.stderr);
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 10, "{checked} specs");
 }

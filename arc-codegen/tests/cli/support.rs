@@ -87,7 +87,8 @@ impl Run {
 /// The binary under test: this build's `arc`, or `ARC_BIN` (to show that a
 /// test fails on another build, e.g. main's).
 pub fn arc_bin() -> PathBuf {
-    std::env::var_os("ARC_BIN").map_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_arc")), PathBuf::from)
+    std::env::var_os("ARC_BIN")
+        .map_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_arc")), PathBuf::from)
 }
 
 /// Run `arc args…` in the workspace root with `stdin`, killed after `limit`.

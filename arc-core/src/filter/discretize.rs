@@ -126,3 +126,72 @@ impl Zoh {
         self.advance(x, q, &self.gamma_d);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::poly::Complex;
+    use crate::{DesignSpec, ObserverSpec, StepSpec};
+
+    fn design(poles: &[Complex]) -> Design {
+        let steps = [
+            StepSpec {
+                g: 1.0,
+                eps1: 1.0,
+                eps2: 1.0,
+                c_phi: &[1.0, 1.0, 1.0],
+                c_theta: &[],
+            },
+            StepSpec {
+                g: 1.0,
+                eps1: 1.0,
+                eps2: 1.0,
+                c_phi: &[1.0, 1.0, 1.0],
+                c_theta: &[1.0, 1.0, 1.0],
+            },
+        ];
+        Design::new(&DesignSpec {
+            n: 2,
+            m: 0,
+            d: &[1.0],
+            p: 0,
+            observer: ObserverSpec::Poles(poles),
+            theta_min: &[-1.0, -1.0, 0.5],
+            theta_max: &[1.0, 1.0, 2.0],
+            theta_init: &[0.0, 0.0, 1.0],
+            gamma: &[1.0, 1.0, 1.0],
+            steps: &steps,
+        })
+        .expect("valid design")
+    }
+
+    #[test]
+    fn an_astronomical_omega_times_sample_time_is_refused_not_nan() {
+        // Double pole at −200: e^(A0 h) → 0 for long h, which f64 can still
+        // compute at h = 1 s; at 1e308 s the scaling overflows.
+        let d = design(&[Complex::real(-200.0); 2]);
+        assert!(Zoh::new(&d, 1.0).is_ok());
+        let e = Zoh::new(&d, 1e308).unwrap_err();
+        assert!(
+            matches!(e, DesignError::Discretisation { sample_time, .. } if sample_time == 1e308),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("controller.sample_time = 1e308 s"),
+            "{e}"
+        );
+        // Poles oscillating at 1e100 rad/s sampled at 4e-4 s.
+        let fast = [
+            Complex {
+                re: -200.0,
+                im: 1e100,
+            },
+            Complex {
+                re: -200.0,
+                im: -1e100,
+            },
+        ];
+        let e = Zoh::new(&design(&fast), 4e-4).unwrap_err();
+        assert!(e.to_string().contains("ω = k_n^(1/n) = 1e100 rad/s"), "{e}");
+    }
+}

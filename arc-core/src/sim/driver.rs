@@ -344,3 +344,48 @@ pub fn simulate_into(
     }
     Ok(steps)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cfg(duration: f64, sample_time: f64, substeps: usize) -> SimConfig {
+        SimConfig {
+            duration,
+            sample_time,
+            substeps,
+            ..SimConfig::default()
+        }
+    }
+
+    #[test]
+    fn the_sample_count_is_bounded_before_anything_runs() {
+        assert_eq!(cfg(1.0, 4e-4, 10).samples(), Ok(2500));
+        assert_eq!(cfg(0.0, 4e-4, 10).samples(), Ok(0));
+        // 4e4 s at 4e-4 s is 1e8 samples exactly: the limit is inclusive.
+        assert_eq!(cfg(4e4, 4e-4, 1).samples(), Ok(100_000_000));
+        for (d, ts) in [(1e9, 4e-4), (10.0, 1e-12), (10.0, 5e-324), (1e308, 1e-308)] {
+            let e = cfg(d, ts, 10).samples().unwrap_err();
+            assert!(
+                matches!(e, SimError::TooManySamples { .. }),
+                "{d}, {ts}: {e}"
+            );
+        }
+        assert!(cfg(1.0, 4e-4, 0).samples().is_err());
+        assert!(cfg(1.0, 4e-4, MAX_SUBSTEPS + 1).samples().is_err());
+        // 1e7 samples × 1e4 sub-steps = 1e11 RK4 steps > 1e10.
+        let e = cfg(4e3, 4e-4, MAX_SUBSTEPS).samples().unwrap_err();
+        assert!(e.to_string().contains("RK4 steps, more than"), "{e}");
+        assert!(cfg(f64::NAN, 4e-4, 10).samples().is_err());
+        assert!(cfg(1.0, f64::INFINITY, 10).samples().is_err());
+    }
+
+    #[test]
+    fn the_message_reads_like_the_flags() {
+        let e = cfg(1e9, 4e-4, 10).samples().unwrap_err().to_string();
+        assert!(
+            e.starts_with("a duration of 1e9 s at a sample time of 0.0004 s is 2.500e12 samples"),
+            "{e}"
+        );
+    }
+}

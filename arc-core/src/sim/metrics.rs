@@ -115,3 +115,42 @@ impl Recorder for MetricsRecorder {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streamed_metrics_equal_the_trace_metrics_and_an_empty_window_is_none() {
+        // A made-up run: e_k = y_k − 0 with y_k = sin(k), u_k = k − 5.
+        let mut trace = Trace::default();
+        let mut rec = MetricsRecorder::new(2.0, 7.0);
+        for k in 0..10 {
+            let (t, y, u) = (k as f64, (k as f64).sin(), k as f64 - 5.0);
+            let theta = [k as f64];
+            let s = SampleRecord {
+                k,
+                t,
+                y,
+                y_measured: y,
+                yr: 0.0,
+                u,
+                saturated: k % 3 == 0,
+                theta_hat: &theta,
+            };
+            rec.record(&s).unwrap();
+            trace.t.push(t);
+            trace.e.push(y);
+            trace.u.push(u);
+            trace.saturated.push(s.saturated);
+            trace.theta_hat.push(theta.to_vec());
+        }
+        let (a, b) = (rec.metrics().unwrap(), Metrics::of(&trace, 2.0, 7.0));
+        assert_eq!(a, b);
+        // By hand: |sin k| for k = 2..7 is 0.909, 0.141, 0.757, 0.959, 0.279, 0.657.
+        assert_eq!(a.max_error, 5.0f64.sin().abs());
+        assert_eq!(rec.window_samples(), 6);
+        assert_eq!(a.saturated_fraction, 0.4, "k = 0, 3, 6, 9");
+        assert!(MetricsRecorder::new(20.0, 30.0).metrics().is_none());
+    }
+}
