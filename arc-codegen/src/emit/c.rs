@@ -18,7 +18,9 @@
 use std::fmt::Write;
 
 use super::literal::number;
-use super::{print_program, Model, Syntax};
+use super::plan::Plan;
+use super::statements::{self, PartText, Spelling};
+use super::Model;
 use crate::graph::Program;
 
 /// The two generated files.
@@ -30,21 +32,86 @@ pub struct CSource {
     pub source: String,
 }
 
-/// C: one `const double` per temporary.
-const C: Syntax = Syntax {
-    temp: |k| format!("t{k}"),
-    assign: |k, rhs| format!("const double t{k} = {rhs};"),
-    function_prefix: "",
-    sincos: None,
-};
+/// C: the two calls of a `sin`/`cos` pair side by side (C99 has no `sincos`;
+/// gcc fuses them).
+fn spelling<'a>(
+    input: &'a dyn Fn(usize) -> String,
+    output: &'a dyn Fn(usize) -> String,
+) -> Spelling<'a> {
+    Spelling {
+        input,
+        output,
+        function_prefix: "",
+        sincos: None,
+    }
+}
 
-fn body(
+/// `double r0, r1, …;` for `regs` registers, twelve to a line.
+fn registers(regs: usize, indent: &str) -> String {
+    let names: Vec<String> = (0..regs).map(|r| format!("r{r}")).collect();
+    names
+        .chunks(12)
+        .map(|c| format!("{indent}double {};\n", c.join(", ")))
+        .collect()
+}
+
+/// `(void)x;` for each of `params` the statements do not touch.
+fn unused(params: &[&str], text: &PartText, indent: &str) -> String {
+    params
+        .iter()
+        .filter(|p| !text.arrays.contains(**p))
+        .map(|p| format!("{indent}(void){p};\n"))
+        .collect()
+}
+
+/// The law as C: `arc_law(in, out, q)` computing the program's outputs (u, z,
+/// α, τ into `out`, q into `q`) and then θ̂' = Proj(Γτ); a law of several parts
+/// (see [`super::plan`]) calls one `ARC_NOINLINE` function per part, which share
+/// the work array `w`.
+fn law(
     program: &Program,
-    input: &dyn Fn(usize) -> String,
-    output: &dyn Fn(usize) -> String,
-    indent: &str,
+    plan: &Plan,
+    sp: &Spelling<'_>,
+    projection: &str,
 ) -> String {
-    print_program(&C, program, input, output, indent)
+    let mut c = String::from(
+        "/* The law, and q(y, t) (computed by it anyway: the step's psi input). */\n",
+    );
+    if plan.parts.len() == 1 {
+        let text = statements::part(program, plan, 0, sp, "    ");
+        let _ = write!(
+            c,
+            "static void arc_law(const double *in, double *out, double *q)\n{{\n{}{}{}{projection}}}\n\n",
+            registers(plan.parts[0].regs, "    "),
+            unused(&["q"], &text, "    "),
+            text.text,
+        );
+        return c;
+    }
+    let count = plan.parts.len();
+    c += "#if defined(__GNUC__)\n#define ARC_NOINLINE __attribute__((noinline))\n#else\n#define ARC_NOINLINE\n#endif\n\n";
+    let mut calls = String::new();
+    for (k, part) in plan.parts.iter().enumerate() {
+        let text = statements::part(program, plan, k, sp, "    ");
+        let _ = write!(
+            c,
+            "/* Part {} of {count} of the law (instructions {} to {}). */\n\
+             static ARC_NOINLINE void arc_law_{k}(const double *in, double *restrict w, double *out, double *q)\n{{\n{}{}{}}}\n\n",
+            k + 1,
+            part.instrs.start,
+            part.instrs.end,
+            registers(part.regs, "    "),
+            unused(&["in", "w", "out", "q"], &text, "    "),
+            text.text,
+        );
+        let _ = writeln!(calls, "    arc_law_{k}(in, w, out, q);");
+    }
+    let _ = write!(
+        c,
+        "static void arc_law(const double *in, double *out, double *q)\n{{\n    double w[{}];\n{calls}{projection}}}\n\n",
+        plan.work_len.max(1),
+    );
+    c
 }
 
 fn table(name: &str, values: &[f64]) -> String {
@@ -125,23 +192,12 @@ pub fn emit(model: &Model) -> CSource {
     c += &table("arc_theta_min", &model.theta_min);
     c += &table("arc_theta_max", &model.theta_max);
     c += &table("arc_theta_init", &model.theta_init);
-    c += &table("arc_gamma", &model.gamma);
     if model.traced.gains.is_some() {
         c += &table("arc_gains", &model.gains);
     }
-    let known: Vec<&str> = model
-        .known
-        .iter()
-        .map(|&k| if k { "1" } else { "0" })
-        .collect();
-    let _ = writeln!(
-        c,
-        "static const int arc_known[{dim}] = {{{}}};\n",
-        known.join(", ")
-    );
     c += "/* Proj(Gamma tau) for one component (arc_core::theta::project). */\n\
-          static double arc_project(double th, double lo, double hi, int is_known, double r)\n{\n    \
-          if (is_known || (th >= hi && r > 0.0) || (th <= lo && r < 0.0)) {\n        return 0.0;\n    }\n    \
+          static double arc_project(double th, double lo, double hi, double r)\n{\n    \
+          if ((th >= hi && r > 0.0) || (th <= lo && r < 0.0)) {\n        return 0.0;\n    }\n    \
           return r;\n}\n\n";
     let q_out = l.q_out();
     let law_output = |j: usize| {
@@ -151,19 +207,34 @@ pub fn emit(model: &Model) -> CSource {
             format!("q[{}]", j - q_out)
         }
     };
+    // θ̂' = Proj(Γτ), one line a parameter with the bounds and Γ as literals
+    // (a known parameter's is 0, as arc_project gives it).
+    let mut projection = String::new();
+    for j in 0..dim {
+        if model.known[j] {
+            let _ = writeln!(projection, "    out[{}] = 0.0;", l.theta_dot() + j);
+        } else {
+            let _ = writeln!(
+                projection,
+                "    out[{}] = arc_project(in[{}], {}, {}, {} * out[{}]);",
+                l.theta_dot() + j,
+                l.theta() + j,
+                number(model.theta_min[j]),
+                number(model.theta_max[j]),
+                number(model.gamma[j]),
+                l.tau() + j,
+            );
+        }
+    }
+    c += &law(
+        &model.law,
+        &model.plan(false),
+        &spelling(&law_input, &law_output),
+        &projection,
+    );
     let _ = write!(
         c,
-        "/* The law, and q(y, t) (computed by it anyway: the step's psi input). */\n\
-         static void arc_law(const double *in, double *out, double *q)\n{{\n    int j;\n{}{}    \
-         for (j = 0; j < {dim}; ++j) {{\n        \
-         out[{td} + j] = arc_project(in[{th} + j], arc_theta_min[j], arc_theta_max[j], arc_known[j], arc_gamma[j] * out[{tau} + j]);\n    \
-         }}\n}}\n\n\
-         void {name}_eval(const double *in, double *out)\n{{\n    double q[{qlen}];\n    arc_law(in, out, q);\n}}\n\n",
-        if p == 0 { "    (void)q;\n" } else { "" },
-        body(&model.traced.law, &law_input, &law_output, "    "),
-        td = l.theta_dot(),
-        th = l.theta(),
-        tau = l.tau(),
+        "void {name}_eval(const double *in, double *out)\n{{\n    double q[{qlen}];\n    arc_law(in, out, q);\n}}\n\n",
         qlen = p.max(1),
     );
     let _ = write!(

@@ -12,17 +12,19 @@
 
 pub mod c;
 mod literal;
+pub mod opt;
+mod plan;
 pub mod rust;
+mod statements;
 
 use arc_core::filter::Zoh;
 use arc_core::theta::ParamKind;
 use arc_core::{Basis, Design};
 
-use std::fmt::Write;
 
 use crate::graph::trace::{trace_law_with, GainLayout, TracedLaw, TuningInputs};
 use crate::graph::ProgramBasis;
-use crate::graph::{Instr, Operand, Program};
+use crate::graph::Program;
 
 /// Everything an emitter prints: the traced law and the loop's constants.
 #[derive(Clone, Debug)]
@@ -31,6 +33,13 @@ pub struct Model {
     pub name: String,
     /// The traced law and basis.
     pub traced: TracedLaw,
+    /// The program the emitters print: the traced law rewritten by `passes`.
+    pub law: Program,
+    /// The rewrites applied to the traced law ([`opt::Passes::ALL`] by default).
+    pub passes: opt::Passes,
+    /// The most instructions one function of the printed law holds (see
+    /// [`DEFAULT_PART_SIZE`]).
+    pub part_size: usize,
     /// Sample time T_s (s).
     pub sample_time: f64,
     /// `Φ = e^(A0 T_s)`, row by row.
@@ -142,6 +151,9 @@ impl Model {
         let dim = design.dim_theta();
         Ok(Self {
             name: name.to_string(),
+            law: opt::optimise(&traced.law, opt::Passes::ALL),
+            passes: opt::Passes::ALL,
+            part_size: DEFAULT_PART_SIZE,
             traced,
             sample_time,
             phi: (0..n).map(|i| zoh.phi_row(i).to_vec()).collect(),
@@ -165,99 +177,29 @@ impl Model {
     }
 }
 
-/// How one target language spells the straight-line code of a [`Program`].
-pub(crate) struct Syntax {
-    /// Temporary `k` as an operand (`t12`, `t[12]`).
-    pub temp: fn(usize) -> String,
-    /// The statement assigning `rhs` to temporary `k`, without the newline.
-    pub assign: fn(usize, &str) -> String,
-    /// Prefix of the elementary functions (`""` for C's `<math.h>`, `"::libm::"`).
-    pub function_prefix: &'static str,
-    /// The statement assigning `(sin a, cos a)` to temporaries `(s, c)` in one
-    /// call, `(s, c, a)`, where the target has one (C99 has no `sincos`).
-    pub sincos: Option<fn(usize, usize, &str) -> String>,
-}
+/// The default [`Model::part_size`]: laws up to this many instructions (the
+/// motor, ρ = 3 designs) are one function; deeper ones are cut into functions
+/// of this size, which gcc and rustc optimise in bounded time.
+pub const DEFAULT_PART_SIZE: usize = 1000;
 
-/// For each instruction, the partner of a `sin a` / `cos a` pair on the same
-/// operand: `Some(j)` on the first of the two (which then computes both) and
-/// `None` elsewhere; the second is marked in `skip`.
-fn sincos_pairs(program: &Program) -> (Vec<Option<usize>>, Vec<bool>) {
-    use crate::graph::Unary;
-    let n = program.instrs.len();
-    let (mut partner, mut skip) = (vec![None; n], vec![false; n]);
-    // Operands are compared by their bits (constants are folded, so `a` is an
-    // input or a temporary in practice).
-    let key = |o: Operand| match o {
-        Operand::Input(k) => (0u8, k as u64),
-        Operand::Const(v) => (1, v.to_bits()),
-        Operand::Temp(k) => (2, k as u64),
-    };
-    let mut first: std::collections::HashMap<((u8, u64), bool), usize> = Default::default();
-    for (k, ins) in program.instrs.iter().enumerate() {
-        let Instr::Unary(op @ (Unary::Sin | Unary::Cos), a) = *ins else {
-            continue;
-        };
-        let is_sin = op == Unary::Sin;
-        match first.remove(&(key(a), !is_sin)) {
-            Some(j) => {
-                partner[j] = Some(k);
-                skip[k] = true;
-            }
-            None => {
-                first.entry((key(a), is_sin)).or_insert(k);
-            }
-        }
+impl Model {
+    /// The same model with the traced law rewritten by `passes` instead
+    /// ([`opt::Passes::NONE`]: printed as traced).
+    pub fn with_passes(mut self, passes: opt::Passes) -> Self {
+        self.law = opt::optimise(&self.traced.law, passes);
+        self.passes = passes;
+        self
     }
-    (partner, skip)
-}
 
-/// The statements of `program`: one per instruction, then `output(j) = …`,
-/// each line prefixed by `indent`; input slot `k` is read as `input(k)`,
-/// output `j` written to the place `output(j)`.
-pub(crate) fn print_program(
-    syntax: &Syntax,
-    program: &Program,
-    input: &dyn Fn(usize) -> String,
-    output: &dyn Fn(usize) -> String,
-    indent: &str,
-) -> String {
-    let operand = |o: Operand| match o {
-        Operand::Input(k) => input(k),
-        Operand::Const(v) => literal::number(v),
-        Operand::Temp(k) => (syntax.temp)(k),
-    };
-    let (partner, skip) = match syntax.sincos {
-        Some(_) => sincos_pairs(program),
-        None => (
-            vec![None; program.instrs.len()],
-            vec![false; program.instrs.len()],
-        ),
-    };
-    let mut s = String::new();
-    for (k, ins) in program.instrs.iter().enumerate() {
-        if skip[k] {
-            continue;
-        }
-        if let (Some(j), Some(both), Instr::Unary(op, a)) = (partner[k], syntax.sincos, *ins) {
-            let (sin, cos) = if op == crate::graph::Unary::Sin {
-                (k, j)
-            } else {
-                (j, k)
-            };
-            let _ = writeln!(s, "{indent}{}", both(sin, cos, &operand(a)));
-            continue;
-        }
-        let rhs = match *ins {
-            Instr::Unary(op, a) => match op.function() {
-                Some(f) => format!("{}{f}({})", syntax.function_prefix, operand(a)),
-                None => format!("-{}", operand(a)),
-            },
-            Instr::Binary(op, a, b) => format!("{} {} {}", operand(a), op.symbol(), operand(b)),
-        };
-        let _ = writeln!(s, "{indent}{}", (syntax.assign)(k, &rhs));
+    /// The same model with its law printed in functions of at most
+    /// `part_size` instructions (≥ 1; see [`DEFAULT_PART_SIZE`]).
+    pub fn with_part_size(mut self, part_size: usize) -> Self {
+        self.part_size = part_size.max(1);
+        self
     }
-    for (j, &o) in program.outputs.iter().enumerate() {
-        let _ = writeln!(s, "{indent}{} = {};", output(j), operand(o));
+
+    /// The printing plan of [`Model::law`] (parts, registers, work slots).
+    pub(crate) fn plan(&self, pair_sincos: bool) -> plan::Plan {
+        plan::plan(&self.law, self.part_size, pair_sincos)
     }
-    s
 }

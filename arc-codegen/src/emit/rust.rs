@@ -14,31 +14,68 @@
 //! [`emit`] a formatted file for `arc gen --lang rust`.
 
 use super::literal::number;
-use super::{print_program, Model, Syntax};
+use super::statements::{self, Spelling};
+use super::Model;
 use crate::graph::trace::GainLayout;
-use crate::graph::Program;
 
-/// Rust: temporaries in one array, not in one `let` each: every `let` opens a
-/// lexical scope, and ten thousand nested scopes (ρ = 4 laws have that many
-/// operations) overflow rustc's stack when it writes debug information.
-const RUST: Syntax = Syntax {
-    temp: |k| format!("t[{k}]"),
-    assign: |k, rhs| format!("t[{k}] = {rhs};"),
-    function_prefix: "::libm::",
-    // One argument reduction for both (the same kernels as `sin` and `cos`).
-    sincos: Some(|s, c, a| format!("(t[{s}], t[{c}]) = ::libm::sincos({a});")),
-};
+/// Rust: one `libm::sincos` for a `sin`/`cos` pair (one argument reduction,
+/// the same kernels as `sin` and `cos`).
+fn spelling<'a>(
+    input: &'a dyn Fn(usize) -> String,
+    output: &'a dyn Fn(usize) -> String,
+) -> Spelling<'a> {
+    Spelling {
+        input,
+        output,
+        function_prefix: "::libm::",
+        sincos: Some(|s, c, a| format!("({s}, {c}) = ::libm::sincos({a});")),
+    }
+}
 
-fn body(
-    program: &Program,
-    input: &dyn Fn(usize) -> String,
-    output: &dyn Fn(usize) -> String,
-) -> String {
-    format!(
-        "let mut t = [0.0f64; {}];\n{}",
-        program.instrs.len(),
-        print_program(&RUST, program, input, output, "")
-    )
+/// `let mut r0: f64; …` for `regs` registers (assigned before every read).
+fn registers(regs: usize) -> String {
+    (0..regs).map(|r| format!("let mut r{r}: f64;\n")).collect()
+}
+
+/// The law's statements for the body of `eval_q` / `eval_with_q`, and the
+/// functions of its parts when it has several (see [`super::plan`]): each
+/// `#[inline(never)]`, sharing the work array `w`.
+fn law(model: &Model, sp: &Spelling<'_>, runtime: bool) -> (String, String) {
+    let program = &model.law;
+    let plan = model.plan(true);
+    if plan.parts.len() == 1 {
+        let text = statements::part(program, &plan, 0, sp, "");
+        return (
+            format!("{}{}", registers(plan.parts[0].regs), text.text),
+            String::new(),
+        );
+    }
+    let (gains_param, gains_arg) = if runtime {
+        ("gains: &[f64; GAINS_LEN], ", "gains, ")
+    } else {
+        ("", "")
+    };
+    let count = plan.parts.len();
+    let mut body = format!("let mut w = [0.0f64; WORK_LEN];\n");
+    let mut parts = format!(
+        "/// Length of the work array the parts of the law share.\nconst WORK_LEN: usize = {};\n",
+        plan.work_len.max(1)
+    );
+    for (k, part) in plan.parts.iter().enumerate() {
+        let text = statements::part(program, &plan, k, sp, "");
+        parts += &format!(
+            "/// Part {} of {count} of the law (instructions {} to {}).\n\
+             #[inline(never)]\n\
+             fn law_part_{k}(inp: &[f64; IN_LEN], {gains_param}w: &mut [f64; WORK_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{\n{}{}}}\n",
+            k + 1,
+            part.instrs.start,
+            part.instrs.end,
+            registers(part.regs),
+            text.text,
+        );
+        body += &format!("law_part_{k}(inp, {gains_arg}&mut w, out, q);\n");
+    }
+    (body, parts)
 }
 
 fn list(values: &[f64]) -> String {
@@ -67,23 +104,21 @@ pub fn items(model: &Model) -> String {
     let runtime = model.traced.gains.is_some();
     let in_len = l.in_len();
     let q_out = l.q_out();
-    let mut law = body(
-        &model.traced.law,
-        &|k| {
-            if k < in_len {
-                format!("inp[{k}]")
-            } else {
-                format!("gains[{}]", k - in_len)
-            }
-        },
-        &|j| {
-            if j < q_out {
-                format!("out[{j}]")
-            } else {
-                format!("q[{}]", j - q_out)
-            }
-        },
-    );
+    let law_input = |k: usize| {
+        if k < in_len {
+            format!("inp[{k}]")
+        } else {
+            format!("gains[{}]", k - in_len)
+        }
+    };
+    let law_output = |j: usize| {
+        if j < q_out {
+            format!("out[{j}]")
+        } else {
+            format!("q[{}]", j - q_out)
+        }
+    };
+    let (mut law, parts) = law(model, &spelling(&law_input, &law_output), runtime);
     if p == 0 {
         law.push_str("let _ = q;\n");
     }
@@ -114,6 +149,7 @@ const GAMMA: [f64; DIM_THETA] = {gamma};
 const KNOWN: [bool; DIM_THETA] = [{known}];
 
 {eval}
+{parts}
 {tuning_items}
 /// `Proj(Γτ)` for one component (`arc_core::theta::project`).
 fn project(th: f64, lo: f64, hi: f64, known: bool, r: f64) -> f64 {{
@@ -249,6 +285,7 @@ impl Controller {{
         gamma = list(&model.gamma),
         known = known.join(", "),
         eval = t.eval(&law, l.theta_dot(), l.theta(), l.tau()),
+        parts = parts,
         tuning_items = t.items,
         ctl_fields = t.ctl_fields,
         ctl_init = t.ctl_init,
@@ -281,7 +318,7 @@ pub fn emit(model: &Model) -> Result<String, String> {
         p = l.p,
         dim = l.dim,
         rho = l.rho,
-        live = model.traced.law.len(),
+        live = model.law.len(),
         items = items(model),
     );
     let file = syn::parse_file(&src).map_err(|e| format!("generated Rust does not parse: {e}"))?;
