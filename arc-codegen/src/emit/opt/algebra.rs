@@ -271,24 +271,51 @@ impl Rewriter {
         }
     }
 
-    /// `p` as one monomial (a sum is materialised into an atom).
+    /// `p` as one monomial: the atoms dividing every term stay factors, the
+    /// rest is materialised into one atom (`a·x + a·y = a·(x + y)`).
     fn monomial(&mut self, p: Poly) -> Mono {
-        if p.len() == 1 {
-            return p.into_iter().next().expect("one monomial");
+        let mut p = combine(p);
+        if p.len() <= 1 {
+            return p.pop().unwrap_or(Mono {
+                c: 0.0,
+                f: Vec::new(),
+            });
+        }
+        let mut common = p[0].f.clone();
+        for m in &p[1..] {
+            common = intersect(&common, &m.f);
+        }
+        for m in &mut p {
+            m.f = difference(&m.f, &common);
         }
         let (s, r) = self.materialise(p);
-        Mono { c: s, f: vec![r] }
+        match r {
+            Operand::Const(v) => Mono {
+                c: s * v,
+                f: common,
+            },
+            r => {
+                common.push(r);
+                common.sort_by_key(order);
+                Mono { c: s, f: common }
+            }
+        }
     }
 
-    /// `p` computed once, as `s · r`: a sum is materialised; a monomial stays
-    /// one (every use multiplies the same atoms in the same order, so
-    /// hash-consing computes the product once, and a use can see its factors).
+    /// `p` computed once: a sum is materialised with its common factors kept
+    /// outside ([`Rewriter::monomial`]); a monomial stays one (every use
+    /// multiplies the same atoms in the same order, so hash-consing computes
+    /// the product once, and a use can see its factors).
     fn freeze(&mut self, p: Poly) -> Poly {
         if p.len() <= 1 {
             return p;
         }
-        let (s, r) = self.materialise(p);
-        atom(s, r)
+        let m = self.monomial(p);
+        if m.c == 0.0 {
+            Vec::new()
+        } else {
+            vec![m]
+        }
     }
 
     /// `p` as an operand holding its whole value.
@@ -445,6 +472,36 @@ fn signed_add(b: &mut Builder, acc: &mut Option<(bool, Operand)>, pos: bool, r: 
         Some((false, a)) if pos => (true, b.binary(Binary::Sub, r, a)),
         Some((false, a)) => (false, b.binary(Binary::Add, a, r)),
     });
+}
+
+/// The atoms of sorted `a` that are also in sorted `b` (with multiplicity).
+fn intersect(a: &[Operand], b: &[Operand]) -> Vec<Operand> {
+    let (mut i, mut j, mut out) = (0, 0, Vec::new());
+    while i < a.len() && j < b.len() {
+        match order(&a[i]).cmp(&order(&b[j])) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => {
+                out.push(a[i]);
+                i += 1;
+                j += 1;
+            }
+        }
+    }
+    out
+}
+
+/// Sorted `a` without one occurrence of each atom of sorted `b` (a sub-multiset).
+fn difference(a: &[Operand], b: &[Operand]) -> Vec<Operand> {
+    let (mut j, mut out) = (0, Vec::new());
+    for x in a {
+        if j < b.len() && order(x) == order(&b[j]) {
+            j += 1;
+        } else {
+            out.push(*x);
+        }
+    }
+    out
 }
 
 /// Like terms (the same atoms) combined; terms that cancel dropped.

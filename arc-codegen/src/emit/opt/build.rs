@@ -45,27 +45,6 @@ impl Builder {
         Self::default()
     }
 
-    /// The instruction of temporary `k`.
-    pub(crate) fn instr(&self, k: usize) -> Instr {
-        self.instrs[k]
-    }
-
-    /// The temporary an existing `op a` computes, if any.
-    pub(crate) fn find_unary(&self, op: Unary, a: Operand) -> Option<Operand> {
-        self.index
-            .get(&InstrKey::Unary(op, key(a)))
-            .map(|&k| Operand::Temp(k))
-    }
-
-    /// The temporary an existing `a op b` computes, if any (either order for a
-    /// commutative `op`).
-    pub(crate) fn find_binary(&self, op: Binary, a: Operand, b: Operand) -> Option<Operand> {
-        let (a, b) = ordered(op, a, b);
-        self.index
-            .get(&InstrKey::Binary(op, key(a), key(b)))
-            .map(|&k| Operand::Temp(k))
-    }
-
     fn push(&mut self, k: InstrKey, ins: Instr) -> Operand {
         if let Some(&t) = self.index.get(&k) {
             return Operand::Temp(t);

@@ -11,7 +11,7 @@
 //! two operations per multiple instead of one call of `sin`/`cos` each (a
 //! `sincos` is 100–140 instructions in glibc and the `libm` crate).
 //!
-//! An argument is read as `s · r` (the form [`super::scale`] leaves: `r`,
+//! An argument is read as `s · r` (the form the factoring pass leaves: `r`,
 //! `−r` or `s * r`); arguments with the same `r` whose scales are integer
 //! multiples `k = s/s₀` (within 10⁻¹² relative, `k ≤ 16`) of the smallest
 //! `|s₀|` share the fundamental `x = s₀·r`; `sin(−x) = −sin x`, `cos(−x) = cos x`.
@@ -30,7 +30,7 @@ use crate::graph::{Binary, Instr, Operand, Program, Unary};
 /// The highest multiple the recurrence builds.
 const MAX_MULTIPLE: usize = 16;
 
-/// `(s, r)` with the argument `a = s · r` as the scale pass writes it.
+/// `(s, r)` with the argument `a = s · r` as the factoring pass writes it.
 fn split(program: &Program, a: Operand) -> (f64, Operand) {
     if let Operand::Temp(t) = a {
         match program.instrs[t] {

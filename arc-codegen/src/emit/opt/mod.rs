@@ -1,57 +1,67 @@
 //! Rewrites of the traced law before it is printed: passes over the scheduled
-//! [`Program`], each rebuilding it hash-consed and without dead instructions.
+//! [`Program`], each rebuilding it hash-consed, constants folded, dead
+//! instructions dropped.
 //!
-//! | pass | what | rounding |
+//! | pass | what | file |
 //! |---|---|---|
-//! | [`Passes::scales`] | constant factors carried as scales, not computed: `−x`, `c·x`, `x + x`, `x/c` fold into their uses ([`scale`]) | changes: reassociated constant factors |
-//! | [`Passes::harmonics`] | `sin`/`cos` of integer multiples of one angle from one `sincos` and Chebyshev's recurrence ([`harmonics`]) | changes: `(|x| + k²)·2⁻⁵²` absolutely |
-//! | [`Passes::reciprocals`] | one `1/d` for repeated divisions by the same `d` ([`reciprocal`]) | changes: ≤ 1.5 ulps |
+//! | [`Passes::factor`] | sums of products, factored: constant factors (`−x`, `c·x`, `x + x`, `x/c`) become coefficients, common factors come out of sums (`ℓ·(1 − c·z·a)` for every lane of a derivative), like terms combine, squares of products expand | `algebra.rs` |
+//! | [`Passes::harmonics`] | `sin`/`cos` of integer multiples of one angle from one `sincos` and Chebyshev's recurrence | `harmonics.rs` |
+//! | [`Passes::reciprocals`] | one `1/d` for repeated divisions by the same `d` | `reciprocal.rs` |
+//! | [`Passes::pairs`] | the pair of terms (factors) common to the most sums (products) computed once, greedily | `chains.rs` |
 //!
-//! The rewrites that change rounding change it by a few ulps of each rewritten
-//! operation's terms, the order of the traced program's own rounding: the
-//! agreement tests hold the optimised generated code (C and Rust) to the
-//! runtime controller within 10⁻¹² relative, the same bound as the traced law
-//! (`tests/it/generated*.rs`, and `optimised_law_agrees_with_the_traced_law`
-//! here for the program itself). The runtime controller is not rewritten.
+//! [`optimise`] runs them in that order, and `factor` once more after
+//! `harmonics` and `reciprocals` (the recurrence's `2 cos x` and the
+//! reciprocals' products are new factors).
 //!
-//! [`Passes::NONE`] prints the traced program as it is (bit-for-bit the
-//! recursion on `f64`, up to the tracer's documented simplifications).
+//! **Rounding.** Every pass changes the rounding: it reassociates sums and
+//! products, distributes products over sums, multiplies by `1/c` and `1/d`
+//! instead of dividing, and replaces `sin`/`cos` of a multiple by a
+//! recurrence. Each rewritten operation carries a few ulps of error relative
+//! to the magnitudes of its terms — the order of the traced program's own
+//! rounding — so the optimised law agrees with the traced one (and with the
+//! runtime controller, which is not rewritten) to about 10⁻¹⁴ relative on the
+//! test states; the agreement tests hold the generated C and Rust to the
+//! runtime within 10⁻¹², the bound they hold the traced law to
+//! (`tests/it/generated*.rs`; this module's tests check the program itself).
+//! Coefficients are kept within `[2⁻⁵⁰⁰, 2⁵⁰⁰]`, so no rewrite overflows or
+//! underflows where the traced program does not. [`Passes::NONE`] prints the
+//! traced program as it is.
 
 mod algebra;
 mod build;
+mod chains;
 mod harmonics;
 mod reciprocal;
-mod scale;
 
 use crate::graph::Program;
 
 /// Which rewrites [`optimise`] applies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Passes {
-    /// Fold constant factors into scales ([`scale`]).
-    pub scales: bool,
-    /// Rewrite through factored sums of products ([`algebra`]; subsumes `scales`).
+    /// Rewrite through factored sums of products ([`algebra`]).
     pub factor: bool,
     /// Share one `sincos` among the harmonics of an angle ([`harmonics`]).
     pub harmonics: bool,
     /// One reciprocal for repeated divisions ([`reciprocal`]).
     pub reciprocals: bool,
+    /// Shared pairs in sums and products ([`chains`]).
+    pub pairs: bool,
 }
 
 impl Passes {
     /// Every pass (the emitters' default).
     pub const ALL: Passes = Passes {
-        scales: true,
         factor: true,
         harmonics: true,
         reciprocals: true,
+        pairs: true,
     };
     /// None: the traced program as it is.
     pub const NONE: Passes = Passes {
-        scales: false,
         factor: false,
         harmonics: false,
         reciprocals: false,
+        pairs: false,
     };
 }
 
@@ -68,8 +78,6 @@ pub fn optimise(program: &Program, passes: Passes) -> Program {
     let mut p = program.clone();
     if passes.factor {
         p = algebra::factor(&p);
-    } else if passes.scales {
-        p = scale::fold_scales(&p);
     }
     if passes.harmonics {
         p = harmonics::share_harmonics(&p);
@@ -79,8 +87,9 @@ pub fn optimise(program: &Program, passes: Passes) -> Program {
     }
     if passes.factor && (passes.harmonics || passes.reciprocals) {
         p = algebra::factor(&p);
-    } else if passes.scales && (passes.harmonics || passes.reciprocals) {
-        p = scale::fold_scales(&p);
+    }
+    if passes.pairs {
+        p = chains::share_pairs(&p);
     }
     p
 }

@@ -3,7 +3,7 @@
 //! b̂ in α₁ₐ and in every derivative lane of it — it computes `1/d` once, at the
 //! first division, and multiplies by it (a division costs 4–5 times a product
 //! in throughput and more in latency). A single division, or one by a constant
-//! (the scale pass has folded those), is left as it is.
+//! (the factoring pass has folded those into coefficients), is left as it is.
 //!
 //! **Rounding.** `a · fl(1/d)` differs from `fl(a/d)` by at most 1.5 ulps.
 
