@@ -1,16 +1,29 @@
 //! Scaling report of the code generator: for ρ = 2..6 (n = ρ, m = 0, p = 2,
-//! a time-dependent basis), trace the law and print the graph sizes (operations
-//! requested by the recursion, nodes after hash-consing and folding, live
-//! instructions), the emitted C lines, the generation time, the `gcc -O2`
-//! compile time and the generated `NAME_eval`'s median time (timed in C over
-//! many calls). The number of uncertain parameters is the most the runtime
+//! a time-dependent basis), trace the law and print the graph sizes
+//! (operations requested by the recursion, nodes after hash-consing and
+//! folding, live instructions as traced, instructions after the emitters'
+//! rewrites), how the printed law is cut (functions, work-array slots), the
+//! generation time, the compile times of the generated C (`cc -O2`) and of the
+//! generated `no_std` Rust module (`rustc`, opt-level 3, one codegen unit: the
+//! bench profile's LLVM work, no LTO) and the generated `NAME_eval`'s median
+//! time, with the rewrites and without (`--no-passes` variant compiled
+//! alongside). The number of uncertain parameters is the most the runtime
 //! accepts at that depth (ρ ≤ 3: all 5; ρ = 4: 6; ρ = 5: 2; ρ = 6: 1).
-//! Run: `cargo run --release --example scaling` (needs `cc`).
+//!
+//! Compile times are CPU seconds of the compiler (user + system, from
+//! `/proc/self/stat`'s waited-for children; wall seconds elsewhere), so that
+//! other jobs on the machine do not inflate them; the load average is printed
+//! with the table.
+//!
+//! Run: `cargo run --release --example scaling [-- --no-rustc]` (needs `cc`;
+//! rustc and the `libm` rlib of this build for the Rust column).
 
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use arc::codegen::emit::{c, Model};
+use arc::codegen::emit::opt::Passes;
+use arc::codegen::emit::{c, rust, Model};
 use arc::core::{Basis, Complex, Design, DesignSpec, ObserverSpec, Scalar, StepSpec};
 
 /// q = [sin(y)·cos(2t), atan(y) + t/2].
@@ -89,20 +102,117 @@ int main(void) {
 }
 "#;
 
+/// CPU seconds (user + system) of the waited-for children so far, where
+/// `/proc/self/stat` has them (Linux; clock ticks of 1/100 s).
+fn children_cpu() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; cutime, cstime are 16, 17.
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(13)?.parse::<f64>().ok()? + f.get(14)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Run `cmd`; its CPU seconds (wall seconds where those are unknown), or why it failed.
+fn timed(cmd: &mut Command) -> Result<f64, String> {
+    let (cpu0, t0) = (children_cpu(), Instant::now());
+    let out = cmd.output().map_err(|e| format!("cannot run: {e}"))?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).lines().take(3).collect::<Vec<_>>().join(" / "));
+    }
+    Ok(match (cpu0, children_cpu()) {
+        (Some(a), Some(b)) => b - a,
+        _ => t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// The `libm` rlib next to this binary (`target/<profile>/deps`), for rustc.
+fn libm_rlib() -> Option<PathBuf> {
+    let deps = std::env::current_exe().ok()?.parent()?.parent()?.join("deps");
+    std::fs::read_dir(&deps)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("liblibm-") && n.ends_with(".rlib"))
+        })
+        .min()
+}
+
+/// Compile `NAME.c` (with `-O2`) and time its `NAME_eval` (median ns).
+fn c_column(dir: &Path, name: &str, src: &c::CSource, reps: usize) -> (String, String) {
+    std::fs::write(dir.join(format!("{name}.h")), &src.header).expect("write");
+    std::fs::write(dir.join(format!("{name}.c")), &src.source).expect("write");
+    let timer = TIMER
+        .replace("UP_", &format!("{}_", name.to_uppercase()))
+        .replace("NAME", name)
+        .replace("REPS", &reps.to_string());
+    std::fs::write(dir.join(format!("{name}_timer.c")), timer).expect("write");
+    let compiled = timed(
+        Command::new("cc")
+            .current_dir(dir)
+            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-c"])
+            .arg(format!("{name}.c")),
+    );
+    let gcc = match &compiled {
+        Ok(s) => format!("{s:.2}"),
+        Err(e) => {
+            eprintln!("{name}: cc failed: {e}");
+            return ("cc failed".into(), "-".into());
+        }
+    };
+    let linked = timed(
+        Command::new("cc")
+            .current_dir(dir)
+            .args(["-std=c99", "-O2", "-o"])
+            .arg(format!("{name}_timer"))
+            .arg(format!("{name}_timer.c"))
+            .arg(format!("{name}.o"))
+            .arg("-lm"),
+    );
+    let ns = linked
+        .ok()
+        .and_then(|_| Command::new(dir.join(format!("{name}_timer"))).output().ok())
+        .and_then(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<f64>().ok())
+        })
+        .map_or("-".to_string(), |s| format!("{:.0}", s * 1e9));
+    (gcc, ns)
+}
+
 fn main() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/scaling");
+    let no_rustc = std::env::args().any(|a| a == "--no-rustc");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/scaling");
     std::fs::create_dir_all(&dir).expect("target/scaling");
+    let libm = if no_rustc { None } else { libm_rlib() };
+    if !no_rustc && libm.is_none() {
+        eprintln!("no libm rlib next to this binary: the rustc column is left out");
+    }
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
-        "{:>3} {:>9} {:>10} {:>9} {:>8} {:>8} {:>9} {:>10} {:>11}",
+        "load average {} on {} cpus; compile times in CPU seconds",
+        load.split_whitespace().next().unwrap_or("?"),
+        std::thread::available_parallelism().map_or(0, |n| n.get())
+    );
+    println!(
+        "{:>2} {:>4} {:>9} {:>8} {:>7} {:>6} {:>5} {:>5} {:>7} {:>7} {:>8} {:>7} {:>9}",
         "ρ",
-        "uncertain",
+        "unc",
         "requested",
         "interned",
-        "live",
-        "C lines",
+        "traced",
+        "opt",
+        "parts",
+        "work",
         "gen ms",
-        "gcc -O2 s",
-        "eval ns"
+        "gcc -O2",
+        "rustc -O",
+        "eval ns",
+        "unopt ns"
     );
     for (rho, unc) in [(2, 5), (3, 5), (4, 6), (5, 2), (6, 1)] {
         let d = design(rho, unc);
@@ -111,58 +221,53 @@ fn main() {
         let model = Model::new(&name, &d, &TimeBasis, 1e-3, None, "scaling").expect("model");
         let src = c::emit(&model);
         let gen_ms = t0.elapsed().as_secs_f64() * 1e3;
-        std::fs::write(dir.join(format!("{name}.h")), &src.header).expect("write");
-        std::fs::write(dir.join(format!("{name}.c")), &src.source).expect("write");
-        let reps = (2_000_000 / model.traced.law.len().max(1)).clamp(100, 1_000_000);
-        let timer = TIMER
-            .replace("UP_", &format!("{}_", name.to_uppercase()))
-            .replace("NAME", &name)
-            .replace("REPS", &reps.to_string());
-        std::fs::write(dir.join(format!("{name}_timer.c")), timer).expect("write");
-        let t0 = Instant::now();
-        let ok = Command::new("cc")
-            .current_dir(&dir)
-            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2", "-c"])
-            .arg(format!("{name}.c"))
-            .status()
-            .map(|s| s.success())
-            .unwrap_or(false);
-        let gcc_s = t0.elapsed().as_secs_f64();
-        let eval_ns = if ok {
-            let built = Command::new("cc")
-                .current_dir(&dir)
-                .args(["-std=c99", "-O2", "-o"])
-                .arg(format!("{name}_timer"))
-                .arg(format!("{name}_timer.c"))
-                .arg(format!("{name}.o"))
-                .arg("-lm")
-                .status()
-                .map(|s| s.success())
-                .unwrap_or(false);
-            let out = built
-                .then(|| {
-                    Command::new(dir.join(format!("{name}_timer")))
-                        .output()
-                        .ok()
-                })
-                .flatten();
-            out.and_then(|o| {
-                String::from_utf8_lossy(&o.stdout)
-                    .split_whitespace()
-                    .next()
-                    .and_then(|v| v.parse::<f64>().ok())
-            })
-            .map_or("-".to_string(), |s| format!("{:.0}", s * 1e9))
-        } else {
-            "cc failed".to_string()
+        let reps = (2_000_000 / model.law.len().max(1)).clamp(100, 1_000_000);
+        let (gcc, ns) = c_column(&dir, &name, &src, reps);
+        // The traced program printed as it is, for the eval comparison.
+        let mut plain = model.clone().with_passes(Passes::NONE);
+        plain.name = format!("{name}_plain");
+        let (_, plain_ns) = c_column(&dir, &format!("{name}_plain"), &c::emit(&plain), reps);
+        let rustc = match &libm {
+            None => "-".to_string(),
+            Some(libm) => {
+                let file = dir.join(format!("{name}.rs"));
+                std::fs::write(&file, rust::emit(&model).expect("Rust parses")).expect("write");
+                match timed(
+                    Command::new("rustc")
+                        .current_dir(&dir)
+                        .args(["--edition", "2021", "--crate-type", "lib", "--crate-name"])
+                        .arg(&name)
+                        .args(["-C", "opt-level=3", "-C", "codegen-units=1", "--extern"])
+                        .arg(format!("libm={}", libm.display()))
+                        .arg("-o")
+                        .arg(dir.join(format!("lib{name}.rlib")))
+                        .arg(&file),
+                ) {
+                    Ok(s) => format!("{s:.2}"),
+                    Err(e) => {
+                        eprintln!("{name}: rustc failed: {e}");
+                        "failed".into()
+                    }
+                }
+            }
         };
         let s = model.traced.stats;
+        let plan = (
+            src.source.matches("static ARC_NOINLINE void").count().max(1),
+            src.source
+                .lines()
+                .find_map(|l| l.trim().strip_prefix("double w[").and_then(|r| r.strip_suffix("];")))
+                .unwrap_or("0")
+                .to_string(),
+        );
         println!(
-            "{rho:>3} {unc:>9} {:>10} {:>9} {:>8} {:>8} {gen_ms:>9.1} {gcc_s:>10.2} {eval_ns:>11}",
+            "{rho:>2} {unc:>4} {:>9} {:>8} {:>7} {:>6} {:>5} {:>5} {gen_ms:>7.0} {gcc:>7} {rustc:>8} {ns:>7} {plain_ns:>9}",
             s.requested,
             s.interned,
             s.live,
-            src.source.lines().count()
+            model.law.len(),
+            plan.0,
+            plan.1,
         );
     }
 }

@@ -143,7 +143,12 @@ fn line(tag: &str, values: &[f64]) -> String {
 
 fn c_eval_equals_runtime<B: Basis>(name: &str, design: &Design, basis: &B, seed: u64) {
     let model = Model::new(name, design, basis, 1e-3, None, "test").expect("model");
-    let Some(exe) = build(&model) else { return };
+    c_model_equals_runtime(&model, design, basis, seed);
+}
+
+fn c_model_equals_runtime<B: Basis>(model: &Model, design: &Design, basis: &B, seed: u64) {
+    let name = &model.name;
+    let Some(exe) = build(model) else { return };
     let mut rng = Rng(seed);
     let states: Vec<_> = (0..20).map(|_| random_input(design, &mut rng)).collect();
     let input: String = states
@@ -171,6 +176,23 @@ fn c_eval_equals_the_runtime_law() {
     c_eval_equals_runtime("rho3", &small_design(3, 0, 0, false), &TimeBasis, 22);
     c_eval_equals_runtime("rho3_m1", &small_design(4, 1, 1, true), &TimeBasis, 23);
     c_eval_equals_runtime("rho4", &small_design(4, 0, 0, true), &TimeBasis, 24);
+}
+
+#[test]
+fn c_law_in_many_parts_equals_the_runtime_law() {
+    // The ρ = 4 law cut into functions of at most 150 instructions: values
+    // cross them in the shared work array, registers and slots reused by
+    // liveness; compiled with -Wall -Wextra -Werror -pedantic (see `build`).
+    let design = small_design(4, 0, 0, true);
+    let model = Model::new("rho4_parts", &design, &TimeBasis, 1e-3, None, "test")
+        .expect("model")
+        .with_part_size(150);
+    let parts = c::emit(&model)
+        .source
+        .matches("static ARC_NOINLINE void arc_law_")
+        .count();
+    assert!(parts > 10, "{parts} parts");
+    c_model_equals_runtime(&model, &design, &TimeBasis, 25);
 }
 
 #[test]

@@ -14,6 +14,7 @@ mod identify;
 mod motor_closed_form;
 mod motor_closed_form_checks;
 mod motor_law;
+mod optimised;
 mod projection;
 mod reference;
 mod refused_samples;

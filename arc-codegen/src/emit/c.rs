@@ -134,14 +134,12 @@ pub fn emit(model: &Model) -> CSource {
     let l = model.traced.layout;
     let (n, p, dim, rho) = (l.n, l.p, l.dim, l.rho);
     let psi_len = (p * n).max(1);
-    // A model traced with runtime gains reads them from a table of the spec's
-    // values (C keeps its tuning baked in).
     let in_len = l.in_len();
     let law_input = |k: usize| {
         if k < in_len {
             format!("in[{k}]")
         } else {
-            format!("arc_gains[{}]", k - in_len)
+            format!("arc_derived[{}]", k - in_len)
         }
     };
     let mut h = String::new();
@@ -192,8 +190,10 @@ pub fn emit(model: &Model) -> CSource {
     c += &table("arc_theta_min", &model.theta_min);
     c += &table("arc_theta_max", &model.theta_max);
     c += &table("arc_theta_init", &model.theta_init);
-    if model.traced.gains.is_some() {
-        c += &table("arc_gains", &model.gains);
+    // A law traced with a run-time tuning reads the values derived from the
+    // spec's tuning (C keeps its tuning baked in).
+    if let Some(derived) = model.spec_derived().filter(|d| !d.is_empty()) {
+        c += &table("arc_derived", &derived);
     }
     c += "/* Proj(Gamma tau) for one component (arc_core::theta::project). */\n\
           static double arc_project(double th, double lo, double hi, double r)\n{\n    \

@@ -34,7 +34,12 @@ pub struct Model {
     /// The traced law and basis.
     pub traced: TracedLaw,
     /// The program the emitters print: the traced law rewritten by `passes`.
+    /// Its inputs are the state, then (with a run-time tuning) the values
+    /// `derive` computes from the tuning.
     pub law: Program,
+    /// With a run-time tuning: the flat gains → the derived values `law`
+    /// reads (see [`opt::Optimised::derive`]).
+    pub derive: Option<Program>,
     /// The rewrites applied to the traced law ([`opt::Passes::ALL`] by default).
     pub passes: opt::Passes,
     /// The most instructions one function of the printed law holds (see
@@ -149,9 +154,11 @@ impl Model {
         let traced = trace_law_with(design, &basis, tuning).map_err(GenError::Trace)?;
         let n = design.n();
         let dim = design.dim_theta();
+        let printed = optimise(&traced, opt::Passes::ALL);
         Ok(Self {
             name: name.to_string(),
-            law: opt::optimise(&traced.law, opt::Passes::ALL),
+            law: printed.law,
+            derive: printed.derive,
             passes: opt::Passes::ALL,
             part_size: DEFAULT_PART_SIZE,
             traced,
@@ -177,6 +184,13 @@ impl Model {
     }
 }
 
+/// `traced`'s law rewritten by `passes` (its run-time tuning, if any, starts
+/// after the state inputs).
+fn optimise(traced: &TracedLaw, passes: opt::Passes) -> opt::Optimised {
+    let first_tuning = traced.gains.map(|_| traced.layout.in_len());
+    opt::optimise(&traced.law, passes, first_tuning)
+}
+
 /// The default [`Model::part_size`]: laws up to this many instructions (the
 /// motor, ρ = 3 designs) are one function; deeper ones are cut into functions
 /// of this size, which gcc and rustc optimise in bounded time.
@@ -186,9 +200,18 @@ impl Model {
     /// The same model with the traced law rewritten by `passes` instead
     /// ([`opt::Passes::NONE`]: printed as traced).
     pub fn with_passes(mut self, passes: opt::Passes) -> Self {
-        self.law = opt::optimise(&self.traced.law, passes);
+        let printed = optimise(&self.traced, passes);
+        self.law = printed.law;
+        self.derive = printed.derive;
         self.passes = passes;
         self
+    }
+
+    /// The derived values of the design's own tuning ([`Model::gains`]), when
+    /// the law reads a run-time tuning (computed with the runtime's `libm`,
+    /// as the generated code computes them).
+    pub fn spec_derived(&self) -> Option<Vec<f64>> {
+        self.derive.as_ref().map(|d| d.eval(&self.gains))
     }
 
     /// The same model with its law printed in functions of at most

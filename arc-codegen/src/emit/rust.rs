@@ -51,7 +51,7 @@ fn law(model: &Model, sp: &Spelling<'_>, runtime: bool) -> (String, String) {
         );
     }
     let (gains_param, gains_arg) = if runtime {
-        ("gains: &[f64; GAINS_LEN], ", "gains, ")
+        ("derived: &[f64; DERIVED_LEN], ", "derived, ")
     } else {
         ("", "")
     };
@@ -76,6 +76,33 @@ fn law(model: &Model, sp: &Spelling<'_>, runtime: bool) -> (String, String) {
         body += &format!("law_part_{k}(inp, {gains_arg}&mut w, out, q);\n");
     }
     (body, parts)
+}
+
+/// With a run-time tuning: `DERIVED_LEN`, the spec's derived values and
+/// `derive`, the part of the law that depends on the tuning alone (run when
+/// the tuning is set, not at every sample).
+fn derive_items(model: &Model) -> String {
+    let Some(derive) = &model.derive else {
+        return String::new();
+    };
+    let plan = super::plan::plan(derive, usize::MAX, true);
+    let input = |k: usize| format!("gains[{k}]");
+    let output = |j: usize| format!("d[{j}]");
+    let text = statements::part(derive, &plan, 0, &spelling(&input, &output), "");
+    format!(
+        "\n/// Number of values [`derive`] computes from the flat gains.\n\
+         const DERIVED_LEN: usize = {len};\n\
+         /// `derive(&SPEC_GAINS)`.\n\
+         const SPEC_DERIVED: [f64; DERIVED_LEN] = {spec};\n\n\
+         /// What the law computes from the tuning alone (products of gains, the\n\
+         /// robust terms' constants …), computed once per tuning.\n\
+         fn derive(gains: &[f64; GAINS_LEN]) -> [f64; DERIVED_LEN] {{\n\
+         let mut d = [0.0f64; DERIVED_LEN];\n{regs}{body}d\n}}\n",
+        len = derive.outputs.len(),
+        spec = list(&model.spec_derived().unwrap_or_default()),
+        regs = registers(plan.parts[0].regs),
+        body = text.text,
+    )
 }
 
 fn list(values: &[f64]) -> String {
@@ -108,7 +135,7 @@ pub fn items(model: &Model) -> String {
         if k < in_len {
             format!("inp[{k}]")
         } else {
-            format!("gains[{}]", k - in_len)
+            format!("derived[{}]", k - in_len)
         }
     };
     let law_output = |j: usize| {
@@ -542,11 +569,13 @@ impl Tuning {{
             tmax = per_param(&|j| gl.theta_max(j)),
             tinit = list(&model.theta_init),
         );
+        let items = items + &derive_items(model);
         let ctl_methods = r#"
     /// Filters at zero, θ̂ at `tuning.theta_init`, after checking `tuning`.
     pub fn with_tuning(tuning: &Tuning) -> Result<Self, TuningError> {
         tuning.check()?;
-        Ok(Self { eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: tuning.theta_init, t_last: f64::NEG_INFINITY, gains: tuning.flat() })
+        let gains = tuning.flat();
+        Ok(Self { eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: tuning.theta_init, t_last: f64::NEG_INFINITY, gains, derived: derive(&gains) })
     }
 
     /// Change the tuning between samples (filters and θ̂ kept). Refused, with
@@ -560,6 +589,7 @@ impl Tuning {{
             }
         }
         self.gains = tuning.flat();
+        self.derived = derive(&self.gains);
         Ok(())
     }
 
@@ -573,10 +603,11 @@ impl Tuning {{
             runtime,
             items,
             ctl_fields: "
-    gains: [f64; GAINS_LEN],",
-            ctl_init: ", gains: SPEC_GAINS",
+    gains: [f64; GAINS_LEN],
+    derived: [f64; DERIVED_LEN],",
+            ctl_init: ", gains: SPEC_GAINS, derived: SPEC_DERIVED",
             ctl_methods,
-            eval_call: "eval_with_q(&self.gains, &self.input(t, y, yr), &mut out, &mut q);",
+            eval_call: "eval_derived_q(&self.gains, &self.derived, &self.input(t, y, yr), &mut out, &mut q);",
             lo_j: "self.gains[THETA_MIN_AT + j]",
             hi_j: "self.gains[THETA_MAX_AT + j]",
         }
@@ -607,16 +638,17 @@ fn eval_q(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
             r#"
 /// The algebraic law at one instant with the spec's tuning (no state is advanced).
 pub fn eval(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
-    eval_with(&SPEC_GAINS, inp, out)
+    eval_derived_q(&SPEC_GAINS, &SPEC_DERIVED, inp, out, &mut [0.0; P])
 }}
 
 /// The algebraic law at one instant with the flat `gains` of [`Tuning::flat`].
 pub fn eval_with(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
-    eval_with_q(gains, inp, out, &mut [0.0; P])
+    eval_derived_q(gains, &derive(gains), inp, out, &mut [0.0; P])
 }}
 
-/// [`eval_with`], also writing `q(y, t)` (computed by the law anyway) into `q`.
-fn eval_with_q(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
+/// The law with the flat `gains` and the values `derive(gains)`, also
+/// writing `q(y, t)` (computed by the law anyway) into `q`.
+fn eval_derived_q(gains: &[f64; GAINS_LEN], derived: &[f64; DERIVED_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
     {law}
     for j in 0..DIM_THETA {{
         out[{td} + j] = project(inp[{th} + j], gains[THETA_MIN_AT + j], gains[THETA_MAX_AT + j], KNOWN[j], gains[GAMMA_AT + j] * out[{tau} + j]);

@@ -44,7 +44,7 @@ use crate::graph::{Binary, Instr, Operand, Program, Unary};
 /// Most atoms a pending monomial holds; a longer product is materialised.
 const MAX_DEGREE: usize = 12;
 
-/// `c · Π f` (the atoms sorted by [`order`], repeats allowed; none: the constant `c`).
+/// `c · Π f` (the atoms sorted by [`rank`], repeats allowed; none: the constant `c`).
 #[derive(Clone, Debug, PartialEq)]
 struct Mono {
     c: f64,
@@ -61,12 +61,19 @@ fn usable(s: f64) -> bool {
     s.is_finite() && (LO..=HI).contains(&s.abs())
 }
 
-/// A total order of atoms: inputs first, then temporaries in creation order.
-fn order(o: &Operand) -> (u8, usize) {
+/// A total order of atoms: what depends on the tuning only first (so that a
+/// monomial's tuning factors form a prefix of its product, which
+/// hoisting then takes out of the law), then the other inputs, then the
+/// temporaries in creation order.
+type Rank = (u8, u8, usize);
+
+fn rank(b: &Builder, o: &Operand) -> Rank {
     match *o {
-        Operand::Input(k) => (0, k),
-        Operand::Temp(k) => (1, k),
-        Operand::Const(_) => (2, 0),
+        Operand::Input(k) if b.tuning_only(*o) => (0, 0, k),
+        Operand::Temp(k) if b.tuning_only(*o) => (0, 1, k),
+        Operand::Input(k) => (1, 0, k),
+        Operand::Temp(k) => (2, 0, k),
+        Operand::Const(_) => (3, 0, 0),
     }
 }
 
@@ -102,7 +109,7 @@ struct Rewriter {
 }
 
 /// Rewrite `program` through the factored normal form (see the module docs).
-pub(crate) fn factor(program: &Program) -> Program {
+pub(crate) fn factor(program: &Program, first_tuning: usize) -> Program {
     let n = program.instrs.len();
     let mut uses = vec![0usize; n];
     let mut count = |o: Operand| {
@@ -123,7 +130,7 @@ pub(crate) fn factor(program: &Program) -> Program {
         count(o);
     }
     let mut rw = Rewriter {
-        b: Builder::new(),
+        b: Builder::new(first_tuning),
         twice: vec![false; n],
         uses,
     };
@@ -226,7 +233,7 @@ impl Rewriter {
         }
         let mut f = mx.f;
         f.extend(my.f);
-        f.sort_by_key(order);
+        f.sort_by_key(|o| rank(&self.b, o));
         vec![Mono { c, f }]
     }
 
@@ -283,10 +290,10 @@ impl Rewriter {
         }
         let mut common = p[0].f.clone();
         for m in &p[1..] {
-            common = intersect(&common, &m.f);
+            common = intersect(&self.b, &common, &m.f);
         }
         for m in &mut p {
-            m.f = difference(&m.f, &common);
+            m.f = difference(&self.b, &m.f, &common);
         }
         let (s, r) = self.materialise(p);
         match r {
@@ -296,7 +303,7 @@ impl Rewriter {
             },
             r => {
                 common.push(r);
-                common.sort_by_key(order);
+                common.sort_by_key(|o| rank(&self.b, o));
                 Mono { c: s, f: common }
             }
         }
@@ -350,11 +357,11 @@ impl Rewriter {
             _ => {}
         }
         // The atom dividing the most monomials (two at least) factors out.
-        let mut counts: HashMap<(u8, usize), (usize, Operand)> = HashMap::new();
+        let mut counts: HashMap<Rank, (usize, Operand)> = HashMap::new();
         for m in &p {
-            let mut seen: Vec<(u8, usize)> = Vec::new();
+            let mut seen: Vec<Rank> = Vec::new();
             for a in &m.f {
-                let k = order(a);
+                let k = rank(&self.b, a);
                 if !seen.contains(&k) {
                     seen.push(k);
                     counts.entry(k).or_insert((0, *a)).0 += 1;
@@ -368,11 +375,11 @@ impl Rewriter {
         if let Some((key, (_, a))) = best {
             let (with, mut rest): (Poly, Poly) = p
                 .into_iter()
-                .partition(|m| m.f.iter().any(|x| order(x) == key));
+                .partition(|m| m.f.iter().any(|x| rank(&self.b, x) == key));
             let inner: Poly = with
                 .into_iter()
                 .map(|mut m| {
-                    let i = m.f.iter().position(|x| order(x) == key).expect("has it");
+                    let i = m.f.iter().position(|x| rank(&self.b, x) == key).expect("has it");
                     m.f.remove(i);
                     m
                 })
@@ -385,7 +392,7 @@ impl Rewriter {
                 }
                 r => vec![a, r],
             };
-            f.sort_by_key(order);
+            f.sort_by_key(|o| rank(&self.b, o));
             rest.push(Mono { c: s, f });
             return self.materialise(rest);
         }
@@ -439,7 +446,7 @@ impl Rewriter {
             let (mag, mut terms) = std::mem::take(&mut groups[g]);
             // In creation order: equal sets of terms give equal sums, and a
             // subset created first is a shared prefix.
-            terms.sort_by_key(|(_, r)| order(r));
+            terms.sort_by_key(|(_, r)| rank(&self.b, r));
             let mut sub: Option<(bool, Operand)> = None;
             for (pos, r) in terms {
                 signed_add(&mut self.b, &mut sub, pos, r);
@@ -475,10 +482,10 @@ fn signed_add(b: &mut Builder, acc: &mut Option<(bool, Operand)>, pos: bool, r: 
 }
 
 /// The atoms of sorted `a` that are also in sorted `b` (with multiplicity).
-fn intersect(a: &[Operand], b: &[Operand]) -> Vec<Operand> {
+fn intersect(bld: &Builder, a: &[Operand], b: &[Operand]) -> Vec<Operand> {
     let (mut i, mut j, mut out) = (0, 0, Vec::new());
     while i < a.len() && j < b.len() {
-        match order(&a[i]).cmp(&order(&b[j])) {
+        match rank(bld, &a[i]).cmp(&rank(bld, &b[j])) {
             std::cmp::Ordering::Less => i += 1,
             std::cmp::Ordering::Greater => j += 1,
             std::cmp::Ordering::Equal => {
@@ -492,10 +499,10 @@ fn intersect(a: &[Operand], b: &[Operand]) -> Vec<Operand> {
 }
 
 /// Sorted `a` without one occurrence of each atom of sorted `b` (a sub-multiset).
-fn difference(a: &[Operand], b: &[Operand]) -> Vec<Operand> {
+fn difference(bld: &Builder, a: &[Operand], b: &[Operand]) -> Vec<Operand> {
     let (mut j, mut out) = (0, Vec::new());
     for x in a {
-        if j < b.len() && order(x) == order(&b[j]) {
+        if j < b.len() && rank(bld, x) == rank(bld, &b[j]) {
             j += 1;
         } else {
             out.push(*x);

@@ -33,23 +33,47 @@ enum InstrKey {
 }
 
 /// A program under construction.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(crate) struct Builder {
     instrs: Vec<Instr>,
     index: HashMap<InstrKey, usize>,
+    /// Inputs from this slot on are the tuning (gains and bounds read at run time).
+    first_tuning: usize,
+    /// Whether each temporary depends on the tuning and constants only.
+    tuning_only: Vec<bool>,
 }
 
 impl Builder {
-    /// An empty program.
-    pub(crate) fn new() -> Self {
-        Self::default()
+    /// An empty program whose inputs from slot `first_tuning` on are the
+    /// tuning (`usize::MAX`: none).
+    pub(crate) fn new(first_tuning: usize) -> Self {
+        Self {
+            instrs: Vec::new(),
+            index: HashMap::new(),
+            first_tuning,
+            tuning_only: Vec::new(),
+        }
+    }
+
+    /// Whether `o` depends on the tuning and constants only.
+    pub(crate) fn tuning_only(&self, o: Operand) -> bool {
+        match o {
+            Operand::Const(_) => true,
+            Operand::Input(k) => k >= self.first_tuning,
+            Operand::Temp(t) => self.tuning_only[t],
+        }
     }
 
     fn push(&mut self, k: InstrKey, ins: Instr) -> Operand {
         if let Some(&t) = self.index.get(&k) {
             return Operand::Temp(t);
         }
+        let pure = match ins {
+            Instr::Unary(_, a) => self.tuning_only(a),
+            Instr::Binary(_, a, b) => self.tuning_only(a) && self.tuning_only(b),
+        };
         self.instrs.push(ins);
+        self.tuning_only.push(pure);
         let t = self.instrs.len() - 1;
         self.index.insert(k, t);
         Operand::Temp(t)

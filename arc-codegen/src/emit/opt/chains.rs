@@ -66,7 +66,6 @@ enum Pair {
 
 /// One chain: its root instruction and its signed terms (`true`: added).
 struct Chain {
-    root: usize,
     kind: Kind,
     terms: Vec<(bool, Term)>,
 }
@@ -165,7 +164,7 @@ pub(crate) fn share_pairs(program: &Program) -> Program {
         flatten(program, &absorbed, k, true, &mut terms);
         chain_of[k] = chains.len();
         chains.push(Chain {
-            root: k,
+
             kind: kd,
             terms,
         });
@@ -226,7 +225,7 @@ pub(crate) fn share_pairs(program: &Program) -> Program {
     }
 
     // Emission, in program order.
-    let mut b = Builder::new();
+    let mut b = Builder::new(usize::MAX);
     let mut map: Vec<Operand> = vec![Operand::Const(0.0); n];
     let mut made: Vec<Option<Operand>> = vec![None; virtuals.len()];
     for (k, ins) in program.instrs.iter().enumerate() {

@@ -67,7 +67,7 @@ pub(crate) fn share_harmonics(program: &Program) -> Program {
     if groups.is_empty() {
         return program.clone();
     }
-    let mut b = Builder::new();
+    let mut b = Builder::new(usize::MAX);
     let mut map: Vec<Operand> = Vec::with_capacity(program.instrs.len());
     // Per group: [cos kx, sin kx] for k = 0..=max_k, once built.
     let mut built: Vec<Option<Vec<[Operand; 2]>>> = groups.iter().map(|_| None).collect();

@@ -7,13 +7,16 @@
 //! | [`Passes::factor`] | sums of products, factored: constant factors (`−x`, `c·x`, `x + x`, `x/c`) become coefficients, common factors come out of sums (`ℓ·(1 − c·z·a)` for every lane of a derivative), like terms combine, squares of products expand | `algebra.rs` |
 //! | [`Passes::harmonics`] | `sin`/`cos` of integer multiples of one angle from one `sincos` and Chebyshev's recurrence | `harmonics.rs` |
 //! | [`Passes::reciprocals`] | one `1/d` for repeated divisions by the same `d` | `reciprocal.rs` |
+//! | [`Passes::hoist`] | with a run-time tuning: what the law computes from the tuning alone, split into a program run once per tuning (exact) | `hoist.rs` |
 //! | [`Passes::pairs`] | the pair of terms (factors) common to the most sums (products) computed once, greedily | `chains.rs` |
 //!
 //! [`optimise`] runs them in that order, and `factor` once more after
 //! `harmonics` and `reciprocals` (the recurrence's `2 cos x` and the
-//! reciprocals' products are new factors).
+//! reciprocals' products are new factors). With a run-time tuning, the
+//! factoring puts the tuning's factors first in every product, so that
+//! hoisting takes them out of the law.
 //!
-//! **Rounding.** Every pass changes the rounding: it reassociates sums and
+//! **Rounding.** Every pass but `hoist` changes the rounding: it reassociates sums and
 //! products, distributes products over sums, multiplies by `1/c` and `1/d`
 //! instead of dividing, and replaces `sin`/`cos` of a multiple by a
 //! recurrence. Each rewritten operation carries a few ulps of error relative
@@ -31,21 +34,27 @@ mod algebra;
 mod build;
 mod chains;
 mod harmonics;
+mod hoist;
 mod reciprocal;
+#[cfg(test)]
+mod tests;
 
 use crate::graph::Program;
 
 /// Which rewrites [`optimise`] applies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Passes {
-    /// Rewrite through factored sums of products ([`algebra`]).
+    /// Rewrite through factored sums of products.
     pub factor: bool,
-    /// Share one `sincos` among the harmonics of an angle ([`harmonics`]).
+    /// Share one `sincos` among the harmonics of an angle.
     pub harmonics: bool,
-    /// One reciprocal for repeated divisions ([`reciprocal`]).
+    /// One reciprocal for repeated divisions.
     pub reciprocals: bool,
-    /// Shared pairs in sums and products ([`chains`]).
+    /// Shared pairs in sums and products.
     pub pairs: bool,
+    /// With a run-time tuning: what the law computes from the tuning alone
+    /// computed once per tuning, out of the law.
+    pub hoist: bool,
 }
 
 impl Passes {
@@ -55,6 +64,7 @@ impl Passes {
         harmonics: true,
         reciprocals: true,
         pairs: true,
+        hoist: true,
     };
     /// None: the traced program as it is.
     pub const NONE: Passes = Passes {
@@ -62,6 +72,7 @@ impl Passes {
         harmonics: false,
         reciprocals: false,
         pairs: false,
+        hoist: false,
     };
 }
 
@@ -71,13 +82,28 @@ impl Default for Passes {
     }
 }
 
-/// `program` rewritten by `passes`, in the order scales, harmonics,
-/// reciprocals, then scales once more (the recurrence's `2 cos x` and the
-/// reciprocals' products are new factors to fold).
-pub fn optimise(program: &Program, passes: Passes) -> Program {
+/// The law as the emitters print it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimised {
+    /// The law. Its inputs are the state, then — when the traced law reads
+    /// its tuning at run time — the derived values of [`Optimised::derive`].
+    pub law: Program,
+    /// With the tuning read at run time: the tuning's flat gains → the
+    /// derived values the law reads (what the law computes from the tuning
+    /// alone, hoisted out of it when [`Passes::hoist`] is on; the gains
+    /// themselves otherwise).
+    pub derive: Option<Program>,
+}
+
+/// `program` rewritten by `passes`: factor, harmonics, reciprocals, factor
+/// once more (the recurrence's `2 cos x` and the reciprocals' products are new
+/// factors), hoist (with `first_tuning`, the input slot where a run-time
+/// tuning starts), pairs.
+pub fn optimise(program: &Program, passes: Passes, first_tuning: Option<usize>) -> Optimised {
+    let tuning = first_tuning.unwrap_or(usize::MAX);
     let mut p = program.clone();
     if passes.factor {
-        p = algebra::factor(&p);
+        p = algebra::factor(&p, tuning);
     }
     if passes.harmonics {
         p = harmonics::share_harmonics(&p);
@@ -86,10 +112,24 @@ pub fn optimise(program: &Program, passes: Passes) -> Program {
         p = reciprocal::share_reciprocals(&p);
     }
     if passes.factor && (passes.harmonics || passes.reciprocals) {
-        p = algebra::factor(&p);
+        p = algebra::factor(&p, tuning);
     }
+    let derive = first_tuning.map(|first| {
+        if passes.hoist {
+            let (derive, law) = hoist::hoist(&p, first);
+            p = law;
+            derive
+        } else {
+            let n = p.inputs - first;
+            Program {
+                inputs: n,
+                instrs: Vec::new(),
+                outputs: (0..n).map(crate::graph::Operand::Input).collect(),
+            }
+        }
+    });
     if passes.pairs {
         p = chains::share_pairs(&p);
     }
-    p
+    Optimised { law: p, derive }
 }

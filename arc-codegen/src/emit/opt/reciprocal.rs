@@ -34,7 +34,7 @@ pub(crate) fn share_reciprocals(program: &Program) -> Program {
     if count.values().all(|&c| c < 2) {
         return program.clone();
     }
-    let mut b = Builder::new();
+    let mut b = Builder::new(usize::MAX);
     let mut map: Vec<Operand> = Vec::with_capacity(program.instrs.len());
     for ins in &program.instrs {
         let o = match *ins {
