@@ -29,7 +29,7 @@
 //!
 //! Run: `cargo bench --bench motor`. After the group a table prints the
 //! medians and the ratios the benchmark issue sets targets for (specialised ≤
-//! 1.3× closed form, runtime ≤ 4× specialised, C ≤ 1.2× specialised).
+//! 1.2× closed form for the law and 1.3× for the step, runtime ≤ 4× specialised, C ≤ 1.2× specialised).
 #![allow(missing_docs)]
 
 use std::hint::black_box;
@@ -443,7 +443,7 @@ fn motor(c: &mut Criterion) {
         "motor",
         &ROWS,
         &[
-            ("specialised/law", "closed_form/law", Some(1.3)),
+            ("specialised/law", "closed_form/law", Some(1.2)),
             ("specialised/step", "closed_form/step", Some(1.3)),
             ("runtime/law", "specialised/law", Some(4.0)),
             ("runtime/step", "specialised/step", Some(4.0)),

@@ -1,14 +1,24 @@
 //! Emitters: the traced law plus the sampled loop as Rust or C99 source.
 //!
-//! Both targets print the same [`Program`] — one
-//! `const` per live node, in schedule order — and the same sampled loop as
-//! [`arc_core::Controller::step`], with its constants baked in at generation:
-//! the exact ZOH matrices Φ, Γ_en, Γ_d for the chosen sample time, the bounds
-//! θ_min, θ_max, Γ, θ_init and the actuator limit. Per sample (DESIGN.md §4):
-//! `eval` at `(t, y, filters, θ̂, y_r…)`; reject non-finite inputs or outputs
-//! with the state untouched; saturate; `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`; advance
-//! η (input y), λ (the applied u), ψ_j (input q_j(y, t)) — every sum in the
-//! runtime's order, so the generated loop follows the runtime sample by sample.
+//! Both targets print the same [`Program`] — the traced law rewritten by the
+//! passes of [`opt`] (factored sums of products, shared harmonics, one
+//! reciprocal per divisor, shared pairs; with a run-time tuning, the work on
+//! the tuning alone hoisted into a `derive` step) — and the same sampled loop
+//! as [`arc_core::Controller::step`], with its constants baked in at
+//! generation: the exact ZOH matrices Φ, Γ_en, Γ_d for the chosen sample time,
+//! the bounds θ_min, θ_max, Γ, θ_init and the actuator limit. Per sample
+//! (`docs/design/sampled-loop.md`): `eval` at `(t, y, filters, θ̂, y_r…)`;
+//! reject non-finite inputs or outputs with the state untouched; saturate;
+//! `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`; advance η (input y), λ (the applied u), ψ_j
+//! (input q_j(y, t)) — every sum in the runtime's order, so the generated loop
+//! follows the runtime sample by sample (the law to 10⁻¹² relative: the
+//! rewrites change its rounding, see [`opt`]).
+//!
+//! **Shape of the code.** The law's statements assign registers — local
+//! variables reused once their value is dead — and, past
+//! [`DEFAULT_PART_SIZE`] instructions, are cut into functions that share a
+//! work array (see `plan.rs`): no compiler ever sees one function of ten
+//! thousand statements, so deep designs compile in seconds.
 
 pub mod c;
 mod literal;
