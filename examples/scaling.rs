@@ -118,7 +118,11 @@ fn timed(cmd: &mut Command) -> Result<f64, String> {
     let (cpu0, t0) = (children_cpu(), Instant::now());
     let out = cmd.output().map_err(|e| format!("cannot run: {e}"))?;
     if !out.status.success() {
-        return Err(String::from_utf8_lossy(&out.stderr).lines().take(3).collect::<Vec<_>>().join(" / "));
+        return Err(String::from_utf8_lossy(&out.stderr)
+            .lines()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" / "));
     }
     Ok(match (cpu0, children_cpu()) {
         (Some(a), Some(b)) => b - a,
@@ -128,7 +132,11 @@ fn timed(cmd: &mut Command) -> Result<f64, String> {
 
 /// The `libm` rlib next to this binary (`target/<profile>/deps`), for rustc.
 fn libm_rlib() -> Option<PathBuf> {
-    let deps = std::env::current_exe().ok()?.parent()?.parent()?.join("deps");
+    let deps = std::env::current_exe()
+        .ok()?
+        .parent()?
+        .parent()?
+        .join("deps");
     std::fs::read_dir(&deps)
         .ok()?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -152,7 +160,15 @@ fn c_column(dir: &Path, name: &str, src: &c::CSource, reps: usize) -> (String, S
     let compiled = timed(
         Command::new("cc")
             .current_dir(dir)
-            .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-c"])
+            .args([
+                "-std=c99",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-pedantic",
+                "-O2",
+                "-c",
+            ])
             .arg(format!("{name}.c")),
     );
     let gcc = match &compiled {
@@ -173,7 +189,11 @@ fn c_column(dir: &Path, name: &str, src: &c::CSource, reps: usize) -> (String, S
     );
     let ns = linked
         .ok()
-        .and_then(|_| Command::new(dir.join(format!("{name}_timer"))).output().ok())
+        .and_then(|_| {
+            Command::new(dir.join(format!("{name}_timer")))
+                .output()
+                .ok()
+        })
         .and_then(|o| {
             String::from_utf8_lossy(&o.stdout)
                 .split_whitespace()
@@ -253,10 +273,17 @@ fn main() {
         };
         let s = model.traced.stats;
         let plan = (
-            src.source.matches("static ARC_NOINLINE void").count().max(1),
+            src.source
+                .matches("static ARC_NOINLINE void")
+                .count()
+                .max(1),
             src.source
                 .lines()
-                .find_map(|l| l.trim().strip_prefix("double w[").and_then(|r| r.strip_suffix("];")))
+                .find_map(|l| {
+                    l.trim()
+                        .strip_prefix("double w[")
+                        .and_then(|r| r.strip_suffix("];"))
+                })
                 .unwrap_or("0")
                 .to_string(),
         );

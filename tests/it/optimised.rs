@@ -66,8 +66,8 @@ fn printed_motor_law_equals_the_hand_derived_closed_form() {
     // Every output of the law (u, z, α, τ; θ̂' is the projection, printed
     // apart) on the closed form's realistic states.
     let spec = motor_spec();
-    let model = Model::new("motor", &spec.design, &spec.basis, 4e-4, Some(10.0), "test")
-        .expect("model");
+    let model =
+        Model::new("motor", &spec.design, &spec.basis, 4e-4, Some(10.0), "test").expect("model");
     let consts = MotorConstants::new(&MotorGains::practical());
     for seed in 1..=64 {
         let s = random_motor_state(seed);
@@ -110,10 +110,22 @@ fn deep_laws_are_printed_in_parts() {
     // ρ = 4: several functions sharing a work array (the agreement tests run
     // this code: `generated_c.rs` compiles it with -pedantic, and
     // `generated_rust.rs`'s rho4 module is the same emitter's).
-    let model = Model::new("rho4", &small_design(4, 0, 0, true), &TimeBasis, 1e-3, None, "t")
-        .expect("model");
+    let model = Model::new(
+        "rho4",
+        &small_design(4, 0, 0, true),
+        &TimeBasis,
+        1e-3,
+        None,
+        "t",
+    )
+    .expect("model");
     let src = c::emit(&model);
-    assert!(src.source.matches("static ARC_NOINLINE void arc_law_").count() >= 2);
+    assert!(
+        src.source
+            .matches("static ARC_NOINLINE void arc_law_")
+            .count()
+            >= 2
+    );
     let items = rust::items(&model);
     assert!(items.contains("fn law_part_1(") && items.contains("const WORK_LEN: usize"));
     // Registers are reused: far fewer declared than instructions printed.

@@ -68,15 +68,9 @@ fn unused(params: &[&str], text: &PartText, indent: &str) -> String {
 /// α, τ into `out`, q into `q`) and then θ̂' = Proj(Γτ); a law of several parts
 /// (see [`super::plan`]) calls one `ARC_NOINLINE` function per part, which share
 /// the work array `w`.
-fn law(
-    program: &Program,
-    plan: &Plan,
-    sp: &Spelling<'_>,
-    projection: &str,
-) -> String {
-    let mut c = String::from(
-        "/* The law, and q(y, t) (computed by it anyway: the step's psi input). */\n",
-    );
+fn law(program: &Program, plan: &Plan, sp: &Spelling<'_>, projection: &str) -> String {
+    let mut c =
+        String::from("/* The law, and q(y, t) (computed by it anyway: the step's psi input). */\n");
     if plan.parts.len() == 1 {
         let text = statements::part(program, plan, 0, sp, "    ");
         let _ = write!(

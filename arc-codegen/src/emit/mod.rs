@@ -31,10 +31,9 @@ use arc_core::filter::Zoh;
 use arc_core::theta::ParamKind;
 use arc_core::{Basis, Design};
 
-
 use crate::graph::trace::{trace_law_with, GainLayout, TracedLaw, TuningInputs};
-use crate::graph::ProgramBasis;
 use crate::graph::Program;
+use crate::graph::ProgramBasis;
 
 /// Everything an emitter prints: the traced law and the loop's constants.
 #[derive(Clone, Debug)]

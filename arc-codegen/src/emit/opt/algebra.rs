@@ -379,7 +379,10 @@ impl Rewriter {
             let inner: Poly = with
                 .into_iter()
                 .map(|mut m| {
-                    let i = m.f.iter().position(|x| rank(&self.b, x) == key).expect("has it");
+                    let i =
+                        m.f.iter()
+                            .position(|x| rank(&self.b, x) == key)
+                            .expect("has it");
                     m.f.remove(i);
                     m
                 })

@@ -119,7 +119,10 @@ impl Builder {
             _ => {}
         }
         let (a, b) = ordered(op, a, b);
-        self.push(InstrKey::Binary(op, key(a), key(b)), Instr::Binary(op, a, b))
+        self.push(
+            InstrKey::Binary(op, key(a), key(b)),
+            Instr::Binary(op, a, b),
+        )
     }
 
     /// Instruction `ins` of another program whose temporaries this builder

@@ -163,11 +163,7 @@ pub(crate) fn share_pairs(program: &Program) -> Program {
         let mut terms = Vec::new();
         flatten(program, &absorbed, k, true, &mut terms);
         chain_of[k] = chains.len();
-        chains.push(Chain {
-
-            kind: kd,
-            terms,
-        });
+        chains.push(Chain { kind: kd, terms });
     }
 
     // Greedy extraction.
@@ -260,7 +256,13 @@ pub(crate) fn share_pairs(program: &Program) -> Program {
 }
 
 /// The terms of the chain rooted at `k` (added when `sign`).
-fn flatten(program: &Program, absorbed: &[bool], k: usize, sign: bool, out: &mut Vec<(bool, Term)>) {
+fn flatten(
+    program: &Program,
+    absorbed: &[bool],
+    k: usize,
+    sign: bool,
+    out: &mut Vec<(bool, Term)>,
+) {
     let Instr::Binary(op, a, b) = program.instrs[k] else {
         unreachable!("chains hold binary instructions")
     };

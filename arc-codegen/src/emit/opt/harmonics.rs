@@ -121,8 +121,7 @@ fn multiples(b: &mut Builder, s0: f64, r: Operand, max_k: usize) -> Vec<[Operand
 fn find(program: &Program) -> (Vec<Option<Member>>, Vec<Group>) {
     let n = program.instrs.len();
     // Trigonometric instructions by base: (index, |s|, sign of s, is_sin).
-    let mut by_base: HashMap<(u8, usize), Vec<(usize, f64, f64, bool, Operand)>> =
-        HashMap::new();
+    let mut by_base: HashMap<(u8, usize), Vec<(usize, f64, f64, bool, Operand)>> = HashMap::new();
     for (k, ins) in program.instrs.iter().enumerate() {
         let Instr::Unary(op @ (Unary::Sin | Unary::Cos), a) = *ins else {
             continue;

@@ -60,7 +60,11 @@ fn a_common_factor_of_every_lane_is_computed_once() {
         .collect();
     let p = g.schedule(8, &lanes).expect("schedule");
     let o = optimise(&p, Passes::ALL, None).law;
-    assert_eq!(count(&o, is_binary(Binary::Div)), 1, "one reciprocal: {o:?}");
+    assert_eq!(
+        count(&o, is_binary(Binary::Div)),
+        1,
+        "one reciprocal: {o:?}"
+    );
     assert!(
         count(&o, is_binary(Binary::Mul)) <= 6 + 4,
         "{} products for 6 lanes: {o:?}",
@@ -73,7 +77,11 @@ fn a_common_factor_of_every_lane_is_computed_once() {
         // Directly: ℓ_r (1 − 7.3 z a).
         let (bb, zz) = (input[6], input[7]);
         let direct = input[r] / bb * (1.0 - 7.3 * zz * (input[0] + input[1]) / bb);
-        assert!(rel(got[r], direct) <= 1e-14, "lane {r}: {} vs {direct}", got[r]);
+        assert!(
+            rel(got[r], direct) <= 1e-14,
+            "lane {r}: {} vs {direct}",
+            got[r]
+        );
         assert!(rel(got[r], want[r]) <= 1e-14);
     }
 }
@@ -116,11 +124,7 @@ fn harmonics_of_one_angle_take_one_sincos() {
         angle(-4.0).cos(),
     ];
     let p = g.schedule(1, &outs).expect("schedule");
-    let trig = |p: &Program| {
-        count(p, |i| {
-            matches!(i, Instr::Unary(Unary::Sin | Unary::Cos, _))
-        })
-    };
+    let trig = |p: &Program| count(p, |i| matches!(i, Instr::Unary(Unary::Sin | Unary::Cos, _)));
     assert_eq!(trig(&p), 7);
     let o = optimise(&p, Passes::ALL, None).law;
     assert_eq!(trig(&o), 2, "{o:?}");
@@ -183,7 +187,10 @@ fn no_coefficient_overflows_where_the_traced_program_does_not() {
     let e = x.scale(1e200).scale(1e200) / Sym::from_f64(1e300);
     let p = g.schedule(1, &[e]).expect("schedule");
     let (want, got) = both(&p, &[1e-250]);
-    assert!(got[0].is_finite() && rel(got[0], want[0]) <= 1e-15, "{got:?} vs {want:?}");
+    assert!(
+        got[0].is_finite() && rel(got[0], want[0]) <= 1e-15,
+        "{got:?} vs {want:?}"
+    );
 }
 
 #[test]
