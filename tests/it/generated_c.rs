@@ -185,9 +185,20 @@ fn c_eval_equals_runtime<B: Basis>(
     basis: &B,
     seed: u64,
 ) -> ProjectionCounts {
-    let mut seen = ProjectionCounts::default();
     let model = Model::new(name, design, basis, 1e-3, None, "test").expect("model");
-    let Some(exe) = build(&model) else {
+    c_model_equals_runtime(&model, design, basis, seed)
+}
+
+/// [`c_eval_equals_runtime`] for a model already built (any part size).
+fn c_model_equals_runtime<B: Basis>(
+    model: &Model,
+    design: &Design,
+    basis: &B,
+    seed: u64,
+) -> ProjectionCounts {
+    let mut seen = ProjectionCounts::default();
+    let name = &model.name;
+    let Some(exe) = build(model) else {
         return seen;
     };
     let mut rng = Rng(seed);
@@ -236,6 +247,23 @@ fn c_eval_equals_the_runtime_law() {
             "{seen:?}"
         );
     }
+}
+
+#[test]
+fn c_law_in_many_parts_equals_the_runtime_law() {
+    // The ρ = 4 law cut into functions of at most 150 instructions: values
+    // cross them in the shared work array, registers and slots reused by
+    // liveness; compiled with -Wall -Wextra -Werror -pedantic (see `build`).
+    let design = small_design(4, 0, 0, true);
+    let model = Model::new("rho4_parts", &design, &TimeBasis, 1e-3, None, "test")
+        .expect("model")
+        .with_part_size(150);
+    let parts = c::emit(&model)
+        .source
+        .matches("static ARC_NOINLINE void arc_law_")
+        .count();
+    assert!(parts > 10, "{parts} parts");
+    c_model_equals_runtime(&model, &design, &TimeBasis, 25);
 }
 
 #[test]

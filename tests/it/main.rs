@@ -15,6 +15,7 @@ mod motor_closed_form;
 mod motor_closed_form_checks;
 mod motor_law;
 mod nonfinite_basis;
+mod optimised;
 mod projection;
 mod reference;
 mod refused_samples;

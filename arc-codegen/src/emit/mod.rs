@@ -1,28 +1,39 @@
 //! Emitters: the traced law plus the sampled loop as Rust or C99 source.
 //!
-//! Both targets print the same [`Program`] — one
-//! `const` per live node, in schedule order — and the same sampled loop as
-//! [`arc_core::Controller::step`], with its constants baked in at generation:
-//! the exact ZOH matrices Φ, Γ_en, Γ_d for the chosen sample time, the bounds
-//! θ_min, θ_max, Γ, θ_init and the actuator limit. Per sample (DESIGN.md §4):
-//! `eval` at `(t, y, filters, θ̂, y_r…)`; reject non-finite inputs or outputs
-//! with the state untouched; saturate; `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`; advance
-//! η (input y), λ (the applied u), ψ_j (input q_j(y, t)) — every sum in the
-//! runtime's order, so the generated loop follows the runtime sample by sample.
+//! Both targets print the same [`Program`] — the traced law rewritten by the
+//! passes of [`opt`] (factored sums of products, shared harmonics, one
+//! reciprocal per divisor, shared pairs; with a run-time tuning, the work on
+//! the tuning alone hoisted into a `derive` step) — and the same sampled loop
+//! as [`arc_core::Controller::step`], with its constants baked in at
+//! generation: the exact ZOH matrices Φ, Γ_en, Γ_d for the chosen sample time,
+//! the bounds θ_min, θ_max, Γ, θ_init and the actuator limit. Per sample
+//! (`docs/design/sampled-loop.md`): `eval` at `(t, y, filters, θ̂, y_r…)`;
+//! reject non-finite inputs or outputs with the state untouched; saturate;
+//! `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`; advance η (input y), λ (the applied u), ψ_j
+//! (input q_j(y, t)) — every sum in the runtime's order, so the generated loop
+//! follows the runtime sample by sample (the law to 10⁻¹² relative: the
+//! rewrites change its rounding, see [`opt`]).
+//!
+//! **Shape of the code.** The law's statements assign registers — local
+//! variables reused once their value is dead — and, past
+//! [`DEFAULT_PART_SIZE`] instructions, are cut into functions that share a
+//! work array (see `plan.rs`): no compiler ever sees one function of ten
+//! thousand statements, so deep designs compile in seconds.
 
 pub mod c;
 mod literal;
+pub mod opt;
+mod plan;
 pub mod rust;
+mod statements;
 
 use arc_core::filter::Zoh;
 use arc_core::theta::ParamKind;
 use arc_core::{Basis, Design};
 
-use std::fmt::Write;
-
 use crate::graph::trace::{trace_law_with, GainLayout, TracedLaw, TuningInputs};
+use crate::graph::Program;
 use crate::graph::ProgramBasis;
-use crate::graph::{Instr, Operand, Program};
 
 /// Everything an emitter prints: the traced law and the loop's constants.
 #[derive(Clone, Debug)]
@@ -31,6 +42,18 @@ pub struct Model {
     pub name: String,
     /// The traced law and basis.
     pub traced: TracedLaw,
+    /// The program the emitters print: the traced law rewritten by `passes`.
+    /// Its inputs are the state, then (with a run-time tuning) the values
+    /// `derive` computes from the tuning.
+    pub law: Program,
+    /// With a run-time tuning: the flat gains → the derived values `law`
+    /// reads (see [`opt::Optimised::derive`]).
+    pub derive: Option<Program>,
+    /// The rewrites applied to the traced law ([`opt::Passes::ALL`] by default).
+    pub passes: opt::Passes,
+    /// The most instructions one function of the printed law holds (see
+    /// [`DEFAULT_PART_SIZE`]).
+    pub part_size: usize,
     /// Sample time T_s (s).
     pub sample_time: f64,
     /// `Φ = e^(A0 T_s)`, row by row.
@@ -305,8 +328,13 @@ impl Model {
         })?;
         let n = design.n();
         let dim = design.dim_theta();
+        let printed = optimise(&traced, opt::Passes::ALL);
         Self {
             name: name.to_string(),
+            law: printed.law,
+            derive: printed.derive,
+            passes: opt::Passes::ALL,
+            part_size: DEFAULT_PART_SIZE,
             traced,
             sample_time,
             phi: (0..n).map(|i| zoh.phi_row(i).to_vec()).collect(),
@@ -394,99 +422,45 @@ fn most_extreme_gain(design: &Design) -> String {
     format!("{} = {:e}", best.0, best.1)
 }
 
-/// How one target language spells the straight-line code of a [`Program`].
-pub(crate) struct Syntax {
-    /// Temporary `k` as an operand (`t12`, `t[12]`).
-    pub temp: fn(usize) -> String,
-    /// The statement assigning `rhs` to temporary `k`, without the newline.
-    pub assign: fn(usize, &str) -> String,
-    /// Prefix of the elementary functions (`""` for C's `<math.h>`, `"::libm::"`).
-    pub function_prefix: &'static str,
-    /// The statement assigning `(sin a, cos a)` to temporaries `(s, c)` in one
-    /// call, `(s, c, a)`, where the target has one (C99 has no `sincos`).
-    pub sincos: Option<fn(usize, usize, &str) -> String>,
+/// `traced`'s law rewritten by `passes` (its run-time tuning, if any, starts
+/// after the state inputs).
+fn optimise(traced: &TracedLaw, passes: opt::Passes) -> opt::Optimised {
+    let first_tuning = traced.gains.map(|_| traced.layout.in_len());
+    opt::optimise(&traced.law, passes, first_tuning)
 }
 
-/// For each instruction, the partner of a `sin a` / `cos a` pair on the same
-/// operand: `Some(j)` on the first of the two (which then computes both) and
-/// `None` elsewhere; the second is marked in `skip`.
-fn sincos_pairs(program: &Program) -> (Vec<Option<usize>>, Vec<bool>) {
-    use crate::graph::Unary;
-    let n = program.instrs.len();
-    let (mut partner, mut skip) = (vec![None; n], vec![false; n]);
-    // Operands are compared by their bits (constants are folded, so `a` is an
-    // input or a temporary in practice).
-    let key = |o: Operand| match o {
-        Operand::Input(k) => (0u8, k as u64),
-        Operand::Const(v) => (1, v.to_bits()),
-        Operand::Temp(k) => (2, k as u64),
-    };
-    let mut first: std::collections::HashMap<((u8, u64), bool), usize> = Default::default();
-    for (k, ins) in program.instrs.iter().enumerate() {
-        let Instr::Unary(op @ (Unary::Sin | Unary::Cos), a) = *ins else {
-            continue;
-        };
-        let is_sin = op == Unary::Sin;
-        match first.remove(&(key(a), !is_sin)) {
-            Some(j) => {
-                partner[j] = Some(k);
-                skip[k] = true;
-            }
-            None => {
-                first.entry((key(a), is_sin)).or_insert(k);
-            }
-        }
-    }
-    (partner, skip)
-}
+/// The default [`Model::part_size`]: laws up to this many instructions (the
+/// motor, ρ = 3 designs) are one function; deeper ones are cut into functions
+/// of this size, which gcc and rustc optimise in bounded time.
+pub const DEFAULT_PART_SIZE: usize = 1000;
 
-/// The statements of `program`: one per instruction, then `output(j) = …`,
-/// each line prefixed by `indent`; input slot `k` is read as `input(k)`,
-/// output `j` written to the place `output(j)`.
-pub(crate) fn print_program(
-    syntax: &Syntax,
-    program: &Program,
-    input: &dyn Fn(usize) -> String,
-    output: &dyn Fn(usize) -> String,
-    indent: &str,
-) -> String {
-    let operand = |o: Operand| match o {
-        Operand::Input(k) => input(k),
-        Operand::Const(v) => literal::number(v),
-        Operand::Temp(k) => (syntax.temp)(k),
-    };
-    let (partner, skip) = match syntax.sincos {
-        Some(_) => sincos_pairs(program),
-        None => (
-            vec![None; program.instrs.len()],
-            vec![false; program.instrs.len()],
-        ),
-    };
-    let mut s = String::new();
-    for (k, ins) in program.instrs.iter().enumerate() {
-        if skip[k] {
-            continue;
-        }
-        if let (Some(j), Some(both), Instr::Unary(op, a)) = (partner[k], syntax.sincos, *ins) {
-            let (sin, cos) = if op == crate::graph::Unary::Sin {
-                (k, j)
-            } else {
-                (j, k)
-            };
-            let _ = writeln!(s, "{indent}{}", both(sin, cos, &operand(a)));
-            continue;
-        }
-        let rhs = match *ins {
-            Instr::Unary(op, a) => match op.function() {
-                Some(f) => format!("{}{f}({})", syntax.function_prefix, operand(a)),
-                None => format!("-{}", operand(a)),
-            },
-            Instr::Binary(op, a, b) => format!("{} {} {}", operand(a), op.symbol(), operand(b)),
-        };
-        let _ = writeln!(s, "{indent}{}", (syntax.assign)(k, &rhs));
+impl Model {
+    /// The same model with the traced law rewritten by `passes` instead
+    /// ([`opt::Passes::NONE`]: printed as traced).
+    pub fn with_passes(mut self, passes: opt::Passes) -> Self {
+        let printed = optimise(&self.traced, passes);
+        self.law = printed.law;
+        self.derive = printed.derive;
+        self.passes = passes;
+        self
     }
-    for (j, &o) in program.outputs.iter().enumerate() {
-        let _ = writeln!(s, "{indent}{} = {};", output(j), operand(o));
+
+    /// The derived values of the design's own tuning ([`Model::gains`]), when
+    /// the law reads a run-time tuning (computed with the runtime's `libm`,
+    /// as the generated code computes them).
+    pub fn spec_derived(&self) -> Option<Vec<f64>> {
+        self.derive.as_ref().map(|d| d.eval(&self.gains))
     }
-    s
+
+    /// The same model with its law printed in functions of at most
+    /// `part_size` instructions (≥ 1; see [`DEFAULT_PART_SIZE`]).
+    pub fn with_part_size(mut self, part_size: usize) -> Self {
+        self.part_size = part_size.max(1);
+        self
+    }
+
+    /// The printing plan of [`Model::law`] (parts, registers, work slots).
+    pub(crate) fn plan(&self, pair_sincos: bool) -> plan::Plan {
+        plan::plan(&self.law, self.part_size, pair_sincos)
+    }
 }

@@ -14,30 +14,94 @@
 //! [`emit`] a formatted file for `arc gen --lang rust`.
 
 use super::literal::number;
-use super::{print_program, Model, Syntax};
+use super::statements::{self, Spelling};
+use super::Model;
 use crate::graph::trace::GainLayout;
-use crate::graph::Program;
 
-/// Rust: temporaries in one array, not in one `let` each: every `let` opens a
-/// lexical scope, and ten thousand nested scopes (ρ = 4 laws have that many
-/// operations) overflow rustc's stack when it writes debug information.
-const RUST: Syntax = Syntax {
-    temp: |k| format!("t[{k}]"),
-    assign: |k, rhs| format!("t[{k}] = {rhs};"),
-    function_prefix: "::libm::",
-    // One argument reduction for both (the same kernels as `sin` and `cos`).
-    sincos: Some(|s, c, a| format!("(t[{s}], t[{c}]) = ::libm::sincos({a});")),
-};
+/// Rust: one `libm::sincos` for a `sin`/`cos` pair (one argument reduction,
+/// the same kernels as `sin` and `cos`).
+fn spelling<'a>(
+    input: &'a dyn Fn(usize) -> String,
+    output: &'a dyn Fn(usize) -> String,
+) -> Spelling<'a> {
+    Spelling {
+        input,
+        output,
+        function_prefix: "::libm::",
+        sincos: Some(|s, c, a| format!("({s}, {c}) = ::libm::sincos({a});")),
+    }
+}
 
-fn body(
-    program: &Program,
-    input: &dyn Fn(usize) -> String,
-    output: &dyn Fn(usize) -> String,
-) -> String {
+/// `let mut r0: f64; …` for `regs` registers (assigned before every read).
+fn registers(regs: usize) -> String {
+    (0..regs).map(|r| format!("let mut r{r}: f64;\n")).collect()
+}
+
+/// The law's statements for the body of `eval_q` / `eval_with_q`, and the
+/// functions of its parts when it has several (see [`super::plan`]): each
+/// `#[inline(never)]`, sharing the work array `w`.
+fn law(model: &Model, sp: &Spelling<'_>, runtime: bool) -> (String, String) {
+    let program = &model.law;
+    let plan = model.plan(true);
+    if plan.parts.len() == 1 {
+        let text = statements::part(program, &plan, 0, sp, "");
+        return (
+            format!("{}{}", registers(plan.parts[0].regs), text.text),
+            String::new(),
+        );
+    }
+    let (gains_param, gains_arg) = if runtime {
+        ("derived: &[f64; DERIVED_LEN], ", "derived, ")
+    } else {
+        ("", "")
+    };
+    let count = plan.parts.len();
+    let mut body = format!("let mut w = [0.0f64; WORK_LEN];\n");
+    let mut parts = format!(
+        "/// Length of the work array the parts of the law share.\nconst WORK_LEN: usize = {};\n",
+        plan.work_len.max(1)
+    );
+    for (k, part) in plan.parts.iter().enumerate() {
+        let text = statements::part(program, &plan, k, sp, "");
+        parts += &format!(
+            "/// Part {} of {count} of the law (instructions {} to {}).\n\
+             #[inline(never)]\n\
+             fn law_part_{k}(inp: &[f64; IN_LEN], {gains_param}w: &mut [f64; WORK_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{\n{}{}}}\n",
+            k + 1,
+            part.instrs.start,
+            part.instrs.end,
+            registers(part.regs),
+            text.text,
+        );
+        body += &format!("law_part_{k}(inp, {gains_arg}&mut w, out, q);\n");
+    }
+    (body, parts)
+}
+
+/// With a run-time tuning: `DERIVED_LEN`, the spec's derived values and
+/// `derive`, the part of the law that depends on the tuning alone (run when
+/// the tuning is set, not at every sample).
+fn derive_items(model: &Model) -> String {
+    let Some(derive) = &model.derive else {
+        return String::new();
+    };
+    let plan = super::plan::plan(derive, usize::MAX, true);
+    let input = |k: usize| format!("gains[{k}]");
+    let output = |j: usize| format!("d[{j}]");
+    let text = statements::part(derive, &plan, 0, &spelling(&input, &output), "");
     format!(
-        "let mut t = [0.0f64; {}];\n{}",
-        program.instrs.len(),
-        print_program(&RUST, program, input, output, "")
+        "\n/// Number of values [`derive`] computes from the flat gains.\n\
+         const DERIVED_LEN: usize = {len};\n\
+         /// `derive(&SPEC_GAINS)`.\n\
+         const SPEC_DERIVED: [f64; DERIVED_LEN] = {spec};\n\n\
+         /// What the law computes from the tuning alone (products of gains, the\n\
+         /// robust terms' constants …), computed once per tuning.\n\
+         fn derive(gains: &[f64; GAINS_LEN]) -> [f64; DERIVED_LEN] {{\n\
+         let mut d = [0.0f64; DERIVED_LEN];\n{regs}{body}d\n}}\n",
+        len = derive.outputs.len(),
+        spec = list(&model.spec_derived().unwrap_or_default()),
+        regs = registers(plan.parts[0].regs),
+        body = text.text,
     )
 }
 
@@ -67,23 +131,21 @@ pub fn items(model: &Model) -> String {
     let runtime = model.traced.gains.is_some();
     let in_len = l.in_len();
     let q_out = l.q_out();
-    let mut law = body(
-        &model.traced.law,
-        &|k| {
-            if k < in_len {
-                format!("inp[{k}]")
-            } else {
-                format!("gains[{}]", k - in_len)
-            }
-        },
-        &|j| {
-            if j < q_out {
-                format!("out[{j}]")
-            } else {
-                format!("q[{}]", j - q_out)
-            }
-        },
-    );
+    let law_input = |k: usize| {
+        if k < in_len {
+            format!("inp[{k}]")
+        } else {
+            format!("derived[{}]", k - in_len)
+        }
+    };
+    let law_output = |j: usize| {
+        if j < q_out {
+            format!("out[{j}]")
+        } else {
+            format!("q[{}]", j - q_out)
+        }
+    };
+    let (mut law, parts) = law(model, &spelling(&law_input, &law_output), runtime);
     if p == 0 {
         law.push_str("let _ = q;\n");
     }
@@ -114,6 +176,7 @@ const GAMMA: [f64; DIM_THETA] = {gamma};
 const KNOWN: [bool; DIM_THETA] = [{known}];
 
 {eval}
+{parts}
 {tuning_items}
 /// `Proj(Γτ)` for one component (`arc_core::theta::project`).
 fn project(th: f64, lo: f64, hi: f64, known: bool, r: f64) -> f64 {{
@@ -249,6 +312,7 @@ impl Controller {{
         gamma = list(&model.gamma),
         known = known.join(", "),
         eval = t.eval(&law, l.theta_dot(), l.theta(), l.tau()),
+        parts = parts,
         tuning_items = t.items,
         ctl_fields = t.ctl_fields,
         ctl_init = t.ctl_init,
@@ -281,7 +345,7 @@ pub fn emit(model: &Model) -> Result<String, String> {
         p = l.p,
         dim = l.dim,
         rho = l.rho,
-        live = model.traced.law.len(),
+        live = model.law.len(),
         items = items(model),
     );
     let file = syn::parse_file(&src).map_err(|e| format!("generated Rust does not parse: {e}"))?;
@@ -505,11 +569,13 @@ impl Tuning {{
             tmax = per_param(&|j| gl.theta_max(j)),
             tinit = list(&model.theta_init),
         );
+        let items = items + &derive_items(model);
         let ctl_methods = r#"
     /// Filters at zero, θ̂ at `tuning.theta_init`, after checking `tuning`.
     pub fn with_tuning(tuning: &Tuning) -> Result<Self, TuningError> {
         tuning.check()?;
-        Ok(Self { eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: tuning.theta_init, t_last: f64::NEG_INFINITY, gains: tuning.flat() })
+        let gains = tuning.flat();
+        Ok(Self { eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: tuning.theta_init, t_last: f64::NEG_INFINITY, gains, derived: derive(&gains) })
     }
 
     /// Change the tuning between samples (filters and θ̂ kept). Refused, with
@@ -523,6 +589,7 @@ impl Tuning {{
             }
         }
         self.gains = tuning.flat();
+        self.derived = derive(&self.gains);
         Ok(())
     }
 
@@ -536,10 +603,11 @@ impl Tuning {{
             runtime,
             items,
             ctl_fields: "
-    gains: [f64; GAINS_LEN],",
-            ctl_init: ", gains: SPEC_GAINS",
+    gains: [f64; GAINS_LEN],
+    derived: [f64; DERIVED_LEN],",
+            ctl_init: ", gains: SPEC_GAINS, derived: SPEC_DERIVED",
             ctl_methods,
-            eval_call: "eval_with_q(&self.gains, &self.input(t, y, yr), &mut out, &mut q);",
+            eval_call: "eval_derived_q(&self.gains, &self.derived, &self.input(t, y, yr), &mut out, &mut q);",
             lo_j: "self.gains[THETA_MIN_AT + j]",
             hi_j: "self.gains[THETA_MAX_AT + j]",
         }
@@ -570,16 +638,17 @@ fn eval_q(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
             r#"
 /// The algebraic law at one instant with the spec's tuning (no state is advanced).
 pub fn eval(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
-    eval_with(&SPEC_GAINS, inp, out)
+    eval_derived_q(&SPEC_GAINS, &SPEC_DERIVED, inp, out, &mut [0.0; P])
 }}
 
 /// The algebraic law at one instant with the flat `gains` of [`Tuning::flat`].
 pub fn eval_with(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
-    eval_with_q(gains, inp, out, &mut [0.0; P])
+    eval_derived_q(gains, &derive(gains), inp, out, &mut [0.0; P])
 }}
 
-/// [`eval_with`], also writing `q(y, t)` (computed by the law anyway) into `q`.
-fn eval_with_q(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
+/// The law with the flat `gains` and the values `derive(gains)`, also
+/// writing `q(y, t)` (computed by the law anyway) into `q`.
+fn eval_derived_q(gains: &[f64; GAINS_LEN], derived: &[f64; DERIVED_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
     {law}
     for j in 0..DIM_THETA {{
         out[{td} + j] = project(inp[{th} + j], gains[THETA_MIN_AT + j], gains[THETA_MAX_AT + j], KNOWN[j], gains[GAMMA_AT + j] * out[{tau} + j]);
