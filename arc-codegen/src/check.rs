@@ -5,7 +5,7 @@ use std::fmt::Write;
 
 use arc_core::theorem::theorem1_condition;
 use arc_core::theta::{param_name, ParamKind};
-use arc_core::Complex;
+use arc_core::{Complex, RobustForm};
 
 use crate::spec::{ObserverGiven, Spec};
 
@@ -175,6 +175,17 @@ pub fn report(spec: &Spec) -> CheckReport {
         );
     }
     let _ = writeln!(s);
+    robust_text(&mut s, d);
+    if d.robust() == RobustForm::Bounded {
+        let _ = writeln!(
+            s,
+            "Theorem 1 condition on C_φ, C_θ: not needed (the bounded terms limit |θ̂'| to θ̇_M instead)"
+        );
+        return CheckReport {
+            text: s,
+            theorem1_holds: true,
+        };
+    }
     let _ = writeln!(
         s,
         "Theorem 1 condition c_φk,r² ≥ (ρ/4) Σ_(j=2..ρ) 1/c_θj,r² (adapted parameters):"
@@ -211,6 +222,32 @@ pub fn report(spec: &Spec) -> CheckReport {
     CheckReport {
         text: s,
         theorem1_holds: all,
+    }
+}
+
+/// The robust terms: which form, and what the bounded one reads.
+fn robust_text(s: &mut String, d: &arc_core::Design) {
+    match d.robust() {
+        RobustForm::Canonical => {
+            let _ = writeln!(
+                s,
+                "Robust terms: canonical (h_i/(4ε_i1), (∂α_(i−1)/∂y)²/(4ε_i2); k_is with the C_φ, C_θ damping)"
+            );
+        }
+        RobustForm::Bounded => {
+            let rates: Vec<String> = d
+                .uncertain()
+                .iter()
+                .map(|&j| format!("θ[{j}] {}", fmt_num(d.rate_max()[j])))
+                .collect();
+            let _ = writeln!(
+                s,
+                "Robust terms: bounded (−w z/√((ε/κ)² + w z²), κ = {:.6}; k_is = g_i), δ̄ = {} (units of ẏ)",
+                arc_core::stage::robust::BOUNDED_KAPPA,
+                fmt_num(d.delta_bar())
+            );
+            let _ = writeln!(s, "  adaptation rate limit θ̇_M: {}", rates.join(", "));
+        }
     }
 }
 

@@ -10,6 +10,7 @@ use crate::error::{DesignError, Field};
 use crate::limits::{MAX_N, MAX_P, MAX_PSI, MAX_RHO, MAX_THETA};
 use crate::poly::{is_hurwitz, monic_from_roots, Complex};
 use crate::stage::dispatch::{max_uncertain_for, DirectionCount};
+use crate::stage::robust::{RobustForm, BOUNDED_KAPPA};
 use crate::theta::ParamKind;
 use crate::tuning::{Gains, Tuning};
 
@@ -36,6 +37,32 @@ pub struct StepSpec<'a> {
     pub c_phi: &'a [f64],
     /// Diagonal of `C_θi` (dim θ entries, > 0 on uncertain parameters); empty for step 1.
     pub c_theta: &'a [f64],
+}
+
+/// The robust terms of a design (see [`Design::with_robust`] and [`RobustForm`]).
+#[derive(Clone, Copy, Debug)]
+pub struct RobustSpec<'a> {
+    /// Canonical (the default) or bounded robust terms.
+    pub form: RobustForm,
+    /// `δ̄ ≥ 0`: the stated bound of the lumped disturbance `|Δ̄_1|` (units of
+    /// ẏ; 0 when the plant is exactly in the class and starts at rest with the
+    /// filters at zero). The bounded terms attenuate exactly that much; the
+    /// canonical terms do not read it (it states the `δ̄_1` Theorem 1's bound
+    /// is evaluated with).
+    pub delta_bar: f64,
+    /// `θ̇_M`: for the bounded terms, dim θ entries ≥ 0 (> 0 where Γ > 0;
+    /// ignored on known parameters), the limit `|θ̂'_r| ≤ θ̇_M,r` the sampled
+    /// loop puts on the adaptation; empty for the canonical terms.
+    pub rate_max: &'a [f64],
+}
+
+impl RobustSpec<'static> {
+    /// The canonical terms with `δ̄ = 0` (what [`Design::new`] builds).
+    pub const CANONICAL: RobustSpec<'static> = RobustSpec {
+        form: RobustForm::Canonical,
+        delta_bar: 0.0,
+        rate_max: &[],
+    };
 }
 
 /// Everything that defines a controller, as borrowed slices (see [`Design::new`]).
@@ -102,6 +129,13 @@ pub struct Design {
     pub(crate) theta_m_sq: f64,
     pub(crate) steps: [StepGains; MAX_RHO],
     pub(crate) directions: DirectionCount,
+    /// Which robust terms the stages use (structure).
+    pub(crate) robust: RobustForm,
+    /// `δ̄ ≥ 0`, the stated bound of `|Δ̄_1|` (read by the bounded terms).
+    pub(crate) delta_bar: f64,
+    /// `θ̇_M ≥ 0`, the adaptation rate limit of the bounded terms (zero on
+    /// known parameters and for the canonical terms).
+    pub(crate) rate_max: [f64; MAX_THETA],
     /// What the recursion multiplies by, derived from the above.
     pub(crate) tuning: Tuning<f64>,
 }
@@ -225,6 +259,9 @@ impl Design {
                 c_theta: [0.0; MAX_THETA],
             }; MAX_RHO],
             directions: DirectionCount::default(),
+            robust: RobustForm::Canonical,
+            delta_bar: 0.0,
+            rate_max: [0.0; MAX_THETA],
             tuning: Tuning::zeros(),
         };
         for j in 0..dim {
@@ -366,6 +403,118 @@ impl Design {
         Ok(d)
     }
 
+    /// The same design with the robust terms of `spec` (see [`RobustSpec`]).
+    ///
+    /// # Errors
+    /// [`DesignError::DeltaBar`] for a negative or non-finite `δ̄`;
+    /// [`DesignError::RateMaxUnused`] for a rate limit with the canonical
+    /// terms; for the bounded terms, [`DesignError::ListLength`] /
+    /// [`DesignError::NonFinite`] / [`DesignError::Negative`] for a
+    /// `rate_max` list that is not dim θ finite entries ≥ 0,
+    /// [`DesignError::RateMaxZero`] for an adapted parameter (Γ_r > 0) with
+    /// `θ̇_M,r = 0`; [`DesignError::Overflow`] when `δ̄²`, `q θ̇_M,r²` or a
+    /// bounded term's `(ε_ij/κ)²` overflows f64.
+    pub fn with_robust(&self, spec: &RobustSpec<'_>) -> Result<Self, DesignError> {
+        let delta_bar = spec.delta_bar;
+        if !(delta_bar.is_finite() && delta_bar >= 0.0) {
+            return Err(DesignError::DeltaBar { value: delta_bar });
+        }
+        if !(delta_bar * delta_bar).is_finite() {
+            return Err(DesignError::Overflow {
+                field: Field::DeltaBar,
+                value: delta_bar,
+            });
+        }
+        let mut d = *self;
+        d.robust = spec.form;
+        d.delta_bar = delta_bar;
+        d.rate_max = [0.0; MAX_THETA];
+        match spec.form {
+            RobustForm::Canonical => {
+                if !spec.rate_max.is_empty() {
+                    return Err(DesignError::RateMaxUnused);
+                }
+                // From a bounded design (whose C_φ, C_θ are zero): the
+                // canonical terms divide by C_θ.
+                for i in 2..=self.rho() {
+                    for &j in self.uncertain() {
+                        let value = self.steps[i - 1].c_theta[j];
+                        if value <= 0.0 {
+                            return Err(DesignError::CThetaNotPositive {
+                                field: Field::CTheta(i),
+                                index: j,
+                                value,
+                            });
+                        }
+                    }
+                }
+            }
+            RobustForm::Bounded => {
+                check_len(
+                    Field::RateMax,
+                    spec.rate_max,
+                    self.dim_theta(),
+                    "dim θ = n + m + 1 + p",
+                )?;
+                let q = self.n_uncertain as f64;
+                for (j, &rate) in spec.rate_max.iter().enumerate() {
+                    if rate < 0.0 {
+                        return Err(DesignError::Negative {
+                            field: Field::RateMax,
+                            index: j,
+                            value: rate,
+                        });
+                    }
+                    if self.known[j] {
+                        continue;
+                    }
+                    if rate == 0.0 && self.gamma[j] > 0.0 {
+                        return Err(DesignError::RateMaxZero {
+                            index: j,
+                            gamma: self.gamma[j],
+                        });
+                    }
+                    if !(q * rate * rate).is_finite() {
+                        return Err(DesignError::Overflow {
+                            field: Field::RateMax,
+                            value: rate,
+                        });
+                    }
+                    d.rate_max[j] = rate;
+                }
+                for i in 1..=self.rho() {
+                    // The bounded terms have no C_φ, C_θ nonlinear damping.
+                    d.steps[i - 1].c_phi = [0.0; MAX_THETA];
+                    d.steps[i - 1].c_theta = [0.0; MAX_THETA];
+                    let st = &self.steps[i - 1];
+                    for (field, eps) in [(Field::Eps1(i), st.eps1), (Field::Eps2(i), st.eps2)] {
+                        let e = eps / BOUNDED_KAPPA;
+                        if !(e * e).is_finite() {
+                            return Err(DesignError::Overflow { field, value: eps });
+                        }
+                    }
+                }
+            }
+        }
+        d.tuning = Tuning::from_gains(&d, &d.gains());
+        Ok(d)
+    }
+
+    /// Which robust terms the stages use.
+    pub fn robust(&self) -> RobustForm {
+        self.robust
+    }
+    /// `δ̄`, the stated bound of `|Δ̄_1|` (0 unless set by [`Design::with_robust`]).
+    pub fn delta_bar(&self) -> f64 {
+        self.delta_bar
+    }
+    /// `θ̇_M`, the adaptation rate limit `|θ̂'_r| ≤ θ̇_M,r` of the bounded
+    /// terms (zero on known parameters; all zero for the canonical terms,
+    /// which have none).
+    pub fn rate_max(&self) -> &[f64] {
+        &self.rate_max[..self.dim_theta()]
+    }
+
     /// Plant order `n`.
     pub fn n(&self) -> usize {
         self.n
@@ -451,6 +600,8 @@ impl Design {
         g.gamma = self.gamma;
         g.theta_min = self.theta_min;
         g.theta_max = self.theta_max;
+        g.delta_bar = self.delta_bar;
+        g.rate_max = self.rate_max;
         g
     }
     /// What the recursion multiplies by ([`Tuning::from_gains`] of [`Self::gains`]).

@@ -46,6 +46,12 @@ pub enum Field {
     SampleTime,
     /// `controller.u_max`
     UMax,
+    /// `controller.robust`
+    Robust,
+    /// `controller.delta_bar`
+    DeltaBar,
+    /// `adaptation.rate_max`
+    RateMax,
 }
 
 impl fmt::Display for Field {
@@ -69,6 +75,9 @@ impl fmt::Display for Field {
             Field::CTheta(i) => write!(f, "step[{i}].c_theta"),
             Field::SampleTime => f.write_str("controller.sample_time"),
             Field::UMax => f.write_str("controller.u_max"),
+            Field::Robust => f.write_str("controller.robust"),
+            Field::DeltaBar => f.write_str("controller.delta_bar"),
+            Field::RateMax => f.write_str("adaptation.rate_max"),
         }
     }
 }
@@ -298,6 +307,26 @@ pub enum DesignError {
         /// The given value.
         value: f64,
     },
+    /// `δ̄` negative or not finite.
+    #[error(
+        "{} = {value}: the bound of the lumped disturbance |Δ̄_1| must be a finite number ≥ 0 (0 when the plant is exactly in the class)",
+        Field::DeltaBar
+    )]
+    DeltaBar {
+        /// The given value.
+        value: f64,
+    },
+    /// A rate limit given with the canonical robust terms, which do not read it.
+    #[error("{}: only the bounded robust terms (controller.robust = \"bounded\") limit the adaptation rate; remove the list or choose the bounded terms", Field::RateMax)]
+    RateMaxUnused,
+    /// An adapted parameter with a zero rate limit.
+    #[error("{}[{index}] = 0 but gamma[{index}] = {gamma}: the parameter could never move; give it a rate limit > 0 or set its Γ to 0", Field::RateMax)]
+    RateMaxZero {
+        /// Parameter index.
+        index: usize,
+        /// Its Γ.
+        gamma: f64,
+    },
     /// Actuator limit not positive.
     #[error(
         "{} = {value}: must be a finite number > 0 (or omitted for no limit)",
@@ -339,6 +368,9 @@ impl DesignError {
             }
             SampleTime { .. } => (Field::SampleTime, None),
             UMax { .. } => (Field::UMax, None),
+            DeltaBar { .. } => (Field::DeltaBar, None),
+            RateMaxUnused => (Field::RateMax, None),
+            RateMaxZero { index, .. } => (Field::RateMax, Some(index)),
         }
     }
 }

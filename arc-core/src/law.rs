@@ -7,8 +7,8 @@
 use crate::error::StateError;
 use crate::limits::{MAX_RHO, MAX_THETA};
 use crate::stage::{eval_stage_with, Regressor, StageInput};
-use crate::theta::project;
-use crate::{Basis, Design, Scalar, Tuning};
+use crate::theta::{limit_rate, project};
+use crate::{Basis, Design, RobustForm, Scalar, Tuning};
 
 /// The branch-free part of the law on any scalar: everything but the
 /// projection (which compares, so it is applied on `f64` only). Running it on
@@ -91,7 +91,8 @@ pub struct LawOutput {
     pub k_s: [f64; MAX_RHO],
     /// `τ = Σ φ_j z_j`.
     pub tau: [f64; MAX_THETA],
-    /// `Proj(Γτ)`.
+    /// `θ̂' = Proj(Γτ)`; with the bounded robust terms limited to
+    /// `|θ̂'_j| ≤ θ̇_M,j` ([`crate::theta::limit_rate`]).
     pub theta_hat_dot: [f64; MAX_THETA],
 }
 
@@ -152,13 +153,18 @@ pub fn evaluate<B: Basis>(
         theta_hat_dot: [0.0; MAX_THETA],
     };
     for j in 0..dim {
-        out.theta_hat_dot[j] = project(
+        let rate = project(
             x.theta[j],
             design.theta_min[j],
             design.theta_max[j],
             design.known[j],
             design.gamma[j] * out.tau[j],
         );
+        // The bounded robust terms assume |θ̂'_j| ≤ θ̇_M,j.
+        out.theta_hat_dot[j] = match design.robust() {
+            RobustForm::Canonical => rate,
+            RobustForm::Bounded => limit_rate(rate, design.rate_max[j]),
+        };
     }
     if !out.u.is_finite() {
         return Err(StateError::NonFiniteLaw { what: "u" });

@@ -45,12 +45,13 @@ mod tuning;
 
 pub use basis::{Basis, NoBasis};
 pub use controller::{Controller, Sample};
-pub use design::{Design, DesignSpec, ObserverSpec, StepGains, StepSpec};
+pub use design::{Design, DesignSpec, ObserverSpec, RobustSpec, StepGains, StepSpec};
 pub use dual::Dual;
 pub use error::{DesignError, Field, StateError};
 pub use law::LawOutput;
 pub use poly::Complex;
 pub use scalar::{powi_by_squaring, Scalar};
+pub use stage::RobustForm;
 pub use tuning::{Gains, StepTuning, Tuning};
 
 /// Number of proptest cases: `base`, or `base × ARC_PROPTEST_SCALE` when that

@@ -4,7 +4,7 @@
 //! `‖C_φ Γ φ‖²` and `‖(∂α/∂θ̂) C_θ‖²` parts of the gains `k_is`. Known and
 //! non-adapted (Γ = 0) parameters have `θ̂' = 0` and need no condition.
 
-use crate::{Design, DesignError};
+use crate::{Design, DesignError, RobustForm};
 
 /// One row of the condition table.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,14 +27,18 @@ impl ConditionRow {
 }
 
 /// All rows (adapted parameters × steps), parameter-major: for each adapted `r`,
-/// steps `k = 1..ρ`.
+/// steps `k = 1..ρ`. None for the bounded robust terms
+/// ([`crate::RobustForm::Bounded`]): they bound the estimate's motion by the
+/// rate limit `θ̇_M` instead of dominating it with C_φ, C_θ, so there is no
+/// condition to meet.
 pub fn theorem1_condition(design: &Design) -> impl Iterator<Item = ConditionRow> + '_ {
     let rho = design.rho();
+    let canonical = design.robust() == RobustForm::Canonical;
     design
         .uncertain()
         .iter()
         .copied()
-        .filter(|&r| design.gamma()[r] > 0.0)
+        .filter(move |&r| canonical && design.gamma()[r] > 0.0)
         .flat_map(move |r| {
             let rhs = rho as f64 / 4.0
                 * (2..=rho)

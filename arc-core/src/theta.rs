@@ -65,6 +65,20 @@ pub fn project(theta_hat: f64, min: f64, max: f64, known: bool, gamma_tau: f64) 
     }
 }
 
+/// `clamp(rate, −max, max)`: the adaptation rate limit `|θ̂'_j| ≤ θ̇_M,j`
+/// the bounded robust terms rely on, applied after [`project`] (a NaN stays
+/// NaN, so the caller still sees it).
+#[inline]
+pub fn limit_rate(rate: f64, max: f64) -> f64 {
+    if rate > max {
+        max
+    } else if rate < -max {
+        -max
+    } else {
+        rate
+    }
+}
+
 /// `θ̂ ← clamp(θ̂ + h·rate, θ_min, θ_max)`: the sampled update that keeps P1.
 #[inline]
 pub fn advance_clamped(theta_hat: f64, rate: f64, h: f64, min: f64, max: f64) -> f64 {

@@ -10,7 +10,8 @@
 //! ```text
 //! 1/b_min = 1/θ_min[n]                      (stage 1's α_1 = α_1a − k_1 z_1 / b_min)
 //! ‖θ_M‖²  = Σ_uncertain (θ_max,r − θ_min,r)²   (h_i = ‖θ_M‖² ‖φ_i‖²)
-//! 1/(4ε_i1), 1/(4ε_i2)
+//! 1/(4ε_i1), 1/(4ε_i2)                       (canonical robust terms)
+//! (ε_i1/κ)², (ε_i2/κ)², δ̄², q θ̇_M,r²       (bounded robust terms, κ = 0.300283…)
 //! w_i,r   = C_φi,r Γ_r                        (k_is ∋ (w_i,r φ_i,r)²)
 //! C_θi,r
 //! ```
@@ -22,6 +23,7 @@
 //! regenerate or recompile anything.
 
 use crate::limits::{MAX_RHO, MAX_THETA};
+use crate::stage::robust::BOUNDED_KAPPA;
 use crate::{Design, Scalar};
 
 /// The tuning as written in a spec, on real type `R` (fixed capacity; `ρ`
@@ -44,6 +46,13 @@ pub struct Gains<R> {
     pub theta_min: [R; MAX_THETA],
     /// Upper bounds θ_max.
     pub theta_max: [R; MAX_THETA],
+    /// `δ̄`, the known bound of the lumped disturbance `|Δ̄_1|` (units of ẏ)
+    /// that the bounded robust terms attenuate ([`crate::RobustForm::Bounded`];
+    /// unused by the canonical terms).
+    pub delta_bar: R,
+    /// `θ̇_M`, the adaptation rate limit `|θ̂'_r| ≤ θ̇_M,r` of the bounded
+    /// robust terms (unused by the canonical terms).
+    pub rate_max: [R; MAX_THETA],
 }
 
 impl<R: Copy> Gains<R> {
@@ -58,6 +67,8 @@ impl<R: Copy> Gains<R> {
             gamma: [v; MAX_THETA],
             theta_min: [v; MAX_THETA],
             theta_max: [v; MAX_THETA],
+            delta_bar: v,
+            rate_max: [v; MAX_THETA],
         }
     }
 
@@ -73,6 +84,8 @@ impl<R: Copy> Gains<R> {
             gamma: self.gamma.map(&f),
             theta_min: self.theta_min.map(&f),
             theta_max: self.theta_max.map(&f),
+            delta_bar: f(self.delta_bar),
+            rate_max: self.rate_max.map(&f),
         }
     }
 }
@@ -90,6 +103,11 @@ pub struct StepTuning<R> {
     pub c_phi_gamma: [R; MAX_THETA],
     /// `C_θi,r` on uncertain parameters (zero elsewhere and for step 1, unused).
     pub c_theta: [R; MAX_THETA],
+    /// `(ε_i1/κ)²`, κ = [`crate::stage::robust::BOUNDED_KAPPA`]: the bounded
+    /// parametric term's `e²`.
+    pub bounded_e1_sq: R,
+    /// `(ε_i2/κ)²`: the bounded disturbance term's `e²`.
+    pub bounded_e2_sq: R,
 }
 
 /// The numbers the stage recursion reads (see the module docs).
@@ -99,6 +117,11 @@ pub struct Tuning<R> {
     pub inv_b_min: R,
     /// `‖θ_M‖² = Σ_uncertain (θ_max − θ_min)²`.
     pub theta_m_sq: R,
+    /// `δ̄²` (bounded robust terms).
+    pub delta_bar_sq: R,
+    /// `q θ̇_M,r²` on uncertain parameters, `q` their number (bounded robust
+    /// terms: `w_θ = Σ_r (∂α_(i−1)/∂θ̂_r)² q θ̇_M,r²`).
+    pub rate_sq_q: [R; MAX_THETA],
     /// Per step, `i = 1..ρ`.
     pub steps: [StepTuning<R>; MAX_RHO],
 }
@@ -113,10 +136,14 @@ impl<R: Scalar> Tuning<R> {
             inv_4eps2: zero,
             c_phi_gamma: [zero; MAX_THETA],
             c_theta: [zero; MAX_THETA],
+            bounded_e1_sq: zero,
+            bounded_e2_sq: zero,
         };
         Tuning {
             inv_b_min: zero,
             theta_m_sq: zero,
+            delta_bar_sq: zero,
+            rate_sq_q: [zero; MAX_THETA],
             steps: [step; MAX_RHO],
         }
     }
@@ -131,11 +158,20 @@ impl<R: Scalar> Tuning<R> {
             let width = gains.theta_max[r] - gains.theta_min[r];
             t.theta_m_sq += width * width;
         }
+        t.delta_bar_sq = gains.delta_bar * gains.delta_bar;
+        let q = R::from_f64(design.uncertain().len() as f64);
+        for &r in design.uncertain() {
+            t.rate_sq_q[r] = q * (gains.rate_max[r] * gains.rate_max[r]);
+        }
+        let inv_kappa = R::from_f64(1.0 / BOUNDED_KAPPA);
         for i in 0..design.rho() {
             let s = &mut t.steps[i];
             s.g = gains.g[i];
             s.inv_4eps1 = R::one() / (R::from_f64(4.0) * gains.eps1[i]);
             s.inv_4eps2 = R::one() / (R::from_f64(4.0) * gains.eps2[i]);
+            let (e1, e2) = (gains.eps1[i] * inv_kappa, gains.eps2[i] * inv_kappa);
+            s.bounded_e1_sq = e1 * e1;
+            s.bounded_e2_sq = e2 * e2;
             for &r in design.uncertain() {
                 s.c_phi_gamma[r] = gains.c_phi[i][r] * gains.gamma[r];
                 if i > 0 {

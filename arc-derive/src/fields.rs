@@ -7,7 +7,7 @@ use quote::ToTokens;
 use syn::{Expr as RustExpr, Ident, Lit, UnOp};
 
 use arc_codegen::expr::{is_valid_constant_name, Expr};
-use arc_core::Complex;
+use arc_core::{Complex, RobustForm};
 
 use crate::ast::{Item, PlantInput};
 use crate::basis::{self, Role, Scope};
@@ -35,7 +35,8 @@ pub(crate) struct Step {
     pub g: At<f64>,
     pub eps1: At<f64>,
     pub eps2: At<f64>,
-    pub c_phi: List<f64>,
+    /// Required by the canonical robust terms, refused by the bounded ones.
+    pub c_phi: Option<List<f64>>,
     pub c_theta: Option<List<f64>>,
 }
 
@@ -57,11 +58,17 @@ pub(crate) struct Fields {
     pub theta_max: List<f64>,
     pub theta_init: List<f64>,
     pub gamma: List<f64>,
+    /// `adaptation { rate_max = […]; }` (the bounded robust terms).
+    pub rate_max: Option<List<f64>>,
     pub steps: Vec<Step>,
     pub sample_time: At<f64>,
     pub u_max: Option<At<f64>>,
     /// `controller { bake = true; }`: the tuning folded into the code.
     pub bake: bool,
+    /// `controller { robust = "bounded"; }` (canonical when absent).
+    pub robust: Option<At<RobustForm>>,
+    /// `controller { delta_bar = …; }`.
+    pub delta_bar: Option<At<f64>>,
 }
 
 /// Evaluation of numbers and lists, with the declared constants.

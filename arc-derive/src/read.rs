@@ -7,7 +7,9 @@ use quote::ToTokens;
 
 use crate::ast::{Entry, Item, PlantInput, Section};
 use crate::errors::{range, Errors};
-use crate::fields::{constants, integer, Fields, Observer, Step, Values};
+use arc_core::RobustForm;
+
+use crate::fields::{constants, integer, At, Fields, Observer, Step, Values};
 
 /// Sections, their keys, and how each key's value is written (for messages).
 const SECTIONS: &[(&str, &[(&str, &str)])] = &[
@@ -37,6 +39,10 @@ const SECTIONS: &[(&str, &[(&str, &str)])] = &[
             ("theta_max", "`theta_max = [...];` (dim θ entries)"),
             ("theta_init", "`theta_init = [...];` (dim θ entries)"),
             ("gamma", "`gamma = [...];` (dim θ entries, ≥ 0)"),
+            (
+                "rate_max",
+                "`rate_max = [...];` (dim θ entries; bounded robust terms only)",
+            ),
         ],
     ),
     (
@@ -45,7 +51,10 @@ const SECTIONS: &[(&str, &[(&str, &str)])] = &[
             ("g", "`g = NUMBER;` (> 0)"),
             ("eps1", "`eps1 = NUMBER;` (> 0)"),
             ("eps2", "`eps2 = NUMBER;` (> 0)"),
-            ("c_phi", "`c_phi = [...];` (dim θ entries, ≥ 0)"),
+            (
+                "c_phi",
+                "`c_phi = [...];` (dim θ entries, ≥ 0; canonical robust terms only)",
+            ),
             ("c_theta", "`c_theta = [...];` (dim θ entries; steps 2..ρ)"),
         ],
     ),
@@ -57,6 +66,14 @@ const SECTIONS: &[(&str, &[(&str, &str)])] = &[
             (
                 "bake",
                 "`bake = true;` (optional: fold the tuning into the code)",
+            ),
+            (
+                "robust",
+                "`robust = \"canonical\";` or `\"bounded\"` (optional: the robust terms)",
+            ),
+            (
+                "delta_bar",
+                "`delta_bar = NUMBER;` (≥ 0, the bound of |Δ̄_1|; bounded robust terms)",
             ),
         ],
     ),
@@ -268,6 +285,10 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
     let theta_max = ad_list("theta_max");
     let theta_init = ad_list("theta_init");
     let gamma = ad_list("gamma");
+    let rate_max = ad_keys
+        .as_ref()
+        .and_then(|k| k.get("rate_max"))
+        .map(|e| errors.take(vals.numbers(&e.value)));
 
     let mut steps = Vec::new();
     for s in found.iter().filter(|(n, _)| *n == "step").map(|(_, s)| *s) {
@@ -277,28 +298,32 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
                 .and_then(|e| errors.take(vals.number(&e.value)))
         };
         let (g, eps1, eps2) = (num("g"), num("eps1"), num("eps2"));
+        // Whether c_phi is needed depends on the robust terms (checked with
+        // the design).
         let c_phi = keys
-            .required("c_phi", &mut errors)
-            .and_then(|e| errors.take(vals.numbers(&e.value)));
+            .get("c_phi")
+            .map(|e| errors.take(vals.numbers(&e.value)));
         let c_theta = keys
             .get("c_theta")
             .map(|e| errors.take(vals.numbers(&e.value)));
         let whole = range(s.name.span(), s.brace.span.close());
         // A `None` has recorded its error.
-        if let (Some(g), Some(eps1), Some(eps2), Some(c_phi), c_theta) =
-            (g, eps1, eps2, c_phi, c_theta)
-        {
-            if let Some(c_theta) = c_theta.map_or(Some(None), |c| c.map(Some)) {
-                steps.push(Step {
-                    head: s.name.to_token_stream(),
-                    whole,
-                    g,
-                    eps1,
-                    eps2,
-                    c_phi,
-                    c_theta,
-                });
-            }
+        if let (Some(g), Some(eps1), Some(eps2), Some(c_phi), Some(c_theta)) = (
+            g,
+            eps1,
+            eps2,
+            c_phi.map_or(Some(None), |c| c.map(Some)),
+            c_theta.map_or(Some(None), |c| c.map(Some)),
+        ) {
+            steps.push(Step {
+                head: s.name.to_token_stream(),
+                whole,
+                g,
+                eps1,
+                eps2,
+                c_phi,
+                c_theta,
+            });
         }
     }
 
@@ -329,11 +354,44 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
         },
     };
 
+    let robust = controller_keys
+        .as_ref()
+        .and_then(|k| k.get("robust"))
+        .map(|e| match &e.value {
+            syn::Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Str(name),
+                ..
+            }) => match RobustForm::from_name(&name.value()) {
+                Some(form) => Some(At {
+                    value: form,
+                    loc: e.value.to_token_stream(),
+                }),
+                None => {
+                    errors.at(name, format!("robust = {:?}: expected \"canonical\" (the paper's terms, the default) or \"bounded\" (magnitude-bounded terms with a known δ̄ and an adaptation rate limit)", name.value()));
+                    None
+                }
+            },
+            other => {
+                errors.at(
+                    other,
+                    "`robust` takes a string: \"canonical\" (the default) or \"bounded\"",
+                );
+                None
+            }
+        });
+    let delta_bar = controller_keys
+        .as_ref()
+        .and_then(|k| k.get("delta_bar"))
+        .map(|e| errors.take(vals.number(&e.value)));
+
     errors.finish()?;
     // Every `None` above recorded an error, so all are present here.
     let missing = || syn::Error::new_spanned(&input.name, "internal: a field is missing");
     let basis_list = basis_list.map(|b| b.ok_or_else(missing)).transpose()?;
     let u_max = u_max.map(|u| u.ok_or_else(missing)).transpose()?;
+    let rate_max = rate_max.map(|u| u.ok_or_else(missing)).transpose()?;
+    let robust = robust.map(|u| u.ok_or_else(missing)).transpose()?;
+    let delta_bar = delta_bar.map(|u| u.ok_or_else(missing)).transpose()?;
     let (n, m, d) = (
         n.ok_or_else(missing)?,
         m.ok_or_else(missing)?,
@@ -352,9 +410,12 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
         theta_max: theta_max.ok_or_else(missing)?,
         theta_init: theta_init.ok_or_else(missing)?,
         gamma: gamma.ok_or_else(missing)?,
+        rate_max,
         steps,
         sample_time,
         u_max,
         bake,
+        robust,
+        delta_bar,
     })
 }

@@ -12,7 +12,9 @@ use quote::ToTokens;
 use syn::Ident;
 
 use arc_codegen::spec::BasisExprs;
-use arc_core::{Design, DesignError, DesignSpec, Field, ObserverSpec, StepSpec};
+use arc_core::{
+    Design, DesignError, DesignSpec, Field, ObserverSpec, RobustForm, RobustSpec, StepSpec,
+};
 
 use crate::ast::PlantInput;
 use crate::errors::between;
@@ -64,16 +66,65 @@ impl Declared {
 }
 
 impl Fields {
+    /// The robust terms declared (`controller { robust = …; }`, canonical
+    /// when absent).
+    fn form(&self) -> RobustForm {
+        self.robust
+            .as_ref()
+            .map_or(RobustForm::Canonical, |r| r.value)
+    }
+
+    /// The C_φ and C_θ lists given to [`Design::new`]: the declared ones for
+    /// the canonical terms (a missing `c_phi` an error at its step), zero and
+    /// one placeholders for the bounded terms, which refuse declared ones
+    /// (they are not read).
+    fn step_lists(&self, dim: usize) -> syn::Result<Vec<(Vec<f64>, Vec<f64>)>> {
+        let mut errors = crate::errors::Errors::default();
+        let mut out = Vec::new();
+        for (i0, s) in self.steps.iter().enumerate() {
+            match self.form() {
+                RobustForm::Canonical => {
+                    if s.c_phi.is_none() {
+                        errors.at(&s.head, "`step { … }` is missing `c_phi = [...];` (dim θ entries, ≥ 0): the canonical robust terms need C_φ in every step");
+                    }
+                    out.push((
+                        s.c_phi.as_ref().map_or(Vec::new(), |c| c.values.clone()),
+                        s.c_theta.as_ref().map_or(Vec::new(), |c| c.values.clone()),
+                    ));
+                }
+                RobustForm::Bounded => {
+                    for (name, list) in [("c_phi", &s.c_phi), ("c_theta", &s.c_theta)] {
+                        if let Some(l) = list {
+                            errors.at(&l.loc, format!("`{name}` is not read by the bounded robust terms (`robust = \"bounded\"`): their k_is is g_i, the rate limit `adaptation {{ rate_max }}` takes the place of the C_φ/C_θ damping; remove it"));
+                        }
+                    }
+                    let c_theta = if i0 == 0 { Vec::new() } else { vec![1.0; dim] };
+                    out.push((vec![0.0; dim], c_theta));
+                }
+            }
+        }
+        errors.finish()?;
+        Ok(out)
+    }
+
     fn validate(&self) -> syn::Result<Design> {
+        let p = self.basis_list.as_ref().map_or(0, |b| b.values.len());
+        let dim = self
+            .n
+            .value
+            .saturating_add(self.m.value)
+            .saturating_add(1 + p);
+        let lists = self.step_lists(dim)?;
         let steps: Vec<StepSpec<'_>> = self
             .steps
             .iter()
-            .map(|s| StepSpec {
+            .zip(&lists)
+            .map(|(s, (c_phi, c_theta))| StepSpec {
                 g: s.g.value,
                 eps1: s.eps1.value,
                 eps2: s.eps2.value,
-                c_phi: &s.c_phi.values,
-                c_theta: s.c_theta.as_ref().map_or(&[][..], |c| &c.values),
+                c_phi,
+                c_theta,
             })
             .collect();
         let observer = match &self.observer {
@@ -92,7 +143,26 @@ impl Fields {
             gamma: &self.gamma.values,
             steps: &steps,
         };
-        Design::new(&spec).map_err(|e| self.locate(&e))
+        let design = Design::new(&spec).map_err(|e| self.locate(&e))?;
+        let form = self.form();
+        if form == RobustForm::Bounded {
+            let at = self
+                .robust
+                .as_ref()
+                .map_or(self.name.to_token_stream(), |r| r.loc.clone());
+            if self.delta_bar.is_none() {
+                return Err(syn::Error::new_spanned(at, "`robust = \"bounded\"` needs `controller { delta_bar = NUMBER; }`: the known bound δ̄ ≥ |Δ̄_1| of the lumped disturbance (units of ẏ), 0 if the plant is exactly in the class and starts at rest"));
+            }
+            if self.rate_max.is_none() {
+                return Err(syn::Error::new_spanned(at, "`robust = \"bounded\"` needs `adaptation { rate_max = [...]; }`: the adaptation rate limit |θ̂'_j| ≤ rate_max[j] (dim θ entries, > 0 where gamma > 0)"));
+            }
+        }
+        let robust = RobustSpec {
+            form,
+            delta_bar: self.delta_bar.as_ref().map_or(0.0, |d| d.value),
+            rate_max: self.rate_max.as_ref().map_or(&[][..], |r| &r.values),
+        };
+        design.with_robust(&robust).map_err(|e| self.locate(&e))
     }
 
     fn locate(&self, e: &DesignError) -> syn::Error {
@@ -124,9 +194,11 @@ impl Fields {
             Field::G(i) => step(i).map_or(self.name.to_token_stream(), |s| s.g.loc.clone()),
             Field::Eps1(i) => step(i).map_or(self.name.to_token_stream(), |s| s.eps1.loc.clone()),
             Field::Eps2(i) => step(i).map_or(self.name.to_token_stream(), |s| s.eps2.loc.clone()),
-            Field::CPhi(i) => {
-                step(i).map_or(self.name.to_token_stream(), |s| list_or_item(&s.c_phi))
-            }
+            Field::CPhi(i) => match step(i) {
+                Some(Step { c_phi: Some(c), .. }) => list_or_item(c),
+                Some(s) => s.head.clone(),
+                None => self.name.to_token_stream(),
+            },
             Field::CTheta(i) => match step(i) {
                 Some(Step {
                     c_theta: Some(c), ..
@@ -146,6 +218,18 @@ impl Fields {
                 .u_max
                 .as_ref()
                 .map_or(self.name.to_token_stream(), |u| u.loc.clone()),
+            Field::Robust => self
+                .robust
+                .as_ref()
+                .map_or(self.name.to_token_stream(), |r| r.loc.clone()),
+            Field::DeltaBar => self
+                .delta_bar
+                .as_ref()
+                .map_or(self.name.to_token_stream(), |d| d.loc.clone()),
+            Field::RateMax => match &self.rate_max {
+                Some(r) => list_or_item(r),
+                None => self.name.to_token_stream(),
+            },
             _ => self.name.to_token_stream(),
         };
         match *e {
@@ -198,7 +282,8 @@ impl Fields {
             Field::ThetaMax => &self.theta_max.items,
             Field::ThetaInit => &self.theta_init.items,
             Field::Gamma => &self.gamma.items,
-            Field::CPhi(i) => &step(i)?.c_phi.items,
+            Field::CPhi(i) => &step(i)?.c_phi.as_ref()?.items,
+            Field::RateMax => &self.rate_max.as_ref()?.items,
             Field::CTheta(i) => &step(i)?.c_theta.as_ref()?.items,
             _ => return None,
         })

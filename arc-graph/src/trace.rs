@@ -99,7 +99,9 @@ pub enum TuningInputs {
 
 /// The flat layout of runtime gains (after the state inputs):
 /// `[g (ρ), ε1 (ρ), ε2 (ρ), C_φ (ρ rows of dim θ), C_θ (ρ rows of dim θ),
-/// Γ (dim θ), θ_min (dim θ), θ_max (dim θ)]` — the spec's fields, step by step.
+/// Γ (dim θ), θ_min (dim θ), θ_max (dim θ), δ̄, θ̇_M (dim θ)]` — the spec's
+/// fields, step by step (δ̄ and θ̇_M are read by the bounded robust terms only,
+/// C_φ and C_θ by the canonical ones).
 /// Entries the structure never reads (known parameters, step 1's C_θ) are
 /// slots all the same, so the layout depends on ρ and dim θ only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -143,9 +145,17 @@ impl GainLayout {
     pub fn theta_max(&self, j: usize) -> usize {
         self.gamma(2 * self.dim) + j
     }
+    /// Offset of `δ̄`.
+    pub fn delta_bar(&self) -> usize {
+        self.gamma(3 * self.dim)
+    }
+    /// Offset of `θ̇_M,j`.
+    pub fn rate_max(&self, j: usize) -> usize {
+        self.delta_bar() + 1 + j
+    }
     /// Number of gain slots.
     pub fn len(&self) -> usize {
-        self.gamma(3 * self.dim)
+        self.rate_max(self.dim)
     }
     /// Whether there is none (never: ρ ≥ 1).
     pub fn is_empty(&self) -> bool {
@@ -172,7 +182,9 @@ impl GainLayout {
             f(self.gamma(j), &|g| g.gamma[j]);
             f(self.theta_min(j), &|g| g.theta_min[j]);
             f(self.theta_max(j), &|g| g.theta_max[j]);
+            f(self.rate_max(j), &|g| g.rate_max[j]);
         }
+        f(self.delta_bar(), &|g| g.delta_bar);
     }
     /// Gains whose every used slot is `slot(offset)`.
     fn symbolic<'g>(&self, slot: impl Fn(usize) -> Sym<'g>) -> Gains<Sym<'g>> {
@@ -191,7 +203,9 @@ impl GainLayout {
             g.gamma[j] = slot(self.gamma(j));
             g.theta_min[j] = slot(self.theta_min(j));
             g.theta_max[j] = slot(self.theta_max(j));
+            g.rate_max[j] = slot(self.rate_max(j));
         }
+        g.delta_bar = slot(self.delta_bar());
         g
     }
 }

@@ -20,6 +20,7 @@ use std::fmt::Write;
 use super::literal::number;
 use super::{print_program, Model, Syntax};
 use crate::graph::Program;
+use arc_core::RobustForm;
 
 /// The two generated files.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -126,6 +127,10 @@ pub fn emit(model: &Model) -> CSource {
     c += &table("arc_theta_max", &model.theta_max);
     c += &table("arc_theta_init", &model.theta_init);
     c += &table("arc_gamma", &model.gamma);
+    let bounded = model.robust == RobustForm::Bounded;
+    if bounded {
+        c += &table("arc_rate_max", &model.rate_max);
+    }
     if model.traced.gains.is_some() {
         c += &table("arc_gains", &model.gains);
     }
@@ -143,6 +148,18 @@ pub fn emit(model: &Model) -> CSource {
           static double arc_project(double th, double lo, double hi, int is_known, double r)\n{\n    \
           if (is_known || (th >= hi && r > 0.0) || (th <= lo && r < 0.0)) {\n        return 0.0;\n    }\n    \
           return r;\n}\n\n";
+    if bounded {
+        c += "/* The adaptation rate limit of the bounded robust terms (arc_core::theta::limit_rate). */\n\
+              static double arc_limit_rate(double r, double max)\n{\n    \
+              return r > max ? max : (r < -max ? -max : r);\n}\n\n";
+    }
+    let rate = |projected: &str| {
+        if bounded {
+            format!("arc_limit_rate({projected}, arc_rate_max[j])")
+        } else {
+            projected.to_string()
+        }
+    };
     let q_out = l.q_out();
     let law_output = |j: usize| {
         if j < q_out {
@@ -156,14 +173,17 @@ pub fn emit(model: &Model) -> CSource {
         "/* The law, and q(y, t) (computed by it anyway: the step's psi input). */\n\
          static void arc_law(const double *in, double *out, double *q)\n{{\n    int j;\n{}{}    \
          for (j = 0; j < {dim}; ++j) {{\n        \
-         out[{td} + j] = arc_project(in[{th} + j], arc_theta_min[j], arc_theta_max[j], arc_known[j], arc_gamma[j] * out[{tau} + j]);\n    \
+         out[{td} + j] = {rate};\n    \
          }}\n}}\n\n\
          void {name}_eval(const double *in, double *out)\n{{\n    double q[{qlen}];\n    arc_law(in, out, q);\n}}\n\n",
         if p == 0 { "    (void)q;\n" } else { "" },
         body(&model.traced.law, &law_input, &law_output, "    "),
+        rate = rate(&format!(
+            "arc_project(in[{th} + j], arc_theta_min[j], arc_theta_max[j], arc_known[j], arc_gamma[j] * out[{tau} + j])",
+            th = l.theta(),
+            tau = l.tau()
+        )),
         td = l.theta_dot(),
-        th = l.theta(),
-        tau = l.tau(),
         qlen = p.max(1),
     );
     let _ = write!(

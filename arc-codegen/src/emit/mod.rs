@@ -6,7 +6,8 @@
 //! the exact ZOH matrices Φ, Γ_en, Γ_d for the chosen sample time, the bounds
 //! θ_min, θ_max, Γ, θ_init and the actuator limit. Per sample (DESIGN.md §4):
 //! `eval` at `(t, y, filters, θ̂, y_r…)`; reject non-finite inputs or outputs
-//! with the state untouched; saturate; `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`; advance
+//! with the state untouched; saturate; `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))` (with the
+//! bounded robust terms, `Proj(Γτ)` limited to `±θ̇_M` first); advance
 //! η (input y), λ (the applied u), ψ_j (input q_j(y, t)) — every sum in the
 //! runtime's order, so the generated loop follows the runtime sample by sample.
 
@@ -16,7 +17,7 @@ pub mod rust;
 
 use arc_core::filter::Zoh;
 use arc_core::theta::ParamKind;
-use arc_core::{Basis, Design};
+use arc_core::{Basis, Design, RobustForm};
 
 use std::fmt::Write;
 
@@ -54,6 +55,11 @@ pub struct Model {
     pub gains: Vec<f64>,
     /// Actuator limit, if any.
     pub u_max: Option<f64>,
+    /// The robust terms of the design (the bounded ones also limit the
+    /// adaptation rate, `|θ̂'_j| ≤ rate_max[j]`, after the projection).
+    pub robust: RobustForm,
+    /// `θ̇_M` (all zero for the canonical terms).
+    pub rate_max: Vec<f64>,
     /// One line saying where this came from (printed in the header comment).
     pub origin: String,
 }
@@ -160,6 +166,8 @@ impl Model {
             }
             .flatten(&design.gains()),
             u_max,
+            robust: design.robust(),
+            rate_max: design.rate_max().to_vec(),
             origin: origin.to_string(),
         })
     }

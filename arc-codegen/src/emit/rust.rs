@@ -17,6 +17,7 @@ use super::literal::number;
 use super::{print_program, Model, Syntax};
 use crate::graph::trace::GainLayout;
 use crate::graph::Program;
+use arc_core::RobustForm;
 
 /// Rust: temporaries in one array, not in one `let` each: every `let` opens a
 /// lexical scope, and ten thousand nested scopes (ρ = 4 laws have that many
@@ -112,7 +113,7 @@ const THETA_MAX: [f64; DIM_THETA] = {tmax};
 const THETA_INIT: [f64; DIM_THETA] = {tinit};
 const GAMMA: [f64; DIM_THETA] = {gamma};
 const KNOWN: [bool; DIM_THETA] = [{known}];
-
+{rate_items}
 {eval}
 {tuning_items}
 /// `Proj(Γτ)` for one component (`arc_core::theta::project`).
@@ -248,6 +249,7 @@ impl Controller {{
         tinit = list(&model.theta_init),
         gamma = list(&model.gamma),
         known = known.join(", "),
+        rate_items = t.rate_items,
         eval = t.eval(&law, l.theta_dot(), l.theta(), l.tau()),
         tuning_items = t.items,
         ctl_fields = t.ctl_fields,
@@ -291,6 +293,10 @@ pub fn emit(model: &Model) -> Result<String, String> {
 /// The pieces of the module that differ between baked and runtime tuning.
 struct Tunable {
     runtime: bool,
+    /// The bounded robust terms' rate limit (empty for the canonical terms).
+    rate_items: String,
+    /// `projected` with the rate limit applied (itself for the canonical terms).
+    rate: fn(&str) -> String,
     items: String,
     ctl_fields: &'static str,
     ctl_init: &'static str,
@@ -302,9 +308,33 @@ struct Tunable {
 
 impl Tunable {
     fn new(model: &Model, runtime: bool) -> Self {
+        let bounded = model.robust == RobustForm::Bounded;
+        let rate_items = if bounded {
+            let table = if runtime {
+                String::new()
+            } else {
+                format!(
+                    "const RATE_MAX: [f64; DIM_THETA] = {};\n",
+                    list(&model.rate_max)
+                )
+            };
+            format!(
+                "{table}\n/// The adaptation rate limit of the bounded robust terms (`arc_core::theta::limit_rate`).\n\
+                 fn limit_rate(r: f64, max: f64) -> f64 {{\n    if r > max {{ max }} else if r < -max {{ -max }} else {{ r }}\n}}\n"
+            )
+        } else {
+            String::new()
+        };
+        let rate: fn(&str) -> String = match (bounded, runtime) {
+            (false, _) => |p| p.to_string(),
+            (true, false) => |p| format!("limit_rate({p}, RATE_MAX[j])"),
+            (true, true) => |p| format!("limit_rate({p}, gains[RATE_MAX_AT + j])"),
+        };
         if !runtime {
             return Self {
                 runtime,
+                rate_items,
+                rate,
                 items: String::new(),
                 ctl_fields: "",
                 ctl_init: "",
@@ -332,13 +362,14 @@ impl Tunable {
         let per_param = |f: &dyn Fn(usize) -> usize| {
             list(&(0..dim).map(|j| model.gains[f(j)]).collect::<Vec<_>>())
         };
+        let f = FormPieces::new(model, &gl, &rows, &per_param);
         let items = format!(
             r#"
 /// Number of gain slots of [`Tuning::flat`]: `[g (ρ), ε1 (ρ), ε2 (ρ), C_φ (ρ × dim θ),
-/// C_θ (ρ × dim θ), Γ, θ_min, θ_max]`.
+/// C_θ (ρ × dim θ), Γ, θ_min, θ_max, δ̄, θ̇_M]` (C_φ, C_θ read by the canonical
+/// robust terms, δ̄, θ̇_M by the bounded ones; {form} here).
 pub const GAINS_LEN: usize = {glen};
-const C_PHI_AT: usize = {c_phi};
-const C_THETA_AT: usize = {c_theta};
+{form_consts}
 const GAMMA_AT: usize = {gamma_at};
 const THETA_MIN_AT: usize = {tmin_at};
 const THETA_MAX_AT: usize = {tmax_at};
@@ -357,11 +388,7 @@ pub struct Tuning {{
     pub eps1: [f64; RHO],
     /// `ε_i2` of each step (> 0).
     pub eps2: [f64; RHO],
-    /// `C_φi` diagonal of each step (≥ 0).
-    pub c_phi: [[f64; DIM_THETA]; RHO],
-    /// `C_θi` diagonal of each step (> 0 on uncertain parameters from step 2; step 1's is unused).
-    pub c_theta: [[f64; DIM_THETA]; RHO],
-    /// Diagonal of Γ (≥ 0).
+{form_fields}    /// Diagonal of Γ (≥ 0).
     pub gamma: [f64; DIM_THETA],
     /// θ_min (θ_min,n = b_min > 0).
     pub theta_min: [f64; DIM_THETA],
@@ -394,7 +421,7 @@ impl Tuning {{
     /// The spec's tuning.
     pub const SPEC: Tuning = Tuning {{
         g: {g}, eps1: {eps1}, eps2: {eps2},
-        c_phi: [{c_phi_rows}], c_theta: [{c_theta_rows}],
+        {form_spec}
         gamma: {gamma}, theta_min: {tmin}, theta_max: {tmax}, theta_init: {tinit},
     }};
 
@@ -406,14 +433,7 @@ impl Tuning {{
                 return Err(TuningError::NotFinite {{ field, index }});
             }}
         }}
-        for (field, rows) in [("c_phi", &self.c_phi), ("c_theta", &self.c_theta)] {{
-            for row in rows.iter() {{
-                if let Some(index) = row.iter().position(|v| !v.is_finite()) {{
-                    return Err(TuningError::NotFinite {{ field, index }});
-                }}
-            }}
-        }}
-        for (field, list) in [("theta_min", &self.theta_min), ("theta_max", &self.theta_max)] {{
+{form_finite}        for (field, list) in [("theta_min", &self.theta_min), ("theta_max", &self.theta_max)] {{
             if let Some(index) = list.iter().position(|v| !v.is_finite()) {{
                 return Err(TuningError::NotFinite {{ field, index }});
             }}
@@ -445,15 +465,7 @@ impl Tuning {{
             if self.gamma[j] < 0.0 {{
                 return Err(TuningError::Negative {{ field: "gamma", index: j }});
             }}
-            for i in 0..RHO {{
-                if self.c_phi[i][j] < 0.0 {{
-                    return Err(TuningError::Negative {{ field: "c_phi", index: j }});
-                }}
-                if i > 0 && !KNOWN[j] && !(self.c_theta[i][j] > 0.0) {{
-                    return Err(TuningError::NotPositive {{ field: "c_theta", index: j }});
-                }}
-            }}
-            if !KNOWN[j] {{
+{form_param_checks}            if !KNOWN[j] {{
                 width_sq += (hi - lo) * (hi - lo);
             }}
         }}
@@ -473,24 +485,26 @@ impl Tuning {{
             f[i] = self.g[i];
             f[RHO + i] = self.eps1[i];
             f[2 * RHO + i] = self.eps2[i];
-            for j in 0..DIM_THETA {{
-                f[C_PHI_AT + i * DIM_THETA + j] = self.c_phi[i][j];
-                f[C_THETA_AT + i * DIM_THETA + j] = self.c_theta[i][j];
-            }}
-        }}
+{form_flat_step}        }}
         for j in 0..DIM_THETA {{
             // Known parameters have no adaptation, whatever Γ says (as arc_core::Design).
             f[GAMMA_AT + j] = if KNOWN[j] {{ 0.0 }} else {{ self.gamma[j] }};
             f[THETA_MIN_AT + j] = self.theta_min[j];
             f[THETA_MAX_AT + j] = self.theta_max[j];
         }}
-        f
+{form_flat_param}        f
     }}
 }}
 "#,
             glen = gl.len(),
-            c_phi = gl.c_phi(1, 0),
-            c_theta = gl.c_theta(1, 0),
+            form = model.robust.name(),
+            form_consts = f.consts,
+            form_fields = f.fields,
+            form_spec = f.spec,
+            form_finite = f.finite,
+            form_param_checks = f.param_checks,
+            form_flat_step = f.flat_step,
+            form_flat_param = f.flat_param,
             gamma_at = gl.gamma(0),
             tmin_at = gl.theta_min(0),
             tmax_at = gl.theta_max(0),
@@ -498,8 +512,6 @@ impl Tuning {{
             g = per_step(&|i| gl.g(i)),
             eps1 = per_step(&|i| gl.eps1(i)),
             eps2 = per_step(&|i| gl.eps2(i)),
-            c_phi_rows = rows(&|i, j| gl.c_phi(i, j)),
-            c_theta_rows = rows(&|i, j| gl.c_theta(i, j)),
             gamma = per_param(&|j| gl.gamma(j)),
             tmin = per_param(&|j| gl.theta_min(j)),
             tmax = per_param(&|j| gl.theta_max(j)),
@@ -534,6 +546,8 @@ impl Tuning {{
         .to_string();
         Self {
             runtime,
+            rate_items,
+            rate,
             items,
             ctl_fields: "
     gains: [f64; GAINS_LEN],",
@@ -549,6 +563,9 @@ impl Tuning {{
     /// `_q` variant that also returns `q(y, t)` (the step's ψ input).
     fn eval(&self, law: &str, td: usize, th: usize, tau: usize) -> String {
         if !self.runtime {
+            let rate = (self.rate)(&format!(
+                "project(inp[{th} + j], THETA_MIN[j], THETA_MAX[j], KNOWN[j], GAMMA[j] * out[{tau} + j])"
+            ));
             return format!(
                 r#"
 /// The algebraic law at one instant (no state is advanced).
@@ -560,12 +577,15 @@ pub fn eval(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN]) {{
 fn eval_q(inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
     {law}
     for j in 0..DIM_THETA {{
-        out[{td} + j] = project(inp[{th} + j], THETA_MIN[j], THETA_MAX[j], KNOWN[j], GAMMA[j] * out[{tau} + j]);
+        out[{td} + j] = {rate};
     }}
 }}
 "#
             );
         }
+        let rate = (self.rate)(&format!(
+            "project(inp[{th} + j], gains[THETA_MIN_AT + j], gains[THETA_MAX_AT + j], KNOWN[j], gains[GAMMA_AT + j] * out[{tau} + j])"
+        ));
         format!(
             r#"
 /// The algebraic law at one instant with the spec's tuning (no state is advanced).
@@ -582,10 +602,135 @@ pub fn eval_with(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; 
 fn eval_with_q(gains: &[f64; GAINS_LEN], inp: &[f64; IN_LEN], out: &mut [f64; OUT_LEN], q: &mut [f64; P]) {{
     {law}
     for j in 0..DIM_THETA {{
-        out[{td} + j] = project(inp[{th} + j], gains[THETA_MIN_AT + j], gains[THETA_MAX_AT + j], KNOWN[j], gains[GAMMA_AT + j] * out[{tau} + j]);
+        out[{td} + j] = {rate};
     }}
 }}
 "#
         )
+    }
+}
+
+/// The parts of the runtime `Tuning` that depend on the robust terms: C_φ and
+/// C_θ for the canonical terms, δ̄ and θ̇_M for the bounded ones.
+struct FormPieces {
+    consts: String,
+    fields: &'static str,
+    spec: String,
+    finite: &'static str,
+    param_checks: &'static str,
+    flat_step: &'static str,
+    flat_param: &'static str,
+}
+
+impl FormPieces {
+    fn new(
+        model: &Model,
+        gl: &GainLayout,
+        rows: &dyn Fn(&dyn Fn(usize, usize) -> usize) -> String,
+        per_param: &dyn Fn(&dyn Fn(usize) -> usize) -> String,
+    ) -> Self {
+        match model.robust {
+            RobustForm::Canonical => Self {
+                consts: format!(
+                    "const C_PHI_AT: usize = {};\nconst C_THETA_AT: usize = {};",
+                    gl.c_phi(1, 0),
+                    gl.c_theta(1, 0)
+                ),
+                fields: "    /// `C_φi` diagonal of each step (≥ 0).
+    pub c_phi: [[f64; DIM_THETA]; RHO],
+    /// `C_θi` diagonal of each step (> 0 on uncertain parameters from step 2; step 1's is unused).
+    pub c_theta: [[f64; DIM_THETA]; RHO],
+",
+                spec: format!(
+                    "c_phi: [{}], c_theta: [{}],",
+                    rows(&|i, j| gl.c_phi(i, j)),
+                    rows(&|i, j| gl.c_theta(i, j))
+                ),
+                finite: r#"        for (field, rows) in [("c_phi", &self.c_phi), ("c_theta", &self.c_theta)] {
+            for row in rows.iter() {
+                if let Some(index) = row.iter().position(|v| !v.is_finite()) {
+                    return Err(TuningError::NotFinite { field, index });
+                }
+            }
+        }
+"#,
+                param_checks: r#"            for i in 0..RHO {
+                if self.c_phi[i][j] < 0.0 {
+                    return Err(TuningError::Negative { field: "c_phi", index: j });
+                }
+                if i > 0 && !KNOWN[j] && !(self.c_theta[i][j] > 0.0) {
+                    return Err(TuningError::NotPositive { field: "c_theta", index: j });
+                }
+            }
+"#,
+                flat_step: "            for j in 0..DIM_THETA {
+                f[C_PHI_AT + i * DIM_THETA + j] = self.c_phi[i][j];
+                f[C_THETA_AT + i * DIM_THETA + j] = self.c_theta[i][j];
+            }
+",
+                flat_param: "",
+            },
+            RobustForm::Bounded => Self {
+                consts: format!(
+                    "const DELTA_BAR_AT: usize = {};\nconst RATE_MAX_AT: usize = {};\n\
+                     /// κ of the bounded robust terms (`arc_core::stage::robust::BOUNDED_KAPPA`).\n\
+                     const BOUNDED_KAPPA: f64 = {};\n\
+                     /// Uncertain parameters (θ_min < θ_max).\n\
+                     const UNCERTAIN: f64 = {};",
+                    gl.delta_bar(),
+                    gl.rate_max(0),
+                    number(arc_core::stage::robust::BOUNDED_KAPPA),
+                    number(model.known.iter().filter(|k| !**k).count() as f64),
+                ),
+                fields: "    /// `δ̄ ≥ 0`: the bound of the lumped disturbance |Δ̄_1| the bounded robust terms attenuate.
+    pub delta_bar: f64,
+    /// `θ̇_M`: the adaptation rate limit |θ̂'_j| ≤ rate_max[j] (≥ 0; > 0 where Γ > 0).
+    pub rate_max: [f64; DIM_THETA],
+",
+                spec: format!(
+                    "delta_bar: {}, rate_max: {},",
+                    number(model.gains[gl.delta_bar()]),
+                    per_param(&|j| gl.rate_max(j))
+                ),
+                finite: r#"        if !self.delta_bar.is_finite() {
+            return Err(TuningError::NotFinite { field: "delta_bar", index: 0 });
+        }
+        if !(self.delta_bar >= 0.0) {
+            return Err(TuningError::Negative { field: "delta_bar", index: 0 });
+        }
+        if !(self.delta_bar * self.delta_bar).is_finite() {
+            return Err(TuningError::Overflow { field: "delta_bar", index: 0 });
+        }
+        if let Some(index) = self.rate_max.iter().position(|v| !v.is_finite()) {
+            return Err(TuningError::NotFinite { field: "rate_max", index });
+        }
+        for i in 0..RHO {
+            for (field, v) in [("eps1", self.eps1[i]), ("eps2", self.eps2[i])] {
+                let e = v / BOUNDED_KAPPA;
+                if !(e * e).is_finite() {
+                    return Err(TuningError::Overflow { field, index: i });
+                }
+            }
+        }
+"#,
+                param_checks: r#"            if self.rate_max[j] < 0.0 {
+                return Err(TuningError::Negative { field: "rate_max", index: j });
+            }
+            if !KNOWN[j] && self.gamma[j] > 0.0 && !(self.rate_max[j] > 0.0) {
+                return Err(TuningError::NotPositive { field: "rate_max", index: j });
+            }
+            if !(UNCERTAIN * self.rate_max[j] * self.rate_max[j]).is_finite() {
+                return Err(TuningError::Overflow { field: "rate_max", index: j });
+            }
+"#,
+                flat_step: "",
+                flat_param: "        f[DELTA_BAR_AT] = self.delta_bar;
+        for j in 0..DIM_THETA {
+            // Known parameters never move (as arc_core::Design).
+            f[RATE_MAX_AT + j] = if KNOWN[j] { 0.0 } else { self.rate_max[j] };
+        }
+",
+            },
+        }
     }
 }

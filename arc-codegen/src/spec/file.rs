@@ -65,6 +65,9 @@ pub(crate) struct AdaptationTable {
     pub theta_max: Spanned<Vec<f64>>,
     pub theta_init: Spanned<Vec<f64>>,
     pub gamma: Spanned<Vec<f64>>,
+    /// The adaptation rate limit θ̇_M (bounded robust terms only).
+    #[serde(default)]
+    pub rate_max: Option<Spanned<Vec<f64>>>,
 }
 
 /// One `[[step]]`.
@@ -74,7 +77,9 @@ pub(crate) struct StepTable {
     pub g: Spanned<f64>,
     pub eps1: Spanned<f64>,
     pub eps2: Spanned<f64>,
-    pub c_phi: Spanned<Vec<f64>>,
+    /// Required by the canonical robust terms, refused by the bounded ones.
+    #[serde(default)]
+    pub c_phi: Option<Spanned<Vec<f64>>>,
     #[serde(default)]
     pub c_theta: Option<Spanned<Vec<f64>>>,
 }
@@ -87,4 +92,8 @@ pub(crate) struct ControllerTable {
     pub sample_time: Option<Spanned<f64>>,
     /// Actuator limit |u| ≤ u_max.
     pub u_max: Option<Spanned<f64>>,
+    /// `"canonical"` (default) or `"bounded"` robust terms.
+    pub robust: Option<Spanned<String>>,
+    /// δ̄, the bound of |Δ̄_1| (required by the bounded terms).
+    pub delta_bar: Option<Spanned<f64>>,
 }

@@ -9,6 +9,7 @@
 
 mod error;
 mod file;
+mod robust;
 
 pub use error::{SpecError, SpecErrors};
 
@@ -204,6 +205,12 @@ impl Spec {
                 (ObserverGiven::Gains(Vec::new()), Vec::new())
             }
         };
+        // The robust terms decide which step lists are read.
+        let form = robust::form(src, &file, &mut errors);
+        let dim = (*plant.n.get_ref())
+            .saturating_add(*plant.m.get_ref())
+            .saturating_add(1 + exprs.len());
+        let step_lists = robust::step_lists(src, &file, form, dim, &mut errors);
         if !errors.is_empty() {
             return Err(errs(errors));
         }
@@ -212,14 +219,15 @@ impl Spec {
             .step
             .get_ref()
             .iter()
-            .map(|s| {
+            .zip(&step_lists)
+            .map(|(s, (c_phi, c_theta))| {
                 let s = s.get_ref();
                 StepSpec {
                     g: *s.g.get_ref(),
                     eps1: *s.eps1.get_ref(),
                     eps2: *s.eps2.get_ref(),
-                    c_phi: s.c_phi.get_ref(),
-                    c_theta: s.c_theta.as_ref().map_or(&[][..], |c| c.get_ref()),
+                    c_phi,
+                    c_theta,
                 }
             })
             .collect();
@@ -249,15 +257,16 @@ impl Spec {
                     .collect(),
             ));
         }
-        let design = Design::new(&spec)
-            .and_then(|d| {
-                if options.strict_theorem1 {
-                    d.require_theorem1()
-                } else {
-                    Ok(d)
-                }
-            })
-            .map_err(|e| errs(vec![design_error(src, &file, &e)]))?;
+        let locate = |e: &DesignError| design_error(src, &file, e);
+        let design = Design::new(&spec).map_err(|e| errs(vec![locate(&e)]))?;
+        let design = robust::apply(src, &file, design, form, &locate).map_err(|e| errs(vec![e]))?;
+        let design = if options.strict_theorem1 {
+            design
+                .require_theorem1()
+                .map_err(|e| errs(vec![locate(&e)]))?
+        } else {
+            design
+        };
 
         let controller = file.controller.as_ref().map(|c| c.get_ref());
         let sample_time = controller.and_then(|c| c.sample_time.as_ref());
@@ -472,11 +481,28 @@ fn design_error(src: &str, file: &SpecFile, e: &DesignError) -> SpecError {
         Field::G(i) => step_span(i, &|s| s.g.span()),
         Field::Eps1(i) => step_span(i, &|s| s.eps1.span()),
         Field::Eps2(i) => step_span(i, &|s| s.eps2.span()),
-        Field::CPhi(i) => step_span(i, &|s| s.c_phi.span()),
+        Field::CPhi(i) => step_span(i, &|s| s.c_phi.as_ref().map_or(s.g.span(), |c| c.span())),
         Field::CTheta(i) => step_span(i, &|s| {
             // A missing c_theta points at the step table itself.
             s.c_theta.as_ref().map_or(s.g.span(), |c| c.span())
         }),
+        Field::Robust | Field::DeltaBar => {
+            let c = file.controller.as_ref();
+            let key = |f: &dyn Fn(&file::ControllerTable) -> Option<Range<usize>>| {
+                c.and_then(|c| f(c.get_ref()))
+                    .or(c.map(|c| c.span()))
+                    .unwrap_or(0..0)
+            };
+            if field == Field::Robust {
+                key(&|c| c.robust.as_ref().map(|r| r.span()))
+            } else {
+                key(&|c| c.delta_bar.as_ref().map(|r| r.span()))
+            }
+        }
+        Field::RateMax => ad
+            .rate_max
+            .as_ref()
+            .map_or(file.adaptation.span(), |r| r.span()),
         _ => file.step.span(),
     };
     let name = match index {

@@ -1,5 +1,6 @@
 //! Step 1: the virtual control α_1 for `v_m,2` (paper eqs. 22–33).
 
+use super::robust::robust_feedback;
 use super::{Level, Regressor, StageInput, StageOut};
 use crate::{Basis, Design, Scalar, Tuning};
 
@@ -29,15 +30,8 @@ impl Level for First {
         let alpha_a = -model / x.theta[n];
         let mut phi = reg.omega;
         phi[n] = alpha_a;
-        let (k_s, h) = robust_sums(
-            design,
-            tuning,
-            &step.c_phi_gamma,
-            &phi,
-            S::from_real(step.g),
-        );
-        let gain = k_s + h.scale_real(step.inv_4eps1) + S::from_real(step.inv_4eps2);
-        let alpha = alpha_a - (gain * z1).scale_real(tuning.inv_b_min);
+        let (k_s, robust) = robust_feedback(design, tuning, step, &phi, z1, None);
+        let alpha = alpha_a - robust.scale_real(tuning.inv_b_min);
         StageOut {
             alpha,
             z: z1,
@@ -45,24 +39,4 @@ impl Level for First {
             phi,
         }
     }
-}
-
-/// `(base + Σ_r (w_r φ_r)², ‖θ_M‖² Σ_r φ_r²)` over the uncertain parameters,
-/// `w_r = C_φ,r Γ_r` (a zero `w_r`, as on a parameter with Γ_r = 0, adds an
-/// exact `+0`).
-#[inline]
-pub(super) fn robust_sums<S: Scalar>(
-    design: &Design,
-    tuning: &Tuning<S::Real>,
-    c_phi_gamma: &[S::Real],
-    phi: &[S],
-    base: S,
-) -> (S, S) {
-    let mut k_s = base;
-    let mut norm = S::zero();
-    for &r in design.uncertain() {
-        k_s += phi[r].scale_real(c_phi_gamma[r]).square();
-        norm += phi[r].square();
-    }
-    (k_s, norm.scale_real(tuning.theta_m_sq))
 }

@@ -33,10 +33,12 @@ mod first;
 mod input;
 mod next;
 mod regressor;
+pub mod robust;
 
 pub use dispatch::{eval_stage, eval_stage_with, stage_jet, Jet};
 pub use input::StageInput;
 pub use regressor::{output_regressor, Regressor};
+pub use robust::RobustForm;
 
 use crate::limits::MAX_THETA;
 use crate::{Basis, Design, Scalar, Tuning};

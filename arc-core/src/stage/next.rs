@@ -2,7 +2,7 @@
 
 use core::marker::PhantomData;
 
-use super::first::robust_sums;
+use super::robust::{robust_feedback, Previous};
 use super::{Level, Regressor, StageInput, StageOut};
 use crate::filter::a0_mul;
 use crate::limits::{MAX_N, MAX_P, MAX_RHO, MAX_THETA};
@@ -145,13 +145,12 @@ impl<P: Level, const K: usize> Level for Next<P, K> {
         if i == 2 {
             phi[n] += der.z_prev;
         }
-        let mut base = S::from_real(step.g);
-        for &r in design.uncertain() {
-            base += der.d_theta[r].scale_real(step.c_theta[r]).square();
-        }
-        let (k_s, h) = robust_sums(design, tuning, &step.c_phi_gamma, &phi, base);
-        let gain = k_s + h.scale_real(step.inv_4eps1) + der.d_y.square().scale_real(step.inv_4eps2);
-        let alpha = alpha_a - gain * z;
+        let prev = Previous {
+            d_y: der.d_y,
+            d_theta: &der.d_theta,
+        };
+        let (k_s, robust) = robust_feedback(design, tuning, step, &phi, z, Some(prev));
+        let alpha = alpha_a - robust;
         StageOut { alpha, z, k_s, phi }
     }
 }
