@@ -164,6 +164,18 @@ pub fn report(spec: &Spec) -> CheckReport {
         ts.map_or("not set".into(), |t| format!("{t} s ({:.4} kHz)", 1e-3 / t)),
         spec.u_max.map_or("none".into(), fmt_num)
     );
+    if let Some(g) = spec.governor {
+        let _ = writeln!(
+            s,
+            "  reference governor (saturation recovery): bandwidth {} rad/s{}",
+            fmt_num(g),
+            if spec.u_max.is_none() {
+                "; without u_max only its start blend acts"
+            } else {
+                ""
+            }
+        );
+    }
     let _ = writeln!(s);
     let _ = writeln!(s, "Steps:");
     for i in 1..=rho {

@@ -58,6 +58,10 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, Strin
         &origin,
         opts.tuning,
     )
+    .and_then(|m| match spec.governor {
+        Some(bandwidth) => m.with_governor(bandwidth),
+        None => Ok(m),
+    })
     .map_err(|e| match e {
         GenError::Name(_) if opts.name.is_none() => {
             format!("{e} (the spec file's name {name:?} is not usable: give --name)")

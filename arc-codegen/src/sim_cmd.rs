@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use arc_core::governor::GovernedController;
 use arc_core::sim::reference::{FadedSine, Reference, SCurve, SCurveSpec, SmoothMove};
 use arc_core::sim::{
     quantise, simulate, ClassPlant, LinearMotor, Metrics, MotorParams, Plant, SampledController,
@@ -214,9 +215,16 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         rho,
         record_every: 1,
     };
-    let mut ctl: Box<dyn SampledController> = match &opts.excite {
-        Some(e) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
-        None => Box::new(ctl),
+    let mut ctl: Box<dyn SampledController> = match (&opts.excite, spec.governor) {
+        (Some(_), Some(_)) => {
+            return Err("--excite adds the excitation after the controller and applies the limit                  there, so the spec's reference governor (controller.governor) cannot see the                  saturation: drop one of the two"
+                .to_string())
+        }
+        (Some(e), None) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
+        (None, Some(bandwidth)) => {
+            Box::new(GovernedController::new(ctl, bandwidth).map_err(|e| e.to_string())?)
+        }
+        (None, None) => Box::new(ctl),
     };
     let trace = simulate(ctl.as_mut(), plant.as_mut(), reference.as_ref(), &cfg)
         .map_err(|e| e.to_string())?;

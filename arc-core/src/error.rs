@@ -52,6 +52,8 @@ pub enum Field {
     DeltaBar,
     /// `adaptation.rate_max`
     RateMax,
+    /// `controller.governor`
+    Governor,
 }
 
 impl fmt::Display for Field {
@@ -78,6 +80,7 @@ impl fmt::Display for Field {
             Field::Robust => f.write_str("controller.robust"),
             Field::DeltaBar => f.write_str("controller.delta_bar"),
             Field::RateMax => f.write_str("adaptation.rate_max"),
+            Field::Governor => f.write_str("controller.governor"),
         }
     }
 }
@@ -327,6 +330,15 @@ pub enum DesignError {
         /// Its Γ.
         gamma: f64,
     },
+    /// The governor's bandwidth is not a usable positive number.
+    #[error(
+        "{} = {value}: the reference governor's bandwidth must be a finite number of rad/s > 0 whose filter matrices fit in f64",
+        Field::Governor
+    )]
+    Governor {
+        /// The given value.
+        value: f64,
+    },
     /// Actuator limit not positive.
     #[error(
         "{} = {value}: must be a finite number > 0 (or omitted for no limit)",
@@ -369,6 +381,7 @@ impl DesignError {
             SampleTime { .. } => (Field::SampleTime, None),
             UMax { .. } => (Field::UMax, None),
             DeltaBar { .. } => (Field::DeltaBar, None),
+            Governor { .. } => (Field::Governor, None),
             RateMaxUnused => (Field::RateMax, None),
             RateMaxZero { index, .. } => (Field::RateMax, Some(index)),
         }

@@ -19,6 +19,7 @@
 //!   [`Scalar`]; stage i evaluates stage i − 1 on dual numbers;
 //! - [`law`]: the algebraic law at one instant (u, z, α, φ, τ, Proj(Γτ));
 //! - [`Controller`]: the sampled loop (saturation, projection, filter advance);
+//! - [`governor`]: saturation recovery (a reference governor around the loop);
 //! - [`theorem`]: Theorem 1's gain condition;
 //! - `sim` (feature `std`): plants, references, the closed-loop driver, metrics.
 //!
@@ -32,6 +33,7 @@ mod design;
 pub mod dual;
 mod error;
 pub mod filter;
+pub mod governor;
 pub mod law;
 pub mod limits;
 mod poly;

@@ -23,7 +23,8 @@ pub(crate) struct Target<'a> {
 }
 
 /// The specialised controller module for `design` and `basis` at sample time
-/// `sample_time` (s) with the optional limit `u_max`. `origin` says where the
+/// `sample_time` (s) with the optional limit `u_max` and reference governor
+/// bandwidth `governor` (rad/s, saturation recovery). `origin` says where the
 /// plant came from; `extra` is appended inside the module; `design_error`
 /// locates a rejected sample time or limit.
 pub(crate) fn expand_model<B: Basis>(
@@ -32,6 +33,7 @@ pub(crate) fn expand_model<B: Basis>(
     basis: &B,
     sample_time: f64,
     u_max: Option<f64>,
+    governor: Option<f64>,
     bake: bool,
     origin: &str,
     extra: TokenStream,
@@ -52,6 +54,10 @@ pub(crate) fn expand_model<B: Basis>(
         origin,
         tuning,
     )
+    .and_then(|m| match governor {
+        Some(bandwidth) => m.with_governor(bandwidth),
+        None => Ok(m),
+    })
     .map_err(|e| {
             match e {
                 GenError::Design(d) => design_error(&d),

@@ -69,6 +69,8 @@ pub(crate) struct Fields {
     pub robust: Option<At<RobustForm>>,
     /// `controller { delta_bar = …; }`.
     pub delta_bar: Option<At<f64>>,
+    /// `controller { governor = …; }`: the reference governor's bandwidth (rad/s).
+    pub governor: Option<At<f64>>,
 }
 
 /// Evaluation of numbers and lists, with the declared constants.

@@ -189,6 +189,7 @@ fn plant_expand(input: &ast::PlantInput) -> syn::Result<proc_macro2::TokenStream
         &declared.basis,
         declared.sample_time,
         declared.u_max,
+        declared.governor,
         declared.bake,
         &format!(
             "Declared with plant! at sample time {:e} s.",

@@ -75,6 +75,10 @@ const SECTIONS: &[(&str, &[(&str, &str)])] = &[
                 "delta_bar",
                 "`delta_bar = NUMBER;` (≥ 0, the bound of |Δ̄_1|; bounded robust terms)",
             ),
+            (
+                "governor",
+                "`governor = RAD_PER_S;` (optional: the reference governor's bandwidth, saturation recovery)",
+            ),
         ],
     ),
 ];
@@ -383,6 +387,22 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
         .as_ref()
         .and_then(|k| k.get("delta_bar"))
         .map(|e| errors.take(vals.number(&e.value)));
+    let governor = controller_keys
+        .as_ref()
+        .and_then(|k| k.get("governor"))
+        .map(|e| {
+            errors.take(vals.number(&e.value)).and_then(|g| {
+                if g.value > 0.0 {
+                    Some(g)
+                } else {
+                    errors.at(
+                        &e.value,
+                        arc_core::DesignError::Governor { value: g.value }.to_string(),
+                    );
+                    None
+                }
+            })
+        });
 
     errors.finish()?;
     // Every `None` above recorded an error, so all are present here.
@@ -392,6 +412,7 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
     let rate_max = rate_max.map(|u| u.ok_or_else(missing)).transpose()?;
     let robust = robust.map(|u| u.ok_or_else(missing)).transpose()?;
     let delta_bar = delta_bar.map(|u| u.ok_or_else(missing)).transpose()?;
+    let governor = governor.map(|u| u.ok_or_else(missing)).transpose()?;
     let (n, m, d) = (
         n.ok_or_else(missing)?,
         m.ok_or_else(missing)?,
@@ -417,5 +438,6 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
         bake,
         robust,
         delta_bar,
+        governor,
     })
 }

@@ -129,6 +129,7 @@ pub(crate) fn expand(args: &Args) -> syn::Result<TokenStream> {
         &spec.basis,
         ts,
         spec.u_max,
+        spec.governor,
         args.bake.unwrap_or(false),
         &format!("From {rel} at sample time {ts:e} s."),
         track,

@@ -31,6 +31,8 @@ pub(crate) struct Declared {
     pub sample_time: f64,
     /// `controller { u_max }`, if given.
     pub u_max: Option<f64>,
+    /// `controller { governor }` (rad/s), if given.
+    pub governor: Option<f64>,
     /// `controller { bake }`: the tuning folded into the code.
     pub bake: bool,
     fields: Fields,
@@ -50,6 +52,7 @@ impl Declared {
             },
             sample_time: fields.sample_time.value,
             u_max: fields.u_max.as_ref().map(|u| u.value),
+            governor: fields.governor.as_ref().map(|g| g.value),
             bake: fields.bake,
             fields,
         })
@@ -226,6 +229,10 @@ impl Fields {
                 .delta_bar
                 .as_ref()
                 .map_or(self.name.to_token_stream(), |d| d.loc.clone()),
+            Field::Governor => self
+                .governor
+                .as_ref()
+                .map_or(self.name.to_token_stream(), |g| g.loc.clone()),
             Field::RateMax => match &self.rate_max {
                 Some(r) => list_or_item(r),
                 None => self.name.to_token_stream(),

@@ -97,7 +97,7 @@ pub fn emit(model: &Model) -> CSource {
          #define {up}_TIME_NOT_INCREASING 4 /* t is not after the last accepted sample's t_last */\n\n\
          /* The filter states, the estimate (psi row by row) and the time of the last accepted\n \
          * sample (-HUGE_VAL before the first). */\n\
-         typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n    double t_last;\n}} {name}_state;\n\n\
+         typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n    double t_last;\n{gov_fields}}} {name}_state;\n\n\
          /* The algebraic law at one instant (no state is advanced). */\n\
          void {name}_eval(const double *in, double *out);\n\
          /* Filters at zero, theta_hat at theta_init, t_last = -HUGE_VAL. */\n\
@@ -108,6 +108,11 @@ pub fn emit(model: &Model) -> CSource {
          int {name}_step({name}_state *s, double t, double y, const double *yr, double *u);\n\n\
          #endif\n",
         origin = model.origin.replace("*/", "* /"),
+        gov_fields = if model.governor.is_some() {
+            format!("    double gov[{}]; /* the reference governor's deviation (e, ..., e^(rho)) */\n    int gov_started;\n", rho + 1)
+        } else {
+            String::new()
+        },
         ts = model.sample_time,
         r1 = rho + 1,
         inl = l.in_len(),
@@ -192,15 +197,21 @@ pub fn emit(model: &Model) -> CSource {
          for (i = 0; i < {n}; ++i) {{\n        s->eta[i] = 0.0;\n        s->lambda[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {psi_len}; ++i) {{\n        s->psi[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {dim}; ++i) {{\n        s->theta_hat[i] = arc_theta_init[i];\n    }}\n    \
-         s->t_last = -HUGE_VAL;\n}}\n\n"
+         s->t_last = -HUGE_VAL;\n{gov_init}}}\n\n",
+        gov_init = if model.governor.is_some() {
+            format!("    for (i = 0; i < {}; ++i) {{\n        s->gov[i] = 0.0;\n    }}\n    s->gov_started = 0;\n", rho + 1)
+        } else {
+            String::new()
+        },
     );
     let sat = match model.u_max {
         Some(m) => format!(
-            "    if (ua > {m}) {{\n        ua = {m};\n    }} else if (ua < -{m}) {{\n        ua = -{m};\n    }}\n",
+            "    if (ua > {m}) {{\n        ua = {m};\n        saturated = 1;\n    }} else if (ua < -{m}) {{\n        ua = -{m};\n        saturated = 1;\n    }}\n",
             m = number(m)
         ),
         None => String::new(),
     };
+    let gov = c_governor(model);
     let basis_call = if p > 0 {
         format!(
             "    for (j = 0; j < {p}; ++j) {{\n        if (!isfinite(q[j])) {{\n            return {up}_NONFINITE_BASIS;\n        }}\n    }}\n"
@@ -216,12 +227,12 @@ pub fn emit(model: &Model) -> CSource {
          for (j = 0; j < {n}; ++j) {{\n            acc += arc_phi[i * {n} + j] * x[j];\n        }}\n        next[i] = acc;\n    }}\n    \
          for (i = 0; i < {n}; ++i) {{\n        x[i] = next[i];\n    }}\n}}\n\n\
          int {name}_step({name}_state *s, double t, double y, const double *yr, double *u)\n{{\n    \
-         double in[{inl}];\n    double out[{outl}];\n    double q[{qlen}];\n    double ua;\n    int i, j;\n    \
+         double in[{inl}];\n    double out[{outl}];\n    double q[{qlen}];\n    double ua;\n    int saturated = 0;\n    int i, j;\n{gov_decl}    \
          in[0] = t;\n    in[1] = y;\n    \
          for (i = 0; i < {n}; ++i) {{\n        in[{eta} + i] = s->eta[i];\n        in[{lam} + i] = s->lambda[i];\n    }}\n    \
          for (i = 0; i < {pn}; ++i) {{\n        in[{psi} + i] = s->psi[i];\n    }}\n    \
          for (i = 0; i < {dim}; ++i) {{\n        in[{th} + i] = s->theta_hat[i];\n    }}\n    \
-         for (i = 0; i <= {rho}; ++i) {{\n        in[{yr} + i] = yr[i];\n    }}\n    \
+         for (i = 0; i <= {rho}; ++i) {{\n        in[{yr} + i] = yr[i];\n    }}\n{gov_pre}    \
          if (!isfinite(t) || !isfinite(y)) {{\n        return {up}_NONFINITE_INPUT;\n    }}\n    \
          for (i = 0; i <= {rho}; ++i) {{\n        if (!isfinite(yr[i])) {{\n            return {up}_NONFINITE_INPUT;\n        }}\n    }}\n    \
          if (!(t > s->t_last)) {{\n        return {up}_TIME_NOT_INCREASING;\n    }}\n    \
@@ -231,10 +242,11 @@ pub fn emit(model: &Model) -> CSource {
          ua = out[0];\n{sat}{basis_call}    \
          for (j = 0; j < {dim}; ++j) {{\n        \
          double next = s->theta_hat[j] + {ts} * out[{td} + j];\n        \
+         {hold}\
          s->theta_hat[j] = next > arc_theta_max[j] ? arc_theta_max[j] : (next < arc_theta_min[j] ? arc_theta_min[j] : next);\n    }}\n    \
          arc_advance(s->eta, y, arc_gamma_en);\n    arc_advance(s->lambda, ua, arc_gamma_en);\n    \
          for (j = 0; j < {p}; ++j) {{\n        arc_advance(s->psi + j * {n}, q[j], arc_gamma_d);\n    }}\n    \
-         s->t_last = t;\n    *u = ua;\n    return {up}_OK;\n}}\n",
+         s->t_last = t;\n{gov_post}    (void)saturated;\n    *u = ua;\n    return {up}_OK;\n}}\n",
         inl = l.in_len(),
         outl = l.out_len(),
         qlen = p.max(1),
@@ -246,9 +258,61 @@ pub fn emit(model: &Model) -> CSource {
         yr = l.yr(),
         td = l.theta_dot(),
         ts = number(model.sample_time),
+        gov_decl = gov.decl,
+        gov_pre = gov.pre,
+        gov_post = gov.post,
+        hold = if model.governor.is_some() {
+            "if (saturated) {\n            continue; /* theta_hat is held on a saturated sample */\n        }\n        "
+        } else {
+            ""
+        },
     );
+    if let Some(g) = &model.governor {
+        let flat: Vec<f64> = (0..=rho).flat_map(|i| g.phi_row(i).to_vec()).collect();
+        let tables = table("arc_gov_phi", &flat) + &table("arc_gov_gamma", g.gamma());
+        c = c.replacen(
+            "static const int arc_known",
+            &format!("{tables}static const int arc_known"),
+            1,
+        );
+    }
     CSource {
         header: h,
         source: c,
+    }
+}
+
+/// The reference governor's parts of the generated step (empty without one).
+struct CGovernor {
+    decl: String,
+    pre: String,
+    post: String,
+}
+
+fn c_governor(model: &Model) -> CGovernor {
+    let l = model.traced.layout;
+    let (rho, yr) = (l.rho, l.yr());
+    if model.governor.is_none() {
+        return CGovernor {
+            decl: String::new(),
+            pre: String::new(),
+            post: String::new(),
+        };
+    }
+    let r1 = rho + 1;
+    CGovernor {
+        decl: format!("    double gov[{r1}];\n    double gnext[{r1}];\n"),
+        pre: format!(
+            "    /* The governed reference (started at the plant, at rest, on the first sample). */\n    \
+             for (i = 0; i < {r1}; ++i) {{\n        gov[i] = s->gov_started ? s->gov[i] : -yr[i];\n    }}\n    \
+             if (!s->gov_started) {{\n        gov[0] = y - yr[0];\n    }}\n    \
+             for (i = 0; i < {r1}; ++i) {{\n        in[{yr} + i] = yr[i] + gov[i];\n    }}\n"
+        ),
+        post: format!(
+            "    /* The governor: x <- Phi_g x + Gamma_g sigma (y - y_r), sigma = 1 on a saturated sample. */\n    \
+             for (i = 0; i < {r1}; ++i) {{\n        double acc = arc_gov_gamma[i] * (saturated ? y - yr[0] : 0.0);\n        \
+             for (j = 0; j < {r1}; ++j) {{\n            acc += arc_gov_phi[i * {r1} + j] * gov[j];\n        }}\n        gnext[i] = acc;\n    }}\n    \
+             for (i = 0; i < {r1}; ++i) {{\n        s->gov[i] = gnext[i];\n    }}\n    s->gov_started = 1;\n"
+        ),
     }
 }

@@ -16,6 +16,7 @@ mod literal;
 pub mod rust;
 
 use arc_core::filter::Zoh;
+use arc_core::governor::Governor;
 use arc_core::theta::ParamKind;
 use arc_core::{Basis, Design, RobustForm};
 
@@ -60,6 +61,10 @@ pub struct Model {
     pub robust: RobustForm,
     /// `θ̇_M` (all zero for the canonical terms).
     pub rate_max: Vec<f64>,
+    /// The reference governor (saturation recovery), if the spec asks for
+    /// one: the generated step then runs the law on the governed reference and
+    /// holds θ̂ on saturated samples, as `arc_core::governor::GovernedController`.
+    pub governor: Option<Governor>,
     /// One line saying where this came from (printed in the header comment).
     pub origin: String,
 }
@@ -168,8 +173,17 @@ impl Model {
             u_max,
             robust: design.robust(),
             rate_max: design.rate_max().to_vec(),
+            governor: None,
             origin: origin.to_string(),
         })
+    }
+
+    /// The same model with a reference governor of bandwidth `bandwidth`
+    /// (rad/s) at the model's sample time (see [`Model::governor`]).
+    pub fn with_governor(mut self, bandwidth: f64) -> Result<Self, GenError> {
+        let rho = self.traced.layout.rho;
+        self.governor = Some(Governor::new(rho, bandwidth, self.sample_time)?);
+        Ok(self)
     }
 }
 

@@ -60,11 +60,12 @@ pub fn items(model: &Model) -> String {
         .collect();
     let sat = match model.u_max {
         Some(m) => format!(
-            "let u = if u_law > {m} {{ {m} }} else if u_law < -{m} {{ -{m} }} else {{ u_law }};",
+            "let (u, saturated) = if u_law > {m} {{ ({m}, true) }} else if u_law < -{m} {{ (-{m}, true) }} else {{ (u_law, false) }};",
             m = number(m)
         ),
-        None => "let u = u_law;".to_string(),
+        None => "let (u, saturated) = (u_law, false);".to_string(),
     };
+    let gov = GovernorPieces::new(model);
     let runtime = model.traced.gains.is_some();
     let in_len = l.in_len();
     let q_out = l.q_out();
@@ -160,7 +161,7 @@ pub struct Controller {{
     pub theta_hat: [f64; DIM_THETA],
     /// Time of the last accepted sample (−∞ before the first); `step` refuses
     /// a `t` that is not greater.
-    pub t_last: f64,{ctl_fields}
+    pub t_last: f64,{ctl_fields}{gov_fields}
 }}
 
 impl Default for Controller {{
@@ -172,7 +173,7 @@ impl Default for Controller {{
 impl Controller {{
     /// Filters at zero, θ̂ at θ_init.
     pub const fn new() -> Self {{
-        Self {{ eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: THETA_INIT, t_last: f64::NEG_INFINITY{ctl_init} }}
+        Self {{ eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: THETA_INIT, t_last: f64::NEG_INFINITY{ctl_init}{gov_init} }}
     }}
 {ctl_methods}
 
@@ -213,7 +214,7 @@ impl Controller {{
             return Err(StepError::TimeNotIncreasing);
         }}
         let mut out = [0.0; OUT_LEN];
-        let mut q = [0.0; P];
+        let mut q = [0.0; P];{gov_pre}
         {eval_call}
         let u_law = out[0];
         if !u_law.is_finite() || out[{td}..].iter().any(|v| !v.is_finite()) {{
@@ -223,7 +224,7 @@ impl Controller {{
         if q.iter().any(|v| !v.is_finite()) {{
             return Err(StepError::NonFiniteBasis);
         }}
-        for j in 0..DIM_THETA {{
+        {gov_hold}for j in 0..DIM_THETA {{
             let next = self.theta_hat[j] + SAMPLE_TIME * out[{td} + j];
             let (lo, hi) = ({lo_j}, {hi_j});
             self.theta_hat[j] = if next > hi {{ hi }} else if next < lo {{ lo }} else {{ next }};
@@ -233,11 +234,12 @@ impl Controller {{
         for j in 0..P {{
             advance(&mut self.psi[j], q[j], &GAMMA_D);
         }}
-        self.t_last = t;
+        self.t_last = t;{gov_post}
+        let _ = saturated;
         Ok(u)
     }}
 }}
-"#,
+{gov_items}"#,
         inl = l.in_len(),
         outl = l.out_len(),
         ts = number(model.sample_time),
@@ -258,6 +260,12 @@ impl Controller {{
         eval_call = t.eval_call,
         lo_j = t.lo_j,
         hi_j = t.hi_j,
+        gov_fields = gov.fields,
+        gov_init = gov.init,
+        gov_pre = gov.pre,
+        gov_hold = gov.hold,
+        gov_post = gov.post,
+        gov_items = gov.items,
         td = l.theta_dot(),
         th = l.theta(),
         eta = l.eta(),
@@ -731,6 +739,89 @@ impl FormPieces {
         }
 ",
             },
+        }
+    }
+}
+
+/// The reference governor's parts of the generated controller (empty without
+/// one): its state, the governed reference before the law, the θ̂ hold on
+/// saturated samples and its advance — `arc_core::governor::GovernedController`.
+struct GovernorPieces {
+    fields: &'static str,
+    init: &'static str,
+    pre: &'static str,
+    hold: &'static str,
+    post: &'static str,
+    items: String,
+}
+
+impl GovernorPieces {
+    fn new(model: &Model) -> Self {
+        let Some(g) = &model.governor else {
+            return Self {
+                fields: "",
+                init: "",
+                pre: "",
+                hold: "",
+                post: "",
+                items: String::new(),
+            };
+        };
+        let rows: Vec<String> = (0..=model.traced.layout.rho)
+            .map(|i| list(g.phi_row(i)))
+            .collect();
+        Self {
+            fields: "
+    /// The reference governor's deviation `(e, …, e^(ρ))` (the law sees `y_r + e`).
+    pub gov: [f64; RHO + 1],
+    /// Whether the first sample has started the governor.
+    pub gov_started: bool,",
+            init: ", gov: [0.0; RHO + 1], gov_started: false",
+            pre: "
+        // The governed reference (started at the plant, at rest, on the first sample).
+        let y_r0 = yr[0];
+        let mut gov = self.gov;
+        if !self.gov_started {
+            gov[0] = y - yr[0];
+            for k in 1..=RHO {
+                gov[k] = -yr[k];
+            }
+        }
+        let mut yg = [0.0; RHO + 1];
+        for k in 0..=RHO {
+            yg[k] = yr[k] + gov[k];
+        }
+        let yr = &yg;",
+            hold: "// θ̂ is held on a saturated sample (restored after the update).
+        let theta_hat_before = self.theta_hat;
+        ",
+            post: "
+        if saturated {
+            self.theta_hat = theta_hat_before;
+        }
+        // The governor: x ← Φ_g x + Γ_g σ (y − y_r), σ = 1 on a saturated sample.
+        let w = if saturated { y - y_r0 } else { 0.0 };
+        let mut next = [0.0; RHO + 1];
+        for i in 0..=RHO {
+            let mut acc = GOV_GAMMA[i] * w;
+            for j in 0..=RHO {
+                acc += GOV_PHI[i][j] * gov[j];
+            }
+            next[i] = acc;
+        }
+        self.gov = next;
+        self.gov_started = true;",
+            items: format!(
+                "
+/// The reference governor's bandwidth (rad/s).
+pub const GOVERNOR_BANDWIDTH: f64 = {};
+const GOV_PHI: [[f64; RHO + 1]; RHO + 1] = [{}];
+const GOV_GAMMA: [f64; RHO + 1] = {};
+",
+                number(g.bandwidth()),
+                rows.join(", "),
+                list(g.gamma())
+            ),
         }
     }
 }

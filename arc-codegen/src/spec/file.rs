@@ -96,4 +96,6 @@ pub(crate) struct ControllerTable {
     pub robust: Option<Spanned<String>>,
     /// δ̄, the bound of |Δ̄_1| (required by the bounded terms).
     pub delta_bar: Option<Spanned<f64>>,
+    /// The reference governor's bandwidth (rad/s): saturation recovery.
+    pub governor: Option<Spanned<f64>>,
 }

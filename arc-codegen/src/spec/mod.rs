@@ -69,6 +69,9 @@ pub struct Spec {
     pub sample_time: Option<f64>,
     /// `[controller] u_max`, if given.
     pub u_max: Option<f64>,
+    /// `[controller] governor`: the reference governor's bandwidth (rad/s),
+    /// if given (saturation recovery, `arc_core::governor`).
+    pub governor: Option<f64>,
     /// `[simulation] theta_true`, if given (checked: dim θ finite entries).
     pub theta_true: Option<Vec<f64>>,
 }
@@ -271,6 +274,18 @@ impl Spec {
         let controller = file.controller.as_ref().map(|c| c.get_ref());
         let sample_time = controller.and_then(|c| c.sample_time.as_ref());
         let u_max = controller.and_then(|c| c.u_max.as_ref());
+        let governor = controller.and_then(|c| c.governor.as_ref());
+        if let Some(g) = governor {
+            let v = *g.get_ref();
+            if !(v.is_finite() && v > 0.0) {
+                return Err(errs(vec![at(
+                    src,
+                    g.span(),
+                    "controller.governor",
+                    DesignError::Governor { value: v }.to_string(),
+                )]));
+            }
+        }
         if let Some(ts) = sample_time {
             let v = *ts.get_ref();
             if !(v.is_finite() && v > 0.0) {
@@ -330,6 +345,7 @@ impl Spec {
             observer: observer_given,
             sample_time: sample_time.map(|s| *s.get_ref()),
             u_max: u_max.map(|s| *s.get_ref()),
+            governor: governor.map(|s| *s.get_ref()),
         })
     }
 }
