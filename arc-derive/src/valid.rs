@@ -481,4 +481,88 @@ mod tests {
         );
         assert_eq!(expand(&plant(|s| s)), Ok(()));
     }
+
+    /// The plant with the bounded robust terms and a governor.
+    fn bounded(s: String) -> String {
+        s.replace("c_phi = [0.1, 0.1, 0.1, 0.1];", "")
+            .replace("c_theta = [1.0, 1.0, 1.0, 1.0];", "")
+            .replace(
+                "gamma = [1.0, 1.0, 1.0, 1.0];",
+                "gamma = [1.0, 1.0, 1.0, 1.0]; rate_max = [1.0, 0.5, 2.0, 0.5];",
+            )
+            .replace(
+                "u_max = 5.0; }",
+                "u_max = 5.0; robust = \"bounded\"; delta_bar = 0.1; governor = 30.0; }",
+            )
+    }
+
+    #[test]
+    fn a_bounded_plant_with_a_governor_gives_its_design() {
+        let d = declare(&plant(bounded)).expect("valid");
+        assert_eq!(d.design.robust(), RobustForm::Bounded);
+        assert_eq!(d.design.delta_bar(), 0.1);
+        assert_eq!(d.design.rate_max(), &[1.0, 0.5, 2.0, 0.5]);
+        assert_eq!(d.governor, Some(30.0));
+        assert_eq!(declare(&plant(|s| s)).expect("valid").governor, None);
+    }
+
+    #[test]
+    fn the_robust_terms_and_the_governor_have_rules() {
+        let one = |edit: &dyn Fn(String) -> String| {
+            let m = messages(&plant(|s| edit(bounded(s))));
+            assert_eq!(m.len(), 1, "{m:#?}");
+            m[0].clone()
+        };
+        let m = one(&|s| s.replace("\"bounded\"", "\"smooth\""));
+        assert!(
+            m.starts_with("robust = \"smooth\": expected \"canonical\""),
+            "{m}"
+        );
+        let m = one(&|s| s.replace("robust = \"bounded\"", "robust = bounded"));
+        assert!(m.starts_with("`robust` takes a string"), "{m}");
+        let m = one(&|s| s.replace(" delta_bar = 0.1;", ""));
+        assert!(
+            m.contains("needs `controller { delta_bar = NUMBER; }`"),
+            "{m}"
+        );
+        let m = one(&|s| s.replace(" rate_max = [1.0, 0.5, 2.0, 0.5];", ""));
+        assert!(
+            m.contains("needs `adaptation { rate_max = [...]; }`"),
+            "{m}"
+        );
+        let m = one(&|s| {
+            s.replacen(
+                "eps1 = 1.0; eps2 = 1.0;",
+                "eps1 = 1.0; eps2 = 1.0; c_phi = [0.1, 0.1, 0.1, 0.1];",
+                1,
+            )
+        });
+        assert!(
+            m.starts_with("`c_phi` is not read by the bounded robust terms"),
+            "{m}"
+        );
+        let m = one(&|s| s.replace("delta_bar = 0.1", "delta_bar = -0.1"));
+        assert!(m.starts_with("controller.delta_bar = -0.1"), "{m}");
+        let m = one(&|s| s.replace("[1.0, 0.5, 2.0, 0.5]", "[1.0, 0.0, 2.0, 0.5]"));
+        assert!(
+            m.starts_with("adaptation.rate_max[1] = 0 but gamma[1] = 1"),
+            "{m}"
+        );
+        let m = one(&|s| s.replace("governor = 30.0", "governor = -3.0"));
+        assert!(m.starts_with("controller.governor = -3"), "{m}");
+        // Canonical: a rate limit is refused, a missing c_phi named.
+        let m = messages(&plant(replace(
+            "gamma = [1.0, 1.0, 1.0, 1.0];",
+            "gamma = [1.0, 1.0, 1.0, 1.0]; rate_max = [1.0, 1.0, 1.0, 1.0];",
+        )));
+        assert!(
+            m.len() == 1 && m[0].starts_with("adaptation.rate_max: only the bounded"),
+            "{m:?}"
+        );
+        let m = messages(&plant(replace("c_phi = [0.1, 0.1, 0.1, 0.1]; }", "}")));
+        assert!(
+            m.len() == 1 && m[0].contains("is missing `c_phi = [...];`"),
+            "{m:?}"
+        );
+    }
 }

@@ -139,3 +139,166 @@ pub(super) fn apply(
     };
     design.with_robust(&spec).map_err(|e| locate(&e))
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::spec::Spec;
+    use arc_core::theorem::theorem1_condition;
+    use arc_core::RobustForm;
+
+    /// A ρ = 2 bounded spec; `edit` rewrites it.
+    fn src(edit: impl Fn(String) -> String) -> String {
+        edit(
+            r#"
+[plant]
+n = 2
+m = 0
+d = [1.0]
+[observer]
+poles = [-5.0, -6.0]
+[adaptation]
+theta_min  = [-2.0, 0.0, 0.5]
+theta_max  = [0.0, 0.0, 2.0]
+theta_init = [-1.0, 0.0, 1.0]
+gamma      = [1.0, 0.0, 1.0]
+rate_max   = [0.5, 0.0, 0.25]
+[[step]]
+g = 2.0
+eps1 = 0.1
+eps2 = 0.2
+[[step]]
+g = 3.0
+eps1 = 1.0
+eps2 = 2.0
+[controller]
+robust = "bounded"
+delta_bar = 0.05
+"#
+            .to_string(),
+        )
+    }
+
+    /// The single error of `text`: (field, line, message).
+    fn error(text: &str) -> (String, usize, String) {
+        let e = Spec::parse(text).expect_err("an error");
+        assert_eq!(e.errors.len(), 1, "{e}");
+        let e = &e.errors[0];
+        (e.field.clone(), e.line, e.message.clone())
+    }
+
+    fn line_of(text: &str, needle: &str) -> usize {
+        text.lines()
+            .position(|l| l.contains(needle))
+            .expect("needle")
+            + 1
+    }
+
+    #[test]
+    fn a_bounded_spec_is_read_with_its_values() {
+        let spec = Spec::parse(&src(|s| s)).expect("valid");
+        let d = &spec.design;
+        assert_eq!(d.robust(), RobustForm::Bounded);
+        assert_eq!(d.delta_bar(), 0.05);
+        assert_eq!(d.rate_max(), &[0.5, 0.0, 0.25]);
+        // No C_φ/C_θ damping and no Theorem 1 condition on them.
+        assert!((1..=2).all(|i| d.step(i).c_phi.iter().all(|&c| c == 0.0)));
+        assert_eq!(theorem1_condition(d).count(), 0);
+        // The canonical default: no robust key.
+        let canonical = src(|s| {
+            s.replace("robust = \"bounded\"\n", "")
+                .replace("rate_max   = [0.5, 0.0, 0.25]\n", "")
+                .replace("eps2 = 0.2\n", "eps2 = 0.2\nc_phi = [0.9, 0.0, 0.9]\n")
+                .replace(
+                    "eps2 = 2.0\n",
+                    "eps2 = 2.0\nc_phi = [0.9, 0.0, 0.9]\nc_theta = [1.0, 0.0, 1.0]\n",
+                )
+        });
+        let spec = Spec::parse(&canonical).expect("canonical");
+        assert_eq!(spec.design.robust(), RobustForm::Canonical);
+        assert_eq!(spec.design.delta_bar(), 0.05);
+    }
+
+    #[test]
+    fn each_rule_of_the_robust_terms_names_its_field() {
+        let cases: Vec<(String, &str, &str, &str)> = vec![
+            (
+                src(|s| s.replace("\"bounded\"", "\"tanh\"")),
+                "controller.robust",
+                "robust = \"tanh\"",
+                "expected \"canonical\"",
+            ),
+            (
+                src(|s| s.replace("delta_bar = 0.05\n", "")),
+                "controller.delta_bar",
+                "robust = ",
+                "missing",
+            ),
+            (
+                src(|s| s.replace("delta_bar = 0.05", "delta_bar = -1.0")),
+                "controller.delta_bar",
+                "delta_bar = -1.0",
+                "≥ 0",
+            ),
+            (
+                src(|s| s.replace("rate_max   = [0.5, 0.0, 0.25]\n", "")),
+                "adaptation.rate_max",
+                "[adaptation]",
+                "missing",
+            ),
+            (
+                src(|s| s.replace("[0.5, 0.0, 0.25]", "[0.0, 0.0, 0.25]")),
+                "adaptation.rate_max[0]",
+                "rate_max   =",
+                "could never move",
+            ),
+            (
+                src(|s| s.replace("[0.5, 0.0, 0.25]", "[0.5, 0.25]")),
+                "adaptation.rate_max",
+                "rate_max   =",
+                "expected 3 entries",
+            ),
+            (
+                src(|s| s.replace("eps2 = 2.0\n", "eps2 = 2.0\nc_theta = [1.0, 0.0, 1.0]\n")),
+                "step[2].c_theta",
+                "c_theta = ",
+                "not read by the bounded robust terms",
+            ),
+            (
+                src(|s| {
+                    s.replace("robust = \"bounded\"\n", "").replace(
+                        "eps2 = 2.0\n",
+                        "eps2 = 2.0\nc_phi = [0.9, 0.0, 0.9]\nc_theta = [1.0, 0.0, 1.0]\n",
+                    )
+                }),
+                "step[1].c_phi",
+                "g = 2.0",
+                "missing",
+            ),
+            (
+                src(|s| {
+                    s.replace("robust = \"bounded\"\n", "")
+                        .replace("eps2 = 0.2\n", "eps2 = 0.2\nc_phi = [0.9, 0.0, 0.9]\n")
+                        .replace(
+                            "eps2 = 2.0\n",
+                            "eps2 = 2.0\nc_phi = [0.9, 0.0, 0.9]\nc_theta = [1.0, 0.0, 1.0]\n",
+                        )
+                }),
+                "adaptation.rate_max",
+                "rate_max   =",
+                "only the bounded robust terms",
+            ),
+            (
+                src(|s| s + "governor = 0.0\n"),
+                "controller.governor",
+                "governor = 0.0",
+                "bandwidth",
+            ),
+        ];
+        for (text, field, line_needle, message) in cases {
+            let (f, line, m) = error(&text);
+            assert_eq!(f, field, "{m}");
+            assert_eq!(line, line_of(&text, line_needle), "{field}: {m}");
+            assert!(m.contains(message), "{field}: {m:?} lacks {message:?}");
+        }
+    }
+}

@@ -75,7 +75,7 @@ impl RobustForm {
 
 /// `κ = φ_g^(−5/2)`, `φ_g = (1 + √5)/2`: the largest value of
 /// `|x| − x²/√(1 + x²)` over `x ∈ ℝ` (at `x = φ_g^(−1/2)`).
-pub const BOUNDED_KAPPA: f64 = 0.300_283_106_000_093_6;
+pub const BOUNDED_KAPPA: f64 = 0.300_283_106_000_777_6;
 
 /// `w z / √(e² + w z²)` (`e² > 0`): the magnitude-bounded robust function,
 /// written with the squared bound `w` so that no root of `w` is taken.
@@ -156,6 +156,75 @@ pub(super) fn robust_feedback<S: Scalar>(
                 None => part += bounded(S::from_real(tuning.delta_bar_sq), z, step.bounded_e2_sq),
             }
             (k_s, part)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use proptest::prelude::*;
+
+    /// `|x| − x²/√(1 + x²)`: the slack of the bounded term at `e = 1`.
+    fn slack(x: f64) -> f64 {
+        x.abs() - x * x / (1.0 + x * x).sqrt()
+    }
+
+    #[test]
+    fn kappa_is_the_largest_slack_and_the_golden_power() {
+        // Closed form: κ = φ_g^(−5/2), φ_g = (1 + √5)/2, reached at x = φ_g^(−1/2).
+        let golden = (1.0 + 5f64.sqrt()) / 2.0;
+        assert!((BOUNDED_KAPPA - golden.powf(-2.5)).abs() < 1e-16);
+        assert!((slack(golden.powf(-0.5)) - BOUNDED_KAPPA).abs() < 1e-16);
+        // Independent: a fine scan of the slack over x ∈ [0, 20] finds the
+        // same maximum (the slack is even; it decays like 1/(2x) for large x).
+        let scan = (0..2_000_000)
+            .map(|i| slack(i as f64 * 1e-5))
+            .fold(0.0f64, f64::max);
+        assert!(
+            scan <= BOUNDED_KAPPA + 1e-15 && scan > BOUNDED_KAPPA - 1e-10,
+            "{scan}"
+        );
+        assert!(slack(1e3) < 1e-3 && slack(-0.786) > 0.3);
+    }
+
+    #[test]
+    fn bounded_is_smooth_at_w_zero() {
+        // w = 0 (φ_i = 0, δ̄ = 0, nothing adapted) gives exactly 0 and a
+        // finite derivative in w: no root of w is taken.
+        use crate::Dual;
+        assert_eq!(bounded(0.0, 3.0, 4.0), 0.0);
+        let mut w = Dual::<f64, 1>::constant(0.0);
+        w.eps[0] = 1.0;
+        let d = bounded(w, Dual::constant(0.5), 4.0);
+        assert!(d.re == 0.0 && (d.eps[0] - 0.25).abs() < 1e-15, "{d:?}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(crate::test_cases(2000)))]
+
+        /// The paper's two conditions for the bounded function, with the
+        /// attenuated quantity `v` anywhere in its bound `|v| ≤ √w`:
+        /// `z α_s ≤ 0`, `z (α_s − v) ≤ ε`, and `|α_s| ≤ √w`.
+        #[test]
+        fn bounded_meets_both_conditions(
+            lw in -12.0f64..12.0, lz in -12.0f64..12.0, le in -8.0f64..8.0,
+            zneg in any::<bool>(), frac in -1.0f64..=1.0,
+        ) {
+            let w = 10f64.powf(lw);
+            let z = if zneg { -1.0 } else { 1.0 } * 10f64.powf(lz);
+            let eps = 10f64.powf(le);
+            let e = eps / BOUNDED_KAPPA;
+            let a = -bounded(w, z, e * e);
+            let v = frac * w.sqrt();
+            prop_assert!(z * a <= 0.0);
+            prop_assert!(a.abs() <= w.sqrt() * (1.0 + 1e-15));
+            // The worst v (= −√w sign z) with rounding slack relative to the terms.
+            let worst = z * (a + w.sqrt() * z.signum());
+            let scale = (z * a).abs().max(eps);
+            prop_assert!(worst <= eps + 1e-12 * scale, "worst {worst:e} > ε {eps:e}");
+            prop_assert!(z * (a - v) <= eps + 1e-12 * scale);
         }
     }
 }
