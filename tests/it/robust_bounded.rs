@@ -413,3 +413,96 @@ fn bounded_terms_cut_the_slope_at_rest_of_a_deep_design() {
         assert!(b.abs() < 1e5, "bounded {b:e}");
     });
 }
+
+arc::derive::from_spec!("tests/specs/bounded_rho3.toml", name = bounded_rho3);
+arc::derive::from_spec!(
+    "tests/specs/bounded_rho3.toml",
+    name = bounded_rho3_baked,
+    bake = true
+);
+
+fn bounded_spec() -> arc::codegen::spec::Spec {
+    arc::codegen::spec::Spec::from_path(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/specs/bounded_rho3.toml"),
+    )
+    .expect("bounded_rho3.toml")
+}
+
+#[test]
+fn generated_bounded_law_equals_the_runtime_law() {
+    // eval (runtime tuning and baked) at random states, every output.
+    use crate::generated::{flat_input, runtime_output};
+    let spec = bounded_spec();
+    let layout = arc::codegen::graph::trace::Layout::of(&spec.design);
+    let mut rng = Rng(41);
+    for _ in 0..20 {
+        let mut x = random_input(&spec.design, &mut rng);
+        x.y *= 10f64.powf(rng.range(-1.0, 1.5));
+        let want = runtime_output(&spec.design, &spec.basis, &x);
+        let inp: [f64; bounded_rho3::IN_LEN] = flat_input(&layout, &x).try_into().expect("IN_LEN");
+        for (name, eval) in [
+            ("runtime tuning", bounded_rho3::eval as fn(&_, &mut _)),
+            ("baked", bounded_rho3_baked::eval),
+        ] {
+            let mut out = [0.0; bounded_rho3::OUT_LEN];
+            eval(&inp, &mut out);
+            for (j, (a, b)) in out.iter().zip(&want).enumerate() {
+                assert!(
+                    crate::common::rel_close(*a, *b, 1e-12, 1e-12),
+                    "{name} out[{j}]: generated {a} vs runtime {b}"
+                );
+            }
+        }
+    }
+    // The runtime Tuning carries δ̄ and θ̇_M, not C_φ/C_θ, and checks them.
+    let t = bounded_rho3::Tuning::SPEC;
+    assert_eq!(t.delta_bar, spec.design.delta_bar());
+    assert_eq!(&t.rate_max[..], spec.design.rate_max());
+    let mut bad = t;
+    bad.rate_max[0] = 0.0; // Γ_0 = 2 > 0
+    assert_eq!(
+        bad.check(),
+        Err(bounded_rho3::TuningError::NotPositive {
+            field: "rate_max",
+            index: 0
+        })
+    );
+    let mut bad = t;
+    bad.delta_bar = -1.0;
+    assert!(bad.check().is_err());
+}
+
+#[test]
+fn generated_bounded_steps_follow_the_runtime_with_a_governor() {
+    // A closed loop of the runtime governed controller (limit active at the
+    // fade-in's peak), replayed through the from_spec! step and the C step.
+    with_big_stack(|| {
+        let spec = bounded_spec();
+        let theta = spec.theta_true.clone().expect("theta_true");
+        let r = arc::core::sim::reference::FadedSine::new(0.3, 1.0, 0.05, 3).expect("reference");
+        let (inputs, want) = crate::saturation::governed_run(&spec, &theta, &r, 1500);
+        let umax = spec.u_max.expect("u_max");
+        assert!(
+            want.iter().any(|w| w[0].abs() == umax),
+            "the run should saturate"
+        );
+        let scale: Vec<f64> = (0..want[0].len())
+            .map(|j| want.iter().fold(0.0f64, |m, r| m.max(r[j].abs())))
+            .collect();
+        let mut gen = bounded_rho3::Controller::new();
+        for (row, w) in inputs.iter().zip(&want) {
+            let u = gen
+                .step(row[0], row[1], &[row[2], row[3], row[4], row[5]])
+                .expect("generated step");
+            let got: Vec<f64> = std::iter::once(u).chain(gen.theta_hat).collect();
+            for (j, (a, b)) in got.iter().zip(w).enumerate() {
+                assert!(
+                    crate::common::rel_close(*a, *b, 1e-12, scale[j]),
+                    "t = {}: field {j}: generated {a} vs runtime {b}",
+                    row[0]
+                );
+            }
+        }
+        crate::saturation::check_c(&spec, "bounded_rho3_c", &inputs, &want);
+    });
+}

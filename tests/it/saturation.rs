@@ -320,3 +320,104 @@ fn the_governor_state_follows_its_continuous_filter_and_theta_holds() {
         late.t
     );
 }
+
+arc::derive::from_spec!("tests/specs/motor_governed.toml", name = motor_governed);
+
+/// The runtime governed loop on `reference` (the class plant), as the rows
+/// the generated steps must reproduce: `(t, y, y_r…)` in, `(u, θ̂)` out.
+pub(crate) fn governed_run(
+    spec: &Spec,
+    theta: &[f64],
+    reference: &dyn Reference,
+    samples: usize,
+) -> (Vec<[f64; 8]>, Vec<Vec<f64>>) {
+    let ts = spec.sample_time.expect("sample time");
+    let rho = spec.design.rho();
+    let ctl = Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max).expect("ctl");
+    let mut g = GovernedController::new(ctl, spec.governor.expect("governor")).expect("gov");
+    let mut plant = ClassPlant::new(&spec.design, theta, spec.basis.clone());
+    let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
+    let mut yr = vec![0.0; rho + 1];
+    for k in 0..samples {
+        let t = k as f64 * ts;
+        let y = plant.output(t);
+        reference.eval(t, &mut yr);
+        let mut row = [0.0; 8];
+        row[0] = t;
+        row[1] = y;
+        row[2..3 + rho].copy_from_slice(&yr);
+        inputs.push(row);
+        let s = g.step(t, y, &yr).expect("step");
+        let mut out = vec![s.sample.u];
+        out.extend_from_slice(g.controller().theta_hat());
+        outputs.push(out);
+        plant.advance(t, ts, s.sample.u, 4);
+    }
+    (inputs, outputs)
+}
+
+#[test]
+fn generated_rust_and_c_governors_follow_the_runtime() {
+    // The saturating fade-in: the generated steps (from_spec!, runtime
+    // tuning; arc gen --lang c) against GovernedController sample by sample.
+    let s = spec();
+    let r = FadedSine::new(0.05, 1.0, 0.01, 2).expect("reference");
+    let (inputs, want) = governed_run(&s, &THETA, &r, 2500);
+    assert!(
+        want.iter().any(|w| w[0].abs() == 1.0),
+        "the run should saturate"
+    );
+    let mut gen = motor_governed::Controller::new();
+    let scale: Vec<f64> = (0..want[0].len())
+        .map(|j| want.iter().fold(0.0f64, |m, r| m.max(r[j].abs())))
+        .collect();
+    for (row, w) in inputs.iter().zip(&want) {
+        let u = gen
+            .step(row[0], row[1], &[row[2], row[3], row[4]])
+            .expect("generated step");
+        let got: Vec<f64> = std::iter::once(u).chain(gen.theta_hat).collect();
+        for (j, (a, b)) in got.iter().zip(w).enumerate() {
+            assert!(
+                crate::common::rel_close(*a, *b, 1e-12, scale[j]),
+                "t = {}: field {j}: generated {a} vs runtime {b}",
+                row[0]
+            );
+        }
+    }
+    check_c(&s, "motor_governed_c", &inputs, &want);
+}
+
+/// `NAME_step` of the spec's C (with its governor) on `inputs` against `want`.
+pub(crate) fn check_c(spec: &Spec, name: &str, inputs: &[[f64; 8]], want: &[Vec<f64>]) {
+    use arc::codegen::emit::Model;
+    let ts = spec.sample_time.expect("ts");
+    let model = Model::new(name, &spec.design, &spec.basis, ts, spec.u_max, "test")
+        .and_then(|m| m.with_governor(spec.governor.expect("governor")))
+        .expect("model");
+    let Some(exe) = crate::generated_c::build(&model) else {
+        return;
+    };
+    let rho = spec.design.rho();
+    let input: String = inputs
+        .iter()
+        .map(|r| crate::generated_c::line("S", &r[..3 + rho]))
+        .collect();
+    let got = crate::generated_c::run(&exe, &input);
+    let (n, p, dim) = (spec.design.n(), spec.design.p(), spec.design.dim_theta());
+    let th = 2 + 2 * n + n * p; // after rc, u, η, λ, ψ
+    let scale: Vec<f64> = (0..want[0].len())
+        .map(|j| want.iter().fold(0.0f64, |m, r| m.max(r[j].abs())))
+        .collect();
+    for (k, (g, w)) in got.iter().zip(want).enumerate() {
+        assert_eq!(g[0], 0.0, "sample {k}: NAME_step returned {}", g[0]);
+        let ours: Vec<f64> = std::iter::once(g[1])
+            .chain(g[th..th + dim].iter().copied())
+            .collect();
+        for (j, (a, b)) in ours.iter().zip(w).enumerate() {
+            assert!(
+                crate::common::rel_close(*a, *b, 1e-12, scale[j]),
+                "sample {k}, field {j}: C {a} vs runtime {b}"
+            );
+        }
+    }
+}
