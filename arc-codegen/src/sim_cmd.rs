@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use arc_core::governor::GovernedController;
 use arc_core::sim::reference::{FadedSine, Reference, SCurve, SCurveSpec, SmoothMove};
 use arc_core::sim::{
     simulate_into, ClassPlant, LinearMotor, Metrics, MetricsRecorder, MotorParams, Plant, Recorder,
@@ -375,9 +376,18 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     };
     let reference = build_reference(&opts.reference, rho)?;
     finite_reference(reference.as_ref(), rho, opts.duration)?;
-    let mut ctl: Box<dyn SampledController> = match &opts.excite {
-        Some(e) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
-        None => Box::new(ctl),
+    let mut ctl: Box<dyn SampledController> = match (&opts.excite, spec.governor) {
+        (Some(_), Some(_)) => {
+            return Err("--excite adds the excitation after the controller and applies the limit \
+                        there, so the spec's reference governor (controller.governor) cannot see \
+                        the saturation: drop one of the two"
+                .to_string())
+        }
+        (Some(e), None) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
+        (None, Some(bandwidth)) => {
+            Box::new(GovernedController::new(ctl, bandwidth).map_err(|e| e.to_string())?)
+        }
+        (None, None) => Box::new(ctl),
     };
     std::fs::create_dir_all(&opts.out)
         .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;

@@ -46,6 +46,14 @@ pub enum Field {
     SampleTime,
     /// `controller.u_max`
     UMax,
+    /// `controller.robust`
+    Robust,
+    /// `controller.delta_bar`
+    DeltaBar,
+    /// `adaptation.rate_max`
+    RateMax,
+    /// `controller.governor`
+    Governor,
 }
 
 impl fmt::Display for Field {
@@ -69,6 +77,10 @@ impl fmt::Display for Field {
             Field::CTheta(i) => write!(f, "step[{i}].c_theta"),
             Field::SampleTime => f.write_str("controller.sample_time"),
             Field::UMax => f.write_str("controller.u_max"),
+            Field::Robust => f.write_str("controller.robust"),
+            Field::DeltaBar => f.write_str("controller.delta_bar"),
+            Field::RateMax => f.write_str("adaptation.rate_max"),
+            Field::Governor => f.write_str("controller.governor"),
         }
     }
 }
@@ -311,6 +323,35 @@ pub enum DesignError {
         /// The observer's pole scale `k_n^(1/n)` (rad/s).
         omega: f64,
     },
+    /// `δ̄` negative or not finite.
+    #[error(
+        "{} = {value}: the bound of the lumped disturbance |Δ̄_1| must be a finite number ≥ 0 (0 when the plant is exactly in the class)",
+        Field::DeltaBar
+    )]
+    DeltaBar {
+        /// The given value.
+        value: f64,
+    },
+    /// A rate limit given with the canonical robust terms, which do not read it.
+    #[error("{}: only the bounded robust terms (controller.robust = \"bounded\") limit the adaptation rate; remove the list or choose the bounded terms", Field::RateMax)]
+    RateMaxUnused,
+    /// An adapted parameter with a zero rate limit.
+    #[error("{}[{index}] = 0 but gamma[{index}] = {gamma}: the parameter could never move; give it a rate limit > 0 or set its Γ to 0", Field::RateMax)]
+    RateMaxZero {
+        /// Parameter index.
+        index: usize,
+        /// Its Γ.
+        gamma: f64,
+    },
+    /// The governor's bandwidth is not a usable positive number.
+    #[error(
+        "{} = {value}: the reference governor's bandwidth must be a finite number of rad/s > 0 whose filter matrices fit in f64",
+        Field::Governor
+    )]
+    Governor {
+        /// The given value.
+        value: f64,
+    },
     /// Actuator limit not positive.
     #[error(
         "{} = {value}: must be a finite number > 0 (or omitted for no limit)",
@@ -352,6 +393,10 @@ impl DesignError {
             }
             SampleTime { .. } | Discretisation { .. } => (Field::SampleTime, None),
             UMax { .. } => (Field::UMax, None),
+            DeltaBar { .. } => (Field::DeltaBar, None),
+            Governor { .. } => (Field::Governor, None),
+            RateMaxUnused => (Field::RateMax, None),
+            RateMaxZero { index, .. } => (Field::RateMax, Some(index)),
         }
     }
 }

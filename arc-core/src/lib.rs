@@ -19,6 +19,7 @@
 //!   [`Scalar`]; stage i evaluates stage i − 1 on dual numbers;
 //! - [`law`]: the algebraic law at one instant (u, z, α, φ, τ, Proj(Γτ));
 //! - [`Controller`]: the sampled loop (saturation, projection, filter advance);
+//! - [`governor`]: saturation recovery (a reference governor around the loop);
 //! - [`theorem`]: Theorem 1's gain condition;
 //! - `sim` (feature `std`): plants, references, the closed-loop driver, metrics.
 //!
@@ -32,6 +33,7 @@ mod design;
 pub mod dual;
 mod error;
 pub mod filter;
+pub mod governor;
 pub mod law;
 pub mod limits;
 mod poly;
@@ -45,12 +47,13 @@ mod tuning;
 
 pub use basis::{Basis, NoBasis};
 pub use controller::{Controller, Sample};
-pub use design::{Design, DesignSpec, ObserverSpec, StepGains, StepSpec};
+pub use design::{Design, DesignSpec, ObserverSpec, RobustSpec, StepGains, StepSpec};
 pub use dual::Dual;
 pub use error::{DesignError, Field, StateError};
 pub use law::LawOutput;
 pub use poly::Complex;
 pub use scalar::{powi_by_squaring, Scalar};
+pub use stage::RobustForm;
 pub use tuning::{Gains, StepTuning, Tuning};
 
 /// Number of proptest cases: `base`, or `base × ARC_PROPTEST_SCALE` when that

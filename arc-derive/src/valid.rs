@@ -12,7 +12,9 @@ use quote::ToTokens;
 use syn::Ident;
 
 use arc_codegen::spec::BasisExprs;
-use arc_core::{Design, DesignError, DesignSpec, Field, ObserverSpec, StepSpec};
+use arc_core::{
+    Design, DesignError, DesignSpec, Field, ObserverSpec, RobustForm, RobustSpec, StepSpec,
+};
 
 use crate::ast::PlantInput;
 use crate::errors::between;
@@ -29,6 +31,8 @@ pub(crate) struct Declared {
     pub sample_time: f64,
     /// `controller { u_max }`, if given.
     pub u_max: Option<f64>,
+    /// `controller { governor }` (rad/s), if given.
+    pub governor: Option<f64>,
     /// `controller { bake }`: the tuning folded into the code.
     pub bake: bool,
     fields: Fields,
@@ -48,6 +52,7 @@ impl Declared {
             },
             sample_time: fields.sample_time.value,
             u_max: fields.u_max.as_ref().map(|u| u.value),
+            governor: fields.governor.as_ref().map(|g| g.value),
             bake: fields.bake,
             fields,
         })
@@ -64,16 +69,65 @@ impl Declared {
 }
 
 impl Fields {
+    /// The robust terms declared (`controller { robust = …; }`, canonical
+    /// when absent).
+    fn form(&self) -> RobustForm {
+        self.robust
+            .as_ref()
+            .map_or(RobustForm::Canonical, |r| r.value)
+    }
+
+    /// The C_φ and C_θ lists given to [`Design::new`]: the declared ones for
+    /// the canonical terms (a missing `c_phi` an error at its step), zero and
+    /// one placeholders for the bounded terms, which refuse declared ones
+    /// (they are not read).
+    fn step_lists(&self, dim: usize) -> syn::Result<Vec<(Vec<f64>, Vec<f64>)>> {
+        let mut errors = crate::errors::Errors::default();
+        let mut out = Vec::new();
+        for (i0, s) in self.steps.iter().enumerate() {
+            match self.form() {
+                RobustForm::Canonical => {
+                    if s.c_phi.is_none() {
+                        errors.at(&s.head, "`step { … }` is missing `c_phi = [...];` (dim θ entries, ≥ 0): the canonical robust terms need C_φ in every step");
+                    }
+                    out.push((
+                        s.c_phi.as_ref().map_or(Vec::new(), |c| c.values.clone()),
+                        s.c_theta.as_ref().map_or(Vec::new(), |c| c.values.clone()),
+                    ));
+                }
+                RobustForm::Bounded => {
+                    for (name, list) in [("c_phi", &s.c_phi), ("c_theta", &s.c_theta)] {
+                        if let Some(l) = list {
+                            errors.at(&l.loc, format!("`{name}` is not read by the bounded robust terms (`robust = \"bounded\"`): their k_is is g_i, the rate limit `adaptation {{ rate_max }}` takes the place of the C_φ/C_θ damping; remove it"));
+                        }
+                    }
+                    let c_theta = if i0 == 0 { Vec::new() } else { vec![1.0; dim] };
+                    out.push((vec![0.0; dim], c_theta));
+                }
+            }
+        }
+        errors.finish()?;
+        Ok(out)
+    }
+
     fn validate(&self) -> syn::Result<Design> {
+        let p = self.basis_list.as_ref().map_or(0, |b| b.values.len());
+        let dim = self
+            .n
+            .value
+            .saturating_add(self.m.value)
+            .saturating_add(1 + p);
+        let lists = self.step_lists(dim)?;
         let steps: Vec<StepSpec<'_>> = self
             .steps
             .iter()
-            .map(|s| StepSpec {
+            .zip(&lists)
+            .map(|(s, (c_phi, c_theta))| StepSpec {
                 g: s.g.value,
                 eps1: s.eps1.value,
                 eps2: s.eps2.value,
-                c_phi: &s.c_phi.values,
-                c_theta: s.c_theta.as_ref().map_or(&[][..], |c| &c.values),
+                c_phi,
+                c_theta,
             })
             .collect();
         let observer = match &self.observer {
@@ -92,7 +146,26 @@ impl Fields {
             gamma: &self.gamma.values,
             steps: &steps,
         };
-        Design::new(&spec).map_err(|e| self.locate(&e))
+        let design = Design::new(&spec).map_err(|e| self.locate(&e))?;
+        let form = self.form();
+        if form == RobustForm::Bounded {
+            let at = self
+                .robust
+                .as_ref()
+                .map_or(self.name.to_token_stream(), |r| r.loc.clone());
+            if self.delta_bar.is_none() {
+                return Err(syn::Error::new_spanned(at, "`robust = \"bounded\"` needs `controller { delta_bar = NUMBER; }`: the known bound δ̄ ≥ |Δ̄_1| of the lumped disturbance (units of ẏ), 0 if the plant is exactly in the class and starts at rest"));
+            }
+            if self.rate_max.is_none() {
+                return Err(syn::Error::new_spanned(at, "`robust = \"bounded\"` needs `adaptation { rate_max = [...]; }`: the adaptation rate limit |θ̂'_j| ≤ rate_max[j] (dim θ entries, > 0 where gamma > 0)"));
+            }
+        }
+        let robust = RobustSpec {
+            form,
+            delta_bar: self.delta_bar.as_ref().map_or(0.0, |d| d.value),
+            rate_max: self.rate_max.as_ref().map_or(&[][..], |r| &r.values),
+        };
+        design.with_robust(&robust).map_err(|e| self.locate(&e))
     }
 
     fn locate(&self, e: &DesignError) -> syn::Error {
@@ -124,9 +197,11 @@ impl Fields {
             Field::G(i) => step(i).map_or(self.name.to_token_stream(), |s| s.g.loc.clone()),
             Field::Eps1(i) => step(i).map_or(self.name.to_token_stream(), |s| s.eps1.loc.clone()),
             Field::Eps2(i) => step(i).map_or(self.name.to_token_stream(), |s| s.eps2.loc.clone()),
-            Field::CPhi(i) => {
-                step(i).map_or(self.name.to_token_stream(), |s| list_or_item(&s.c_phi))
-            }
+            Field::CPhi(i) => match step(i) {
+                Some(Step { c_phi: Some(c), .. }) => list_or_item(c),
+                Some(s) => s.head.clone(),
+                None => self.name.to_token_stream(),
+            },
             Field::CTheta(i) => match step(i) {
                 Some(Step {
                     c_theta: Some(c), ..
@@ -146,6 +221,22 @@ impl Fields {
                 .u_max
                 .as_ref()
                 .map_or(self.name.to_token_stream(), |u| u.loc.clone()),
+            Field::Robust => self
+                .robust
+                .as_ref()
+                .map_or(self.name.to_token_stream(), |r| r.loc.clone()),
+            Field::DeltaBar => self
+                .delta_bar
+                .as_ref()
+                .map_or(self.name.to_token_stream(), |d| d.loc.clone()),
+            Field::Governor => self
+                .governor
+                .as_ref()
+                .map_or(self.name.to_token_stream(), |g| g.loc.clone()),
+            Field::RateMax => match &self.rate_max {
+                Some(r) => list_or_item(r),
+                None => self.name.to_token_stream(),
+            },
             _ => self.name.to_token_stream(),
         };
         match *e {
@@ -198,7 +289,8 @@ impl Fields {
             Field::ThetaMax => &self.theta_max.items,
             Field::ThetaInit => &self.theta_init.items,
             Field::Gamma => &self.gamma.items,
-            Field::CPhi(i) => &step(i)?.c_phi.items,
+            Field::CPhi(i) => &step(i)?.c_phi.as_ref()?.items,
+            Field::RateMax => &self.rate_max.as_ref()?.items,
             Field::CTheta(i) => &step(i)?.c_theta.as_ref()?.items,
             _ => return None,
         })
@@ -388,5 +480,89 @@ mod tests {
             )
         );
         assert_eq!(expand(&plant(|s| s)), Ok(()));
+    }
+
+    /// The plant with the bounded robust terms and a governor.
+    fn bounded(s: String) -> String {
+        s.replace("c_phi = [0.1, 0.1, 0.1, 0.1];", "")
+            .replace("c_theta = [1.0, 1.0, 1.0, 1.0];", "")
+            .replace(
+                "gamma = [1.0, 1.0, 1.0, 1.0];",
+                "gamma = [1.0, 1.0, 1.0, 1.0]; rate_max = [1.0, 0.5, 2.0, 0.5];",
+            )
+            .replace(
+                "u_max = 5.0; }",
+                "u_max = 5.0; robust = \"bounded\"; delta_bar = 0.1; governor = 30.0; }",
+            )
+    }
+
+    #[test]
+    fn a_bounded_plant_with_a_governor_gives_its_design() {
+        let d = declare(&plant(bounded)).expect("valid");
+        assert_eq!(d.design.robust(), RobustForm::Bounded);
+        assert_eq!(d.design.delta_bar(), 0.1);
+        assert_eq!(d.design.rate_max(), &[1.0, 0.5, 2.0, 0.5]);
+        assert_eq!(d.governor, Some(30.0));
+        assert_eq!(declare(&plant(|s| s)).expect("valid").governor, None);
+    }
+
+    #[test]
+    fn the_robust_terms_and_the_governor_have_rules() {
+        let one = |edit: &dyn Fn(String) -> String| {
+            let m = messages(&plant(|s| edit(bounded(s))));
+            assert_eq!(m.len(), 1, "{m:#?}");
+            m[0].clone()
+        };
+        let m = one(&|s| s.replace("\"bounded\"", "\"smooth\""));
+        assert!(
+            m.starts_with("robust = \"smooth\": expected \"canonical\""),
+            "{m}"
+        );
+        let m = one(&|s| s.replace("robust = \"bounded\"", "robust = bounded"));
+        assert!(m.starts_with("`robust` takes a string"), "{m}");
+        let m = one(&|s| s.replace(" delta_bar = 0.1;", ""));
+        assert!(
+            m.contains("needs `controller { delta_bar = NUMBER; }`"),
+            "{m}"
+        );
+        let m = one(&|s| s.replace(" rate_max = [1.0, 0.5, 2.0, 0.5];", ""));
+        assert!(
+            m.contains("needs `adaptation { rate_max = [...]; }`"),
+            "{m}"
+        );
+        let m = one(&|s| {
+            s.replacen(
+                "eps1 = 1.0; eps2 = 1.0;",
+                "eps1 = 1.0; eps2 = 1.0; c_phi = [0.1, 0.1, 0.1, 0.1];",
+                1,
+            )
+        });
+        assert!(
+            m.starts_with("`c_phi` is not read by the bounded robust terms"),
+            "{m}"
+        );
+        let m = one(&|s| s.replace("delta_bar = 0.1", "delta_bar = -0.1"));
+        assert!(m.starts_with("controller.delta_bar = -0.1"), "{m}");
+        let m = one(&|s| s.replace("[1.0, 0.5, 2.0, 0.5]", "[1.0, 0.0, 2.0, 0.5]"));
+        assert!(
+            m.starts_with("adaptation.rate_max[1] = 0 but gamma[1] = 1"),
+            "{m}"
+        );
+        let m = one(&|s| s.replace("governor = 30.0", "governor = -3.0"));
+        assert!(m.starts_with("controller.governor = -3"), "{m}");
+        // Canonical: a rate limit is refused, a missing c_phi named.
+        let m = messages(&plant(replace(
+            "gamma = [1.0, 1.0, 1.0, 1.0];",
+            "gamma = [1.0, 1.0, 1.0, 1.0]; rate_max = [1.0, 1.0, 1.0, 1.0];",
+        )));
+        assert!(
+            m.len() == 1 && m[0].starts_with("adaptation.rate_max: only the bounded"),
+            "{m:?}"
+        );
+        let m = messages(&plant(replace("c_phi = [0.1, 0.1, 0.1, 0.1]; }", "}")));
+        assert!(
+            m.len() == 1 && m[0].contains("is missing `c_phi = [...];`"),
+            "{m:?}"
+        );
     }
 }

@@ -22,6 +22,7 @@ use super::plan::Plan;
 use super::statements::{self, PartText, Spelling};
 use super::Model;
 use crate::graph::Program;
+use arc_core::RobustForm;
 
 /// The two generated files.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -67,6 +68,9 @@ pub const INTERNAL_SYMBOLS: &[&str] = &[
     "arc_theta_start",
     "arc_derived",
     "arc_project",
+    "arc_limit_rate",
+    "arc_gov_phi",
+    "arc_gov_gamma",
     "arc_law",
     "arc_advance",
 ];
@@ -194,7 +198,7 @@ pub fn emit(model: &Model) -> CSource {
          #define {up}_TIME_NOT_INCREASING 4 /* t is not after the last accepted sample's t_last */\n\n\
          /* The filter states, the estimate (psi row by row) and the time of the last accepted\n \
          * sample (-HUGE_VAL before the first). */\n\
-         typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n    double t_last;\n}} {name}_state;\n\n\
+         typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n    double t_last;\n{gov_fields}}} {name}_state;\n\n\
          /* The algebraic law at one instant (no state is advanced). */\n\
          void {name}_eval(const double *in, double *out);\n\
          /* Filters at zero, theta_hat at theta_init, t_last = -HUGE_VAL. */\n\
@@ -205,6 +209,11 @@ pub fn emit(model: &Model) -> CSource {
          int {name}_step({name}_state *s, double t, double y, const double *yr, double *u);\n\n\
          #endif\n",
         origin = super::comment_text(&model.origin, true),
+        gov_fields = if model.governor.is_some() {
+            format!("    double gov[{}]; /* the reference governor's deviation (e, ..., e^(rho)) */\n    int gov_started;\n", rho + 1)
+        } else {
+            String::new()
+        },
         ts = model.sample_time,
         r1 = rho + 1,
         inl = l.in_len(),
@@ -223,6 +232,7 @@ pub fn emit(model: &Model) -> CSource {
     c += &table("arc_theta_min", &model.theta_min);
     c += &table("arc_theta_max", &model.theta_max);
     c += &table("arc_theta_start", &model.theta_init);
+    let bounded = model.robust == RobustForm::Bounded;
     // A law traced with a run-time tuning reads the values derived from the
     // spec's tuning (C keeps its tuning baked in).
     if let Some(derived) = model.spec_derived().filter(|d| !d.is_empty()) {
@@ -232,6 +242,18 @@ pub fn emit(model: &Model) -> CSource {
           static double arc_project(double th, double lo, double hi, double r)\n{\n    \
           if ((th >= hi && r > 0.0) || (th <= lo && r < 0.0)) {\n        return 0.0;\n    }\n    \
           return r;\n}\n\n";
+    if bounded {
+        c += "/* The adaptation rate limit of the bounded robust terms (arc_core::theta::limit_rate). */\n\
+              static double arc_limit_rate(double r, double max)\n{\n    \
+              return r > max ? max : (r < -max ? -max : r);\n}\n\n";
+    }
+    let rate = |projected: String, j: usize| {
+        if bounded {
+            format!("arc_limit_rate({projected}, {})", number(model.rate_max[j]))
+        } else {
+            projected
+        }
+    };
     let q_out = l.q_out();
     let law_output = |j: usize| {
         if j < q_out {
@@ -247,15 +269,19 @@ pub fn emit(model: &Model) -> CSource {
         if model.known[j] {
             let _ = writeln!(projection, "    out[{}] = 0.0;", l.theta_dot() + j);
         } else {
-            let _ = writeln!(
-                projection,
-                "    out[{}] = arc_project(in[{}], {}, {}, {} * out[{}]);",
-                l.theta_dot() + j,
+            let projected = format!(
+                "arc_project(in[{}], {}, {}, {} * out[{}])",
                 l.theta() + j,
                 number(model.theta_min[j]),
                 number(model.theta_max[j]),
                 number(model.gamma[j]),
                 l.tau() + j,
+            );
+            let _ = writeln!(
+                projection,
+                "    out[{}] = {};",
+                l.theta_dot() + j,
+                rate(projected, j)
             );
         }
     }
@@ -276,15 +302,21 @@ pub fn emit(model: &Model) -> CSource {
          for (i = 0; i < {n}; ++i) {{\n        s->eta[i] = 0.0;\n        s->lambda[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {psi_len}; ++i) {{\n        s->psi[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {dim}; ++i) {{\n        s->theta_hat[i] = arc_theta_start[i];\n    }}\n    \
-         s->t_last = -HUGE_VAL;\n}}\n\n"
+         s->t_last = -HUGE_VAL;\n{gov_init}}}\n\n",
+        gov_init = if model.governor.is_some() {
+            format!("    for (i = 0; i < {}; ++i) {{\n        s->gov[i] = 0.0;\n    }}\n    s->gov_started = 0;\n", rho + 1)
+        } else {
+            String::new()
+        },
     );
     let sat = match model.u_max {
         Some(m) => format!(
-            "    if (ua > {m}) {{\n        ua = {m};\n    }} else if (ua < -{m}) {{\n        ua = -{m};\n    }}\n",
+            "    if (ua > {m}) {{\n        ua = {m};\n        saturated = 1;\n    }} else if (ua < -{m}) {{\n        ua = -{m};\n        saturated = 1;\n    }}\n",
             m = number(m)
         ),
         None => String::new(),
     };
+    let gov = c_governor(model);
     let basis_call = if p > 0 {
         format!(
             "    for (j = 0; j < {p}; ++j) {{\n        if (!isfinite(q[j])) {{\n            return {up}_NONFINITE_BASIS;\n        }}\n    }}\n"
@@ -300,12 +332,12 @@ pub fn emit(model: &Model) -> CSource {
          for (j = 0; j < {n}; ++j) {{\n            acc += arc_phi[i * {n} + j] * x[j];\n        }}\n        next[i] = acc;\n    }}\n    \
          for (i = 0; i < {n}; ++i) {{\n        x[i] = next[i];\n    }}\n}}\n\n\
          int {name}_step({name}_state *s, double t, double y, const double *yr, double *u)\n{{\n    \
-         double in[{inl}];\n    double out[{outl}];\n    double q[{qlen}];\n    double ua;\n    int i, j;\n    \
+         double in[{inl}];\n    double out[{outl}];\n    double q[{qlen}];\n    double ua;\n    int saturated = 0;\n    int i, j;\n{gov_decl}    \
          in[0] = t;\n    in[1] = y;\n    \
          for (i = 0; i < {n}; ++i) {{\n        in[{eta} + i] = s->eta[i];\n        in[{lam} + i] = s->lambda[i];\n    }}\n    \
          for (i = 0; i < {pn}; ++i) {{\n        in[{psi} + i] = s->psi[i];\n    }}\n    \
          for (i = 0; i < {dim}; ++i) {{\n        in[{th} + i] = s->theta_hat[i];\n    }}\n    \
-         for (i = 0; i <= {rho}; ++i) {{\n        in[{yr} + i] = yr[i];\n    }}\n    \
+         for (i = 0; i <= {rho}; ++i) {{\n        in[{yr} + i] = yr[i];\n    }}\n{gov_pre}    \
          if (!isfinite(t) || !isfinite(y)) {{\n        return {up}_NONFINITE_INPUT;\n    }}\n    \
          for (i = 0; i <= {rho}; ++i) {{\n        if (!isfinite(yr[i])) {{\n            return {up}_NONFINITE_INPUT;\n        }}\n    }}\n    \
          if (!(t > s->t_last)) {{\n        return {up}_TIME_NOT_INCREASING;\n    }}\n    \
@@ -315,10 +347,11 @@ pub fn emit(model: &Model) -> CSource {
          ua = out[0];\n{sat}{basis_call}    \
          for (j = 0; j < {dim}; ++j) {{\n        \
          double next = s->theta_hat[j] + {ts} * out[{td} + j];\n        \
+         {hold}\
          s->theta_hat[j] = next > arc_theta_max[j] ? arc_theta_max[j] : (next < arc_theta_min[j] ? arc_theta_min[j] : next);\n    }}\n    \
          arc_advance(s->eta, y, arc_gamma_en);\n    arc_advance(s->lambda, ua, arc_gamma_en);\n    \
          for (j = 0; j < {p}; ++j) {{\n        arc_advance(s->psi + j * {n}, q[j], arc_gamma_d);\n    }}\n    \
-         s->t_last = t;\n    *u = ua;\n    return {up}_OK;\n}}\n",
+         s->t_last = t;\n{gov_post}    (void)saturated;\n    *u = ua;\n    return {up}_OK;\n}}\n",
         inl = l.in_len(),
         outl = l.out_len(),
         qlen = p.max(1),
@@ -330,10 +363,59 @@ pub fn emit(model: &Model) -> CSource {
         yr = l.yr(),
         td = l.theta_dot(),
         ts = number(model.sample_time),
+        gov_decl = gov.decl,
+        gov_pre = gov.pre,
+        gov_post = gov.post,
+        hold = if model.governor.is_some() {
+            "if (saturated) {\n            continue; /* theta_hat is held on a saturated sample */\n        }\n        "
+        } else {
+            ""
+        },
     );
+    if let Some(g) = &model.governor {
+        let flat: Vec<f64> = (0..=rho).flat_map(|i| g.phi_row(i).to_vec()).collect();
+        let tables = table("arc_gov_phi", &flat) + &table("arc_gov_gamma", g.gamma());
+        let anchor = "/* Proj(Gamma tau) for one component";
+        c = c.replacen(anchor, &format!("{tables}{anchor}"), 1);
+    }
     CSource {
         header: h,
         source: c,
+    }
+}
+
+/// The reference governor's parts of the generated step (empty without one).
+struct CGovernor {
+    decl: String,
+    pre: String,
+    post: String,
+}
+
+fn c_governor(model: &Model) -> CGovernor {
+    let l = model.traced.layout;
+    let (rho, yr) = (l.rho, l.yr());
+    if model.governor.is_none() {
+        return CGovernor {
+            decl: String::new(),
+            pre: String::new(),
+            post: String::new(),
+        };
+    }
+    let r1 = rho + 1;
+    CGovernor {
+        decl: format!("    double gov[{r1}];\n    double gnext[{r1}];\n"),
+        pre: format!(
+            "    /* The governed reference (started at the plant, at rest, on the first sample). */\n    \
+             for (i = 0; i < {r1}; ++i) {{\n        gov[i] = s->gov_started ? s->gov[i] : -yr[i];\n    }}\n    \
+             if (!s->gov_started) {{\n        gov[0] = y - yr[0];\n    }}\n    \
+             for (i = 0; i < {r1}; ++i) {{\n        in[{yr} + i] = yr[i] + gov[i];\n    }}\n"
+        ),
+        post: format!(
+            "    /* The governor: x <- Phi_g x + Gamma_g sigma (y - y_r), sigma = 1 on a saturated sample. */\n    \
+             for (i = 0; i < {r1}; ++i) {{\n        double acc = arc_gov_gamma[i] * (saturated ? y - yr[0] : 0.0);\n        \
+             for (j = 0; j < {r1}; ++j) {{\n            acc += arc_gov_phi[i * {r1} + j] * gov[j];\n        }}\n        gnext[i] = acc;\n    }}\n    \
+             for (i = 0; i < {r1}; ++i) {{\n        s->gov[i] = gnext[i];\n    }}\n    s->gov_started = 1;\n"
+        ),
     }
 }
 

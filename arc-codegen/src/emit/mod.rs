@@ -9,7 +9,8 @@
 //! the bounds θ_min, θ_max, Γ, θ_init and the actuator limit. Per sample
 //! (`docs/design/sampled-loop.md`): `eval` at `(t, y, filters, θ̂, y_r…)`;
 //! reject non-finite inputs or outputs with the state untouched; saturate;
-//! `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`; advance η (input y), λ (the applied u), ψ_j
+//! `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))` (with the bounded robust terms, `Proj(Γτ)`
+//! limited to `±θ̇_M` first); advance η (input y), λ (the applied u), ψ_j
 //! (input q_j(y, t)) — every sum in the runtime's order, so the generated loop
 //! follows the runtime sample by sample (the law to 10⁻¹² relative: the
 //! rewrites change its rounding, see [`opt`]).
@@ -28,8 +29,9 @@ pub mod rust;
 mod statements;
 
 use arc_core::filter::Zoh;
+use arc_core::governor::Governor;
 use arc_core::theta::ParamKind;
-use arc_core::{Basis, Design};
+use arc_core::{Basis, Design, RobustForm};
 
 use crate::graph::trace::{trace_law_with, GainLayout, TracedLaw, TuningInputs};
 use crate::graph::Program;
@@ -77,6 +79,15 @@ pub struct Model {
     pub gains: Vec<f64>,
     /// Actuator limit, if any.
     pub u_max: Option<f64>,
+    /// The robust terms of the design (the bounded ones also limit the
+    /// adaptation rate, `|θ̂'_j| ≤ rate_max[j]`, after the projection).
+    pub robust: RobustForm,
+    /// `θ̇_M` (all zero for the canonical terms).
+    pub rate_max: Vec<f64>,
+    /// The reference governor (saturation recovery), if the spec asks for
+    /// one: the generated step then runs the law on the governed reference and
+    /// holds θ̂ on saturated samples, as `arc_core::governor::GovernedController`.
+    pub governor: Option<Governor>,
     /// One line saying where this came from (printed in the header comment).
     pub origin: String,
 }
@@ -353,6 +364,9 @@ impl Model {
             }
             .flatten(&design.gains()),
             u_max,
+            robust: design.robust(),
+            rate_max: design.rate_max().to_vec(),
+            governor: None,
             origin: origin.to_string(),
         }
         .checked()
@@ -390,6 +404,14 @@ impl Model {
             }
         }
         Ok(())
+    }
+
+    /// The same model with a reference governor of bandwidth `bandwidth`
+    /// (rad/s) at the model's sample time (see [`Model::governor`]).
+    pub fn with_governor(mut self, bandwidth: f64) -> Result<Self, GenError> {
+        let rho = self.traced.layout.rho;
+        self.governor = Some(Governor::new(rho, bandwidth, self.sample_time)?);
+        Ok(self)
     }
 }
 
