@@ -225,7 +225,7 @@ fn seed<S: Scalar, D: Lift<S>, B: Basis>(
         xd.lambda[i] = D::lift(x.lambda[i], &[(fslot, tan[i])]);
     }
     let mut q = [S::zero(); MAX_P];
-    basis.eval(x.y, x.t, &mut q[..p]);
+    basis.eval(x.y, x.t, &arc::core::basis_reference(&x.yr), &mut q[..p]);
     for j in 0..p {
         let psi = &x.psi[j * n..(j + 1) * n];
         a0_mul(d.k(), psi, &mut tan[..n]);

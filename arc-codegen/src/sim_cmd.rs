@@ -201,11 +201,15 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         spec.u_max
     };
     let ctl = Controller::new(*d, spec.basis.clone(), ts, ctl_limit).map_err(|e| e.to_string())?;
+    let reference = build_reference(&opts.reference, rho)?;
     let mut plant: Box<dyn Plant> = match opts.plant {
-        PlantChoice::Class => Box::new(ClassPlant::new(d, &theta, spec.basis.clone())),
+        // The class plant's disturbance q(y, t)ᵀc reads the run's reference.
+        PlantChoice::Class => Box::new(
+            ClassPlant::new(d, &theta, spec.basis.clone())
+                .with_reference(build_reference(&opts.reference, rho)?),
+        ),
         PlantChoice::Motor => Box::new(LinearMotor::new(motor)),
     };
-    let reference = build_reference(&opts.reference, rho)?;
     let cfg = SimConfig {
         duration: opts.duration,
         sample_time: ts,

@@ -5,7 +5,8 @@
 //! 2. saturate it to `±u_max` if a limit is set;
 //! 3. `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`;
 //! 4. advance η (input `y_k`), λ (input the *applied* `u_k`) and ψ_j (input
-//!    `q_j(y_k, t_k)`) exactly over `[t_k, t_k + T_s]` ([`Zoh`]).
+//!    `q_j(y_k, t_k)`, with the sample's `y_r, ẏ_r, ÿ_r` if the basis reads
+//!    the reference) exactly over `[t_k, t_k + T_s]` ([`Zoh`]).
 //!
 //! The caller applies the returned `u` through a zero-order hold. Nothing is
 //! allocated after construction.
@@ -36,7 +37,7 @@ use crate::law::{check_finite, check_theta_bounds, evaluate, LawOutput};
 use crate::limits::{MAX_N, MAX_P, MAX_PSI, MAX_THETA};
 use crate::stage::StageInput;
 use crate::theta::advance_clamped;
-use crate::{Basis, Design};
+use crate::{basis_reference, Basis, Design};
 
 /// One control sample.
 #[derive(Clone, Copy, Debug)]
@@ -239,7 +240,7 @@ impl<B: Basis> Controller<B> {
         let d = &self.design;
         let (n, p, h) = (d.n(), d.p(), self.zoh.sample_time());
         let mut q = [0.0; MAX_P];
-        self.basis.eval(y, t, &mut q[..p]);
+        self.basis.eval(y, t, &basis_reference(yr), &mut q[..p]);
         if q[..p].iter().any(|v| !v.is_finite()) {
             return Err(StateError::NonFiniteLaw {
                 what: "basis q(y, t)",

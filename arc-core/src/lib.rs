@@ -12,6 +12,8 @@
 //!
 //! - [`Scalar`] and [`Dual`]: one scalar trait, implemented by `f64` and by
 //!   nestable forward-mode dual numbers;
+//! - [`Basis`]: the disturbance basis `q(y, t)`, which may read the reference
+//!   `y_r, ẏ_r, ÿ_r` ([`basis`] says why no higher derivative);
 //! - [`Design`]: plant structure, observer, θ layout ([`theta`]) and gains,
 //!   validated once ([`DesignError`] says which rule failed);
 //! - [`filter`]: the K-filters η, λ, ψ and their exact ZOH discretisation;
@@ -26,7 +28,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
-mod basis;
+pub mod basis;
 mod controller;
 mod design;
 pub mod dual;
@@ -43,7 +45,7 @@ pub mod theorem;
 pub mod theta;
 mod tuning;
 
-pub use basis::{Basis, NoBasis};
+pub use basis::{basis_reference, Basis, NoBasis, BASIS_REFERENCE_LEN};
 pub use controller::{Controller, Sample};
 pub use design::{Design, DesignSpec, ObserverSpec, StepGains, StepSpec};
 pub use dual::Dual;

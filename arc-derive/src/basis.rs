@@ -2,7 +2,8 @@
 //! ([`arc_codegen::expr::Expr`]), directly — not through source text — so that
 //! every error carries the span of the offending tokens.
 //!
-//! The accepted subset (see the crate docs): number literals, `y`, `t`, `PI`
+//! The accepted subset (see the crate docs): number literals, `y`, `t`, the
+//! reference `yr`, `yr1`, `yr2` (y_r, ẏ_r, ÿ_r), `PI`
 //! (also `core::f64::consts::PI`, `std::f64::consts::PI`), declared
 //! constants, `+ - * /`, unary `-`, parentheses, the methods `.sin() .cos()
 //! .tan() .exp() .ln() .sqrt() .tanh() .atan()`, `.powi(k)`, `.powf(x)`, and
@@ -15,7 +16,7 @@ use syn::punctuated::Punctuated;
 use syn::spanned::Spanned;
 use syn::{BinOp as RustOp, Expr as RustExpr, Lit, Token, UnOp};
 
-use arc_codegen::expr::{small_integer_exponent, BinOp, Expr, Func, MAX_DEPTH};
+use arc_codegen::expr::{small_integer_exponent, BinOp, Expr, Func, MAX_DEPTH, MAX_REFERENCE_ORDER};
 
 use crate::errors::range;
 
@@ -23,7 +24,7 @@ use crate::errors::range;
 /// describe the rules.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Role {
-    /// A basis function `q_j(y, t)`.
+    /// A basis function `q_j(y, t)` (may read the reference `yr`, `yr1`, `yr2`).
     Basis,
     /// The value of a `const` item (earlier constants only).
     Constant,
@@ -55,7 +56,7 @@ impl Scope<'_> {
     fn names(&self) -> String {
         let list: Vec<&str> = self.constants.iter().map(|(n, _)| n.as_str()).collect();
         let (vars, which) = match self.role {
-            Role::Basis => ("y, t, PI", "the constants declared here"),
+            Role::Basis => ("y, t, yr, yr1, yr2, PI", "the constants declared here"),
             Role::Constant => ("PI", "the constants declared before it"),
             Role::Number => ("PI", "the constants declared here"),
         };
@@ -69,7 +70,7 @@ impl Scope<'_> {
     /// What the expression may contain, for "unsupported" messages.
     fn grammar(&self) -> String {
         let vars = if self.role == Role::Basis {
-            "y, t, "
+            "y, t, yr, yr1, yr2, "
         } else {
             ""
         };
@@ -94,7 +95,7 @@ pub(crate) fn convert(e: &RustExpr, scope: &Scope<'_>) -> syn::Result<Expr> {
 
 fn height(e: &Expr) -> usize {
     match e {
-        Expr::Num(_) | Expr::Y | Expr::T | Expr::Pi | Expr::Const { .. } => 1,
+        Expr::Num(_) | Expr::Y | Expr::T | Expr::Yr(_) | Expr::Pi | Expr::Const { .. } => 1,
         Expr::Neg(a) | Expr::Call { arg: a, .. } => 1 + height(a),
         Expr::Binary { lhs, rhs, .. } => 1 + height(lhs).max(height(rhs)),
     }
@@ -170,6 +171,24 @@ fn path_text(path: &syn::Path) -> String {
     let segs: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
     s.push_str(&segs.join("::"));
     s
+}
+
+/// `yr`, `yr1`, `yr2` → `Ok(k)`; `yr` and other digits without a leading zero →
+/// `Err(order)` (too high); anything else `None` (an ordinary name).
+fn reference_order(name: &str) -> Option<Result<u8, &str>> {
+    let digits = name.strip_prefix("yr")?;
+    match digits {
+        "" => Some(Ok(0)),
+        "1" => Some(Ok(1)),
+        "2" => Some(Ok(2)),
+        _ if !digits.is_empty()
+            && !digits.starts_with('0')
+            && digits.bytes().all(|b| b.is_ascii_digit()) =>
+        {
+            Some(Err(digits))
+        }
+        _ => None,
+    }
 }
 
 /// The one-argument functions and the two powers, by Rust method name.
@@ -374,14 +393,26 @@ impl Converter<'_, '_> {
             );
         };
         let name = ident.to_string();
-        match (name.as_str(), self.scope.role) {
-            ("y", Role::Basis) => return Ok(Expr::Y),
-            ("t", Role::Basis) => return Ok(Expr::T),
-            ("y" | "t", _) => {
+        let reference = reference_order(&name);
+        match (name.as_str(), self.scope.role, reference) {
+            ("y", Role::Basis, _) => return Ok(Expr::Y),
+            ("t", Role::Basis, _) => return Ok(Expr::T),
+            (_, Role::Basis, Some(Ok(k))) => return Ok(Expr::Yr(k)),
+            (_, Role::Basis, Some(Err(order))) => {
                 return err(
                     p,
                     format!(
-                        "`{name}` cannot appear in {}: only basis functions depend on y and t",
+                        "`{name}` is the reference's derivative of order {order}, which a basis \
+                         function cannot use: the controller receives y_r … y_r^(ρ), and a basis \
+                         term in y_r^(j) needs y_r^(j+ρ−2), so j ≤ {MAX_REFERENCE_ORDER} (yr, yr1, yr2)"
+                    ),
+                )
+            }
+            ("y" | "t", _, _) | (_, _, Some(Ok(_))) => {
+                return err(
+                    p,
+                    format!(
+                        "`{name}` cannot appear in {}: only basis functions depend on y, t and the reference",
                         self.scope.subject()
                     ),
                 )
@@ -506,6 +537,7 @@ mod tests {
             ("((2.0 * t).sin() * y)", "sin(2*t)*y"),
             ("-(2.0)", "-(2)"),
             ("1_000.0f64 * y", "1000*y"),
+            ("(yr1 / 0.01).tanh() + yr * yr2", "tanh(yr1/0.01) + yr*yr2"),
         ] {
             assert_eq!(rust(r).expect(r), spec(s), "{r}");
         }
@@ -516,7 +548,7 @@ mod tests {
         let msg = |src: &str| rust(src).unwrap_err().to_string();
         assert_eq!(
             msg("z * y"),
-            "unknown name `z`: a basis function may use y, t, PI and the constants declared here (P)"
+            "unknown name `z`: a basis function may use y, t, yr, yr1, yr2, PI and the constants declared here (P)"
         );
         assert!(msg("y % 2.0").starts_with("unsupported operator `%`"));
         assert!(msg("y ^ 2.0").contains("exclusive or"));
@@ -529,6 +561,11 @@ mod tests {
         assert!(msg("1e400 * y").contains("not a finite f64"));
         assert!(msg("2.0f32 * y").contains("suffix `f32`"));
         assert!(msg("if y { 1.0 } else { 2.0 }").starts_with("unsupported syntax"));
+        assert!(msg("(yr3 / P).tanh()").starts_with(
+            "`yr3` is the reference's derivative of order 3, which a basis function cannot use"
+        ));
+        assert!(msg("yr3 * y").ends_with("so j ≤ 2 (yr, yr1, yr2)"));
+        assert!(msg("yr0 * y").starts_with("unknown name `yr0`"));
         // Both operands are checked.
         let e = rust("z + w").unwrap_err();
         assert_eq!(e.into_iter().count(), 2);
@@ -556,6 +593,10 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("only basis functions"));
+        assert!(conv("yr1")
+            .unwrap_err()
+            .to_string()
+            .contains("only basis functions depend on y, t and the reference"));
     }
 
     #[test]

@@ -156,7 +156,7 @@ impl Values<'_> {
             constants: self.constants,
             later: &[],
         };
-        self.list(e, "basis functions in y and t", |x| {
+        self.list(e, "basis functions in y, t and the reference", |x| {
             basis::convert(x, &scope)
         })
     }
@@ -207,7 +207,7 @@ pub(crate) fn constants(input: &PlantInput, errors: &mut Errors) -> Vec<(String,
         if !is_valid_constant_name(&name) || name == "PI" {
             errors.at(
                 &c.name,
-                format!("`{name}` cannot name a constant: y, t, PI, pi and the function names (sin, cos, tan, exp, ln, sqrt, tanh, atan) are reserved"),
+                format!("`{name}` cannot name a constant: y, t, PI, pi, yr followed by nothing or digits (yr, yr1, yr2, …) and the function names (sin, cos, tan, exp, ln, sqrt, tanh, atan) are reserved"),
             );
             continue;
         }

@@ -17,7 +17,7 @@ const SECTIONS: &[(&str, &[(&str, &str)])] = &[
             ("n", "`n = INTEGER;` (deg A, ≥ 2)"),
             ("m", "`m = INTEGER;` (deg B, ≤ n − 2)"),
             ("d", "`d = [d_l, …, d_0];` (D(s), highest power first)"),
-            ("basis", "`basis = [q_1, …, q_p];` (expressions in y and t)"),
+            ("basis", "`basis = [q_1, …, q_p];` (expressions in y, t and the reference yr, yr1, yr2)"),
         ],
     ),
     (

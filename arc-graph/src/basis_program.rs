@@ -1,5 +1,6 @@
 //! [`ProgramBasis`]: a basis recorded once as straight-line code over
-//! `[t, y]`, then evaluated on any scalar by interpreting that code.
+//! `[t, y, y_r, ẏ_r, ÿ_r]`, then evaluated on any scalar by interpreting that
+//! code.
 //!
 //! This is how a user's basis (any [`Basis`]) reaches the law tracer as one
 //! concrete type: [`ProgramBasis::trace`] runs the basis on symbols (cheap:
@@ -8,11 +9,11 @@
 //! uses [`Scalar::scale`] / [`Scalar::add_f64`] for an operation with a
 //! constant, as the basis-expression evaluator of `arc-codegen` does.
 
-use arc_core::{Basis, Scalar};
+use arc_core::{Basis, Scalar, BASIS_REFERENCE_LEN};
 
 use crate::{Binary, Graph, Instr, Operand, Program, Sym, Unary};
 
-/// A basis as a recorded program `[t, y] → q`.
+/// A basis as a recorded program `[t, y, y_r, ẏ_r, ÿ_r] → q`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProgramBasis {
     program: Program,
@@ -23,13 +24,14 @@ impl ProgramBasis {
     pub fn trace<B: Basis>(basis: &B) -> Result<Self, String> {
         let g = Graph::new();
         let mut q = vec![Sym::Const(0.0); basis.len()];
-        basis.eval(g.input(1), g.input(0), &mut q);
+        let yr = [g.input(2), g.input(3), g.input(4)];
+        basis.eval(g.input(1), g.input(0), &yr, &mut q);
         Ok(Self {
-            program: g.schedule(2, &q)?,
+            program: g.schedule(2 + BASIS_REFERENCE_LEN, &q)?,
         })
     }
 
-    /// The recorded program (inputs `[t, y]`, outputs `q_1 … q_p`).
+    /// The recorded program (inputs `[t, y, y_r, ẏ_r, ÿ_r]`, outputs `q_1 … q_p`).
     pub fn program(&self) -> &Program {
         &self.program
     }
@@ -83,11 +85,12 @@ impl Basis for ProgramBasis {
         self.program.outputs.len()
     }
 
-    fn eval<S: Scalar>(&self, y: S, t: S, out: &mut [S]) {
+    fn eval<S: Scalar>(&self, y: S, t: S, yr: &[S; BASIS_REFERENCE_LEN], out: &mut [S]) {
         let mut temps: Vec<S> = Vec::with_capacity(self.program.instrs.len());
         let get = |temps: &Vec<S>, o: Operand| match o {
             Operand::Input(0) => Val::V(t),
-            Operand::Input(_) => Val::V(y),
+            Operand::Input(1) => Val::V(y),
+            Operand::Input(k) => Val::V(yr[(k - 2).min(BASIS_REFERENCE_LEN - 1)]),
             Operand::Const(c) => Val::C(c),
             Operand::Temp(k) => Val::V(temps[k]),
         };

@@ -217,11 +217,12 @@ pub struct TracedLaw {
     pub layout: Layout,
     /// `in (++ gains) → [u, z (ρ), α (ρ), τ (dim θ), q (p)]`: θ̂' is the
     /// projection of Γτ, emitted separately; `q(y, t)` (from output
-    /// [`Layout::q_out`] on) is the ψ filters' input, shared with the law.
+    /// [`Layout::q_out`] on) is the ψ filters' input, shared with the law
+    /// (it reads the same `y_r` inputs as the law).
     pub law: Program,
     /// The layout of the gains after `in`, when they are runtime inputs.
     pub gains: Option<GainLayout>,
-    /// `[t, y] → q (p)` (the basis as traced by [`ProgramBasis::trace`]).
+    /// `[t, y, y_r, ẏ_r, ÿ_r] → q (p)` (the basis as traced by [`ProgramBasis::trace`]).
     pub basis: Program,
     /// Sizes and timing.
     pub stats: TraceStats,
@@ -303,7 +304,7 @@ fn trace_on_this_thread(
     // q(y, t) once more: hash-consing returns the law's own nodes, so the
     // sampled loop's ψ input costs nothing beyond the law.
     let mut q = [Sym::Const(0.0); arc_core::limits::MAX_P];
-    basis.eval(x.y, x.t, &mut q[..p]);
+    basis.eval(x.y, x.t, &arc_core::basis_reference(&x.yr), &mut q[..p]);
     outputs.extend_from_slice(&q[..p]);
     let law = g.schedule(inputs, &outputs)?;
 

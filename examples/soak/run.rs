@@ -259,7 +259,7 @@ pub fn soak(cfg: &SoakConfig) -> SoakReport {
     let mut fresh = [[0.0; 2]; 6];
     let mut q = [0.0; 4];
     for &(t, y, u) in &replay {
-        spec.basis.eval(y, t, &mut q);
+        spec.basis.eval(y, t, &[0.0; 3], &mut q); // the motor's basis: no reference
         let inputs = [y, u, q[0], q[1], q[2], q[3]];
         for (x, w) in fresh.iter_mut().zip(inputs) {
             *x = rk4_filter(*x, w, k, ts, 64);

@@ -31,8 +31,11 @@ fuzz_target!(|data: &[u8]| {
             let back = parse(&printed, &constants);
             assert_eq!(back.as_ref(), Ok(&expr), "`{src}` printed as `{printed}`");
             for (y, t) in [(0.0, 0.0), (0.03, 1.5), (-1e3, 1e9)] {
-                let _ = expr.eval(y, t);
-                let _ = expr.eval(Dual::<f64, 2>::variable(y, 0), Dual::variable(t, 1));
+                let yr = [0.5 * y, -t, 1e3];
+                let _ = expr.eval(y, t, &yr);
+                let d = |v: f64, slot: usize| Dual::<f64, 3>::variable(v, slot);
+                let dyr = [d(yr[0], 2), d(yr[1], 2), d(yr[2], 2)];
+                let _ = expr.eval(d(y, 0), d(t, 1), &dyr);
             }
         }
     }

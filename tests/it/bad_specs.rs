@@ -16,6 +16,9 @@ const CASES: &[(&str, &str, &str, &str, &str)] = &[
     ("unbalanced parenthesis", "\"cos(2*pi*y/P)\"", "\"cos(2*pi*y/P\"", "plant.basis[0]", "basis ="),
     ("unknown variable", "\"sin(2*pi*y/P)\"", "\"sin(2*pi*x/P)\"", "plant.basis[1]", "basis ="),
     ("unknown function", "\"cos(6*pi*y/P)\"", "\"cosh(6*pi*y/P)\"", "plant.basis[2]", "basis ="),
+    ("reference derivative too high", "\"cos(6*pi*y/P)\"", "\"tanh(yr3/P)\"", "plant.basis[2]", "basis ="),
+    ("unknown reference name", "\"sin(6*pi*y/P)\"", "\"tanh(yr_dot/P)\"", "plant.basis[3]", "basis ="),
+    ("reserved reference name as constant", "P = 0.06", "P = 0.06\nyr1 = 3.0", "constants.yr1", "yr1 = 3.0"),
     ("reserved constant name", "P = 0.06", "P = 0.06\npi = 3.0", "constants.pi", "pi = 3.0"),
     ("pole count", "poles = [-200.0, -200.0]", "poles = [-200.0]", "observer.poles", "poles = [-200.0]"),
     ("unstable pole", "poles = [-200.0, -200.0]", "poles = [10.0, -200.0]", "observer.poles", "poles = [10.0"),
@@ -122,6 +125,27 @@ fn expression_errors_point_at_the_column_in_the_file() {
         "error at `{}`: {e}",
         &line[col_byte..]
     );
+}
+
+#[test]
+fn a_reference_derivative_beyond_the_second_is_refused_with_the_reason_at_its_column() {
+    // The rule derived in arc_core::basis: a term in y_r^(j) needs y_r^(j+ρ−2)
+    // of a controller that receives y_r … y_r^(ρ).
+    let text = MOTOR.replacen("\"cos(6*pi*y/P)\"", "\"cos(6*pi*y/P)*yr12\"", 1);
+    let err = Spec::parse(&text).unwrap_err();
+    let e = &err.errors[0];
+    assert_eq!(e.field, "plant.basis[2]", "{err}");
+    assert!(
+        e.message.contains("`yr12` is the reference's derivative of order 12")
+            && e.message.contains("a basis term in y_r^(j) needs y_r^(j+ρ−2), so j ≤ 2"),
+        "{err}"
+    );
+    let line = text.lines().nth(e.line - 1).unwrap();
+    let col_byte = line.char_indices().nth(e.column - 1).map(|(b, _)| b).unwrap();
+    assert!(line[col_byte..].starts_with("yr12"), "error at `{}`", &line[col_byte..]);
+    // yr, yr1, yr2 are accepted.
+    let ok = MOTOR.replacen("\"cos(6*pi*y/P)\"", "\"tanh(yr1/P) + yr*yr2\"", 1);
+    assert!(Spec::parse(&ok).is_ok());
 }
 
 #[test]

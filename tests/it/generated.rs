@@ -58,7 +58,7 @@ fn traced_equals_runtime<B: Basis>(design: &Design, basis: &B, seed: u64) {
             );
         }
         let mut q = vec![0.0; layout.p];
-        basis.eval(x.y, x.t, &mut q);
+        basis.eval(x.y, x.t, &arc::core::basis_reference(&x.yr), &mut q);
         for (j, (a, b)) in got[layout.q_out()..].iter().zip(&q).enumerate() {
             assert!(
                 rel_close(*a, *b, 1e-12, 1e-12),

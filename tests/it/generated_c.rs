@@ -61,7 +61,7 @@ int main(void)
 "#;
 
 /// Emit, write and compile `name`; `None` when `ARC_SKIP_C` is set.
-fn build(model: &Model) -> Option<PathBuf> {
+pub(crate) fn build(model: &Model) -> Option<PathBuf> {
     if std::env::var_os("ARC_SKIP_C").is_some() {
         return None;
     }
@@ -108,7 +108,7 @@ fn build(model: &Model) -> Option<PathBuf> {
 }
 
 /// Run the harness on `input`, one output line per input line.
-fn run(exe: &PathBuf, input: &str) -> Vec<Vec<f64>> {
+pub(crate) fn run(exe: &PathBuf, input: &str) -> Vec<Vec<f64>> {
     let mut child = Command::new(exe)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -133,7 +133,7 @@ fn run(exe: &PathBuf, input: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
-fn line(tag: &str, values: &[f64]) -> String {
+pub(crate) fn line(tag: &str, values: &[f64]) -> String {
     let mut s = tag.to_string();
     for v in values {
         s += &format!(" {v:e}");

@@ -16,6 +16,7 @@ mod motor_closed_form_checks;
 mod motor_law;
 mod projection;
 mod reference;
+mod reference_basis;
 mod refused_samples;
 mod simulation;
 mod soak;

@@ -1,7 +1,9 @@
 //! `arc eval`'s library path against the independent SymPy implementation of
 //! the paper (tests/reference/sympy_reference.py: symbolic differentiation, no
 //! dual numbers). Plants no issue lists: ρ = 2 and 3, known parameters, a
-//! time-dependent basis, a named constant, k given directly, active projection.
+//! time-dependent basis, a named constant, k given directly, active projection,
+//! and bases that read the reference (`yr`, `yr1`, `yr2`, differentiated by
+//! SymPy through the flow `y_r^(k)' = y_r^(k+1)`).
 //! Tolerance 1e-9 relative (the script's f64 conditioning study shows ≤ 4e-13
 //! for these cases), except the ρ = 4 case, whose own f64 conditioning (the
 //! script evaluates its expressions in f64 too) is 1.9e-5: 1e-4 there.
@@ -87,6 +89,19 @@ fn rho2_active_projection() {
 fn rho3_known_high_frequency_gain_no_basis() {
     // b_m known (θ_min,n = θ_max,n), p = 0, l = 0 < n − 2 (d padded), Γ = 0 on −a2.
     compare("rho3_bm_known_p0");
+}
+
+#[test]
+fn rho2_basis_reading_the_reference() {
+    // q = [tanh(ẏ_r/V_S), 1, sin(y)·ÿ_r + cos(y_r)]: α̇_1c carries q with ÿ_r.
+    compare("rho2_reference");
+}
+
+#[test]
+fn rho3_basis_reading_the_reference() {
+    // q = [tanh(ẏ_r/V_S) + ÿ_r·y, cos(w t + y_r)·atan(y)]: stage 3 differentiates
+    // q along the flow, where ÿ_r has the tangent y_r^(3).
+    compare("rho3_reference");
 }
 
 #[test]

@@ -18,7 +18,7 @@ impl Basis for BoundedBasis {
     fn len(&self) -> usize {
         2
     }
-    fn eval<S: Scalar>(&self, y: S, t: S, out: &mut [S]) {
+    fn eval<S: Scalar>(&self, y: S, t: S, _yr: &[S; 3], out: &mut [S]) {
         out[0] = y.sin() * t.scale(2.0).cos();
         out[1] = y.atan();
     }

@@ -2,22 +2,44 @@
 //! without dual numbers: ∂α/∂θ̂ and ∂α/∂y by central finite differences of the
 //! f64 law, and α̇_c by a 4-point time derivative of α along an RK4 trajectory
 //! of the calculable dynamics (θ̂ frozen, any u — α never depends on λ_n).
+//! Along that trajectory the reference is the polynomial whose derivatives
+//! are the state's `y_r … y_r^(ρ)` (so `y_r^(k)' = y_r^(k+1)`, `y_r^(ρ)`
+//! constant), and the ψ filters are driven by the basis evaluated at the
+//! trajectory's own `y`, `t` and `y_r, ẏ_r, ÿ_r` — which checks, for a basis
+//! that reads the reference, that the recursion hands it the right entries
+//! and their tangents.
 
 use arc::core::filter::a0_mul;
 use arc::core::stage::{eval_stage, stage_jet, StageInput};
-use arc::core::{Basis, Design};
+use arc::core::{basis_reference, Basis, Design, Scalar};
 
 use crate::common::{
     deep_design, random_input, rel_close, small_design, with_big_stack, Rng, TimeBasis,
 };
 
-fn alpha(design: &Design, i: usize, x: &StageInput<f64>) -> f64 {
-    eval_stage::<f64, _>(design, &TimeBasis, i, x).alpha
+fn alpha<B: Basis>(design: &Design, basis: &B, i: usize, x: &StageInput<f64>) -> f64 {
+    eval_stage::<f64, _>(design, basis, i, x).alpha
+}
+
+/// A basis that reads every reference entry it may (y_r, ẏ_r, ÿ_r) next to
+/// y and t: a smooth friction in the desired velocity, a constant, and mixed
+/// terms, so that each entry's tangent matters.
+pub struct ReferenceBasis;
+
+impl Basis for ReferenceBasis {
+    fn len(&self) -> usize {
+        2
+    }
+    fn eval<S: Scalar>(&self, y: S, t: S, yr: &[S; 3], out: &mut [S]) {
+        // tanh(ẏ_r/0.3) + 0.5 + sin(y)·ÿ_r ,  cos(y_r + t)·ÿ_r + atan(y)
+        out[0] = yr[1].scale(1.0 / 0.3).tanh().add_f64(0.5) + y.sin() * yr[2];
+        out[1] = (yr[0] + t).cos() * yr[2] + y.atan();
+    }
 }
 
 /// The calculable vector field, written independently of the library's
 /// regressor: ẏ = ξ_n,2 + θ̂ᵀω with ξ_i = A0^i η, v_i = A0^i λ.
-fn field(d: &Design, x: &StageInput<f64>, u: f64) -> StageInput<f64> {
+fn field<B: Basis>(d: &Design, basis: &B, x: &StageInput<f64>, u: f64) -> StageInput<f64> {
     let (n, m, p, rho) = (d.n(), d.m(), d.p(), d.rho());
     let k = d.k();
     let mut pow = vec![x.eta[..n].to_vec()];
@@ -55,7 +77,7 @@ fn field(d: &Design, x: &StageInput<f64>, u: f64) -> StageInput<f64> {
     tmp[n - 1] += u;
     f.lambda[..n].copy_from_slice(&tmp);
     let mut q = vec![0.0; p];
-    TimeBasis.eval(x.y, x.t, &mut q);
+    basis.eval(x.y, x.t, &basis_reference(&x.yr), &mut q);
     let dv = d.d_vector();
     for j in 0..p {
         a0_mul(k, &x.psi[j * n..(j + 1) * n], &mut tmp);
@@ -88,19 +110,19 @@ fn axpy(x: &StageInput<f64>, a: f64, f: &StageInput<f64>) -> StageInput<f64> {
 }
 
 /// Integrate the calculable dynamics for time `h` (either sign) by RK4.
-fn flow(d: &Design, x0: &StageInput<f64>, h: f64) -> StageInput<f64> {
+fn flow<B: Basis>(d: &Design, basis: &B, x0: &StageInput<f64>, h: f64) -> StageInput<f64> {
     let steps = 400;
     let dt = h / steps as f64;
     let mut x = *x0;
     for _ in 0..steps {
         let u = |s: &StageInput<f64>| 0.3 * s.t.cos();
-        let k1 = field(d, &x, u(&x));
+        let k1 = field(d, basis, &x, u(&x));
         let x2 = axpy(&x, dt / 2.0, &k1);
-        let k2 = field(d, &x2, u(&x2));
+        let k2 = field(d, basis, &x2, u(&x2));
         let x3 = axpy(&x, dt / 2.0, &k2);
-        let k3 = field(d, &x3, u(&x3));
+        let k3 = field(d, basis, &x3, u(&x3));
         let x4 = axpy(&x, dt, &k3);
-        let k4 = field(d, &x4, u(&x4));
+        let k4 = field(d, basis, &x4, u(&x4));
         x = axpy(&x, dt / 6.0, &k1);
         x = axpy(&x, dt / 3.0, &k2);
         x = axpy(&x, dt / 3.0, &k3);
@@ -135,13 +157,19 @@ fn best_difference(want: f64, scale: f64, f: impl Fn(f64) -> f64) -> (f64, f64) 
 
 /// Check every jet of `d` at four random states against finite differences.
 fn check_design(d: &Design, seed: u64) {
+    check_design_with(d, &TimeBasis, seed);
+}
+
+/// [`check_design`] with the basis `basis`.
+fn check_design_with<B: Basis>(d: &Design, basis: &B, seed: u64) {
+    let alpha = |i: usize, x: &StageInput<f64>| alpha(d, basis, i, x);
     let mut rng = Rng(seed);
     for _case in 0..4 {
         let x = random_input(d, &mut rng);
         for i in 1..d.rho() {
-            let jet = stage_jet(d, &TimeBasis, i, &x);
+            let jet = stage_jet(d, basis, i, &x);
             assert!(
-                rel_close(jet.alpha, alpha(d, i, &x), 1e-13, 1e-12),
+                rel_close(jet.alpha, alpha(i, &x), 1e-13, 1e-12),
                 "α_{i} value"
             );
             let scale = jet.alpha.abs().max(1.0);
@@ -150,21 +178,34 @@ fn check_design(d: &Design, seed: u64) {
                 let (err, fd) = best_difference(jet.d_theta[r], scale, |h| {
                     let mut xp = x;
                     xp.theta[r] += h;
-                    alpha(d, i, &xp)
+                    alpha(i, &xp)
                 });
                 assert!(err < 1e-7, "∂α_{i}/∂θ̂_{r}: {} vs {fd}", jet.d_theta[r]);
             }
             let (err, fd) = best_difference(jet.d_y, scale, |h| {
                 let mut xp = x;
                 xp.y += h;
-                alpha(d, i, &xp)
+                alpha(i, &xp)
             });
             assert!(err < 1e-7, "∂α_{i}/∂y: {} vs {fd}", jet.d_y);
             // α̇_ic along the exact trajectory of the calculable dynamics.
-            let (err, dt) = best_difference(jet.dot_c, scale, |s| alpha(d, i, &flow(d, &x, s)));
+            let (err, dt) =
+                best_difference(jet.dot_c, scale, |s| alpha(i, &flow(d, basis, &x, s)));
             assert!(err < 1e-7, "α̇_{i}c: {} vs {dt}", jet.dot_c);
         }
     }
+}
+
+#[test]
+fn rho2_reference_basis_derivatives_match_numerical() {
+    // n = 2: α̇_1c holds q through the ψ tangent, with ÿ_r inside q.
+    check_design_with(&small_design(2, 0, 0, false), &ReferenceBasis, 16);
+}
+
+#[test]
+fn rho3_reference_basis_derivatives_match_numerical() {
+    // n = 3, l = 1: α̇_2c differentiates q once more, ÿ_r carrying y_r^(3).
+    check_design_with(&small_design(3, 0, 1, true), &ReferenceBasis, 17);
 }
 
 #[test]

@@ -87,7 +87,9 @@ def _tokenize(src):
     return toks
 
 
-def parse_basis(src, y, t, constants):
+def parse_basis(src, y, t, constants, yr=()):
+    """`yr` holds the symbols of y_r, ẏ_r, ÿ_r, … : the names `yr`, `yr1`,
+    `yr2` of the basis language stand for yr[0], yr[1], yr[2]."""
     toks = _tokenize(src)
     pos = [0]
 
@@ -150,6 +152,9 @@ def parse_basis(src, y, t, constants):
                 return y
             if name == "t":
                 return t
+            ref = {"yr": 0, "yr1": 1, "yr2": 2}
+            if name in ref:
+                return yr[ref[name]]
             if name == "pi":
                 return sp.pi
             if name in constants:
@@ -282,7 +287,9 @@ class Law:
         self.t, self.y, self.eta, self.lam, self.psi = t, y, eta, lam, psi
         self.th_sym, self.yr = th_sym, yr
         consts = {kk: R(vv) for kk, vv in spec.get("constants", {}).items()}
-        q = [parse_basis(b, y, t, consts) for b in basis]
+        # A basis may read the reference: y_r, ẏ_r, ÿ_r are state symbols, so
+        # the calculable flow below (yr_k' = yr_(k+1)) differentiates q through them.
+        q = [parse_basis(b, y, t, consts, yr) for b in basis]
         self.q = q
 
         # ---- filters and regressor ----
@@ -597,6 +604,49 @@ CASES = [
             dict(g=7.0, eps1=1.0, eps2=1.0, c_phi=[0.15, 0.2, 0.1, 0.3, 0.25, 0.3, 0.2, 0.1], c_theta=[1.2, 1.5, 2.0, 3.0, 1.0, 3.0, 2.2, 1.0]),
         ],
         seed=6006,
+    ),
+    dict(
+        name="rho2_reference",
+        doc="n=2, m=0, l=0, p=3, rho=2; a basis that reads the reference: a smooth "
+            "friction in the desired velocity, a constant, and a term in y and the "
+            "desired acceleration (so alpha_dot_1c carries q with yr2)",
+        n=2, m=0, d=[1.0],
+        basis=["tanh(yr1/V_S)", "1", "sin(y)*yr2 + cos(yr)"],
+        constants={"V_S": 0.3},
+        poles=[-3.0, -4.0],
+        # theta = [-a1, -a0, b0, c1, c2, c3]
+        theta_min=[-2.5, -0.5, 0.5, -0.6, -0.4, -0.5],
+        theta_max=[-0.5, 0.5, 2.0, 0.2, 0.4, 0.5],
+        theta_init=[-1.5, 0.0, 1.0, -0.2, 0.0, 0.0],
+        gamma=[2.0, 1.0, 1.5, 5.0, 3.0, 2.0],
+        steps=[
+            dict(g=4.0, eps1=0.4, eps2=0.3, c_phi=[0.6, 0.5, 0.4, 0.7, 0.6, 0.5]),
+            dict(g=8.0, eps1=0.6, eps2=0.5, c_phi=[0.6, 0.5, 0.4, 0.7, 0.6, 0.5],
+                 c_theta=[2.0, 2.5, 3.0, 2.0, 2.5, 3.0]),
+        ],
+        seed=7007,
+    ),
+    dict(
+        name="rho3_reference",
+        doc="n=3, m=0, l=1, p=2, rho=3; a basis in yr, yr1, yr2, y and t: stage 3 "
+            "differentiates q once more, yr2 carrying the tangent y_r^(3)",
+        n=3, m=0, d=[0.5, 1.0],
+        basis=["tanh(yr1/V_S) + yr2*y", "cos(w*t + yr)*atan(y)"],
+        constants={"V_S": 0.4, "w": 2.0},
+        poles=[-4.0, -5.0, -6.0],
+        # theta = [-a2, -a1, -a0, b0, c1, c2]
+        theta_min=[-1.5, -0.8, -0.3, 0.8, -0.2, -0.25],
+        theta_max=[-0.9, -0.2, 0.3, 1.3, 0.2, 0.25],
+        theta_init=[-1.2, -0.5, 0.0, 1.0, 0.0, 0.0],
+        gamma=[1.0, 0.5, 2.0, 1.5, 3.0, 2.5],
+        steps=[
+            dict(g=2.0, eps1=1.0, eps2=0.8, c_phi=[0.2, 0.15, 0.25, 0.2, 0.1, 0.3]),
+            dict(g=4.0, eps1=1.0, eps2=0.9, c_phi=[0.2, 0.15, 0.25, 0.2, 0.1, 0.3],
+                 c_theta=[2.0, 3.0, 1.5, 2.5, 4.0, 1.0]),
+            dict(g=6.0, eps1=1.0, eps2=1.0, c_phi=[0.2, 0.15, 0.25, 0.2, 0.1, 0.3],
+                 c_theta=[1.5, 2.0, 3.0, 2.0, 1.0, 5.0]),
+        ],
+        seed=8008,
     ),
 ]
 

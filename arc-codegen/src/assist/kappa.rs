@@ -215,8 +215,9 @@ pub fn nominal(spec: &Spec, design: &Design, run: &NominalRun) -> Result<KappaRe
         out: Vec::new(),
         saturated: 0,
     };
-    let mut plant = ClassPlant::new(design, &theta, spec.basis.clone());
     let reference = build_reference(&run.reference, rho)?;
+    let mut plant = ClassPlant::new(design, &theta, spec.basis.clone())
+        .with_reference(build_reference(&run.reference, rho)?);
     let cfg = SimConfig {
         duration: run.duration,
         sample_time: run.sample_time,

@@ -31,8 +31,12 @@ pub enum ExprErrorKind {
     MalformedNumber,
     /// A number literal too large for an `f64`, such as `1e400`.
     NumberOutOfRange,
-    /// A name that is neither `y`, `t`, `pi`, a supplied constant nor a function.
+    /// A name that is neither `y`, `t`, `yr`, `yr1`, `yr2`, `pi`, a supplied
+    /// constant nor a function.
     UnknownName,
+    /// A derivative of the reference above the second, such as `yr3` (see
+    /// [`MAX_REFERENCE_ORDER`](super::MAX_REFERENCE_ORDER) for why).
+    ReferenceOrder,
     /// A function name that is not followed by `(`, such as `sin y`.
     MissingCallParen,
     /// A function call with no argument or with more than one: `sin()`, `sin(y, t)`.
@@ -156,18 +160,24 @@ pub(crate) fn unknown_name_message(name: &str, constants: &BTreeMap<String, f64>
     }
     let functions: Vec<&str> = Func::ALL.iter().map(|f| f.name()).collect();
     let expected = if shown.is_empty() {
-        "y, t, pi".to_string()
+        "y, t, yr, yr1, yr2, pi".to_string()
     } else {
-        format!("y, t, pi, a constant ({listed})")
+        format!("y, t, yr, yr1, yr2, pi, a constant ({listed})")
     };
     let mut message = format!(
         "unknown name `{name}`: expected {expected} or a function ({})",
         functions.join(", ")
     );
-    let mut known = ["y", "t", "pi"].into_iter().chain(functions).chain(shown);
+    let mut known = ["y", "t", "yr", "yr1", "yr2", "pi"]
+        .into_iter()
+        .chain(functions)
+        .chain(shown);
     let alias = match name {
         "log" => Some("ln"),
         "arctan" => Some("atan"),
+        _ if matches!(super::reference_name(name), Some(super::ReferenceName::Malformed)) => {
+            Some("yr")
+        }
         _ => known.find(|k| k.eq_ignore_ascii_case(name)),
     };
     if let Some(alias) = alias {
@@ -247,7 +257,7 @@ mod tests {
         let none = BTreeMap::new();
         assert_eq!(
             unknown_name_message("z", &none),
-            "unknown name `z`: expected y, t, pi or a function \
+            "unknown name `z`: expected y, t, yr, yr1, yr2, pi or a function \
              (sin, cos, tan, exp, ln, sqrt, tanh, atan)"
         );
         let many: BTreeMap<String, f64> = ('a'..='j').map(|c| (c.to_string(), 1.0)).collect();
@@ -259,6 +269,8 @@ mod tests {
         let reserved: BTreeMap<String, f64> = [("pi".to_string(), 3.0)].into();
         assert!(!unknown_name_message("q", &reserved).contains("constant"));
         assert!(unknown_name_message("TANH", &none).ends_with("; did you mean `tanh`?"));
+        assert!(unknown_name_message("YR1", &none).ends_with("; did you mean `yr1`?"));
+        assert!(unknown_name_message("yr0", &none).ends_with("; did you mean `yr`?"));
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! Evaluation of an [`Expr`] over any [`Scalar`].
 //!
-//! [`Expr::eval`] computes the value for given `y` and `t` over any scalar:
-//! `f64` for values, dual numbers for derivatives. Sub-trees that depend on
-//! neither `y` nor `t` are folded to an `f64` first (their derivative parts
+//! [`Expr::eval`] computes the value for given `y`, `t` and reference
+//! `[y_r, ẏ_r, ÿ_r]` over any scalar: `f64` for values, dual numbers for
+//! derivatives. Sub-trees that depend on no variable are folded to an `f64` first (their derivative parts
 //! are zero), and the operator of a constant and a scalar uses the cheap
 //! [`Scalar::scale`] and [`Scalar::add_f64`]: `c*a` is `a.scale(c)`, `a + c`
 //! is `a.add_f64(c)`, `a - c` is `a.add_f64(-c)`, `c - a` is
@@ -19,7 +19,7 @@ use arc_core::Scalar;
 
 use super::tree::{BinOp, Expr};
 
-/// A value during evaluation: a plain constant or a scalar that depends on `y` or `t`.
+/// A value during evaluation: a plain constant or a scalar that depends on a variable.
 #[derive(Clone, Copy)]
 enum Val<S> {
     C(f64),
@@ -27,41 +27,44 @@ enum Val<S> {
 }
 
 impl Expr {
-    /// The value at output `y` and time `t`; see [Evaluation](super#evaluation)
+    /// The value at output `y`, time `t` and reference `yr = [y_r, ẏ_r, ÿ_r]`
+    /// (what `yr`, `yr1`, `yr2` stand for); see [Evaluation](super#evaluation)
     /// for the rules (in particular, `a^b` with a non-integer or non-constant
     /// `b` needs `a > 0`).
-    pub fn eval<S: Scalar>(&self, y: S, t: S) -> S {
-        match self.eval_val(y, t) {
+    pub fn eval<S: Scalar>(&self, y: S, t: S, yr: &[S; 3]) -> S {
+        match self.eval_val(&(y, t, yr)) {
             Val::C(c) => S::from_f64(c),
             Val::V(s) => s,
         }
     }
 
-    /// The value, if the expression depends on neither `y` nor `t`.
+    /// The value, if the expression depends on no variable (`y`, `t`, `yr`…).
     pub fn constant_value(&self) -> Option<f64> {
-        match self.eval_val(0.0, 0.0) {
+        match self.eval_val(&(0.0, 0.0, &[0.0; 3])) {
             Val::C(c) => Some(c),
             Val::V(_) => None,
         }
     }
 
-    fn eval_val<S: Scalar>(&self, y: S, t: S) -> Val<S> {
+    fn eval_val<S: Scalar>(&self, v: &(S, S, &[S; 3])) -> Val<S> {
         match self {
-            Expr::Num(v) | Expr::Const { value: v, .. } => Val::C(*v),
+            Expr::Num(c) | Expr::Const { value: c, .. } => Val::C(*c),
             Expr::Pi => Val::C(core::f64::consts::PI),
-            Expr::Y => Val::V(y),
-            Expr::T => Val::V(t),
-            Expr::Neg(e) => match e.eval_val(y, t) {
+            Expr::Y => Val::V(v.0),
+            Expr::T => Val::V(v.1),
+            // The parser makes k ≤ 2 only; a hand-built higher order has no value.
+            Expr::Yr(k) => v.2.get(usize::from(*k)).map_or(Val::C(f64::NAN), |r| Val::V(*r)),
+            Expr::Neg(e) => match e.eval_val(v) {
                 Val::C(c) => Val::C(-c),
                 Val::V(s) => Val::V(-s),
             },
-            Expr::Call { func, arg } => match arg.eval_val(y, t) {
+            Expr::Call { func, arg } => match arg.eval_val(v) {
                 // Through the trait, so that a constant is computed exactly as
                 // the value part of a scalar argument would be.
                 Val::C(c) => Val::C(func.apply::<f64>(c)),
                 Val::V(s) => Val::V(func.apply(s)),
             },
-            Expr::Binary { op, lhs, rhs } => binary(*op, lhs.eval_val(y, t), rhs.eval_val(y, t)),
+            Expr::Binary { op, lhs, rhs } => binary(*op, lhs.eval_val(v), rhs.eval_val(v)),
         }
     }
 }
@@ -133,7 +136,7 @@ mod tests {
     }
 
     fn ev(src: &str, y: f64, t: f64) -> f64 {
-        parse(src, &consts()).unwrap().eval(y, t)
+        parse(src, &consts()).unwrap().eval(y, t, &[0.0; 3])
     }
 
     fn close(a: f64, b: f64) -> bool {
@@ -221,6 +224,15 @@ mod tests {
             k.constant_value().unwrap(),
             2.0 * core::f64::consts::PI + 2.25
         ));
-        assert_eq!(k.eval(7.0, 7.0), k.constant_value().unwrap());
+        assert_eq!(k.eval(7.0, 7.0, &[7.0; 3]), k.constant_value().unwrap());
+        assert_eq!(parse("yr1 + 1", &c).unwrap().constant_value(), None);
+    }
+
+    #[test]
+    fn the_reference_names_read_their_entries() {
+        // By hand: yr = 0.5, yr1 = -2, yr2 = 8 give tanh(-2/2) + 0.5·8 − 1.
+        let e = parse("tanh(yr1/w) + yr*yr2 - 1", &consts()).unwrap();
+        let got = e.eval(9.0, 9.0, &[0.5, -2.0, 8.0]);
+        assert!(close(got, (-1.0f64).tanh() + 4.0 - 1.0), "{got}");
     }
 }

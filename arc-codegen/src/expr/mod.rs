@@ -1,6 +1,7 @@
-//! The basis-expression language: formulas in the output `y` and the time `t`
-//! such as `P*sin(w*t) - y^2/2`, parsed into an [`Expr`] tree that evaluates
-//! over any [`Scalar`](arc_core::Scalar) and prints back to source.
+//! The basis-expression language: formulas in the output `y`, the time `t` and
+//! the reference `yr`, `yr1`, `yr2` such as `P*sin(w*t) - y^2/2` or
+//! `tanh(yr1/v_s)`, parsed into an [`Expr`] tree that evaluates over any
+//! [`Scalar`](arc_core::Scalar) and prints back to source.
 //!
 //! # Grammar
 //!
@@ -9,7 +10,7 @@
 //! term     = unary { ( "*" | "/" ) unary }      (left-associative)
 //! unary    = ( "-" | "+" ) unary | power
 //! power    = primary [ "^" unary ]              (right-associative)
-//! primary  = number | "y" | "t" | "pi" | constant
+//! primary  = number | "y" | "t" | "yr" | "yr1" | "yr2" | "pi" | constant
 //!          | function "(" expr ")" | "(" expr ")"
 //! function = "sin" | "cos" | "tan" | "exp" | "ln" | "sqrt" | "tanh" | "atan"
 //! number   = digits [ "." [ digits ] ] [ exponent ] | "." digits [ exponent ]
@@ -24,7 +25,9 @@
 //!   have no sign of their own (a leading `-` is unary minus), must be finite
 //!   (`1e400` is an error, `1e-400` is `0`) and may not run into a name
 //!   (`2pi` is an error: write `2*pi`).
-//! - **Names**: `y` and `t` are the variables, `pi` is π, the eight functions
+//! - **Names**: `y` and `t` are the variables, `yr`, `yr1`, `yr2` the
+//!   reference and its first two derivatives `y_r(t)`, `ẏ_r(t)`, `ÿ_r(t)` (see
+//!   below), `pi` is π, the eight functions
 //!   take exactly one argument in parentheses, and every other name is a
 //!   constant supplied by the caller to [`parse`], resolved at parse time (the
 //!   tree keeps its name for printing). These built-in names are reserved, see
@@ -32,11 +35,24 @@
 //!   [`is_valid_constant_name`].
 //! - **Whitespace** (any Unicode white space, line breaks included) is ignored.
 //!
+//! # The reference
+//!
+//! A basis function may depend on time through the reference: `tanh(yr1/0.01)`
+//! is a smooth Coulomb friction in the desired velocity, `1` a constant load.
+//! Such a `q(y, t)` is still a known function of `y` and `t`, so the design
+//! stays in the paper's class. `q` enters the law through the ψ filters, stage
+//! `i ≥ 3` differentiates it `i − 2` times along the calculable dynamics (where
+//! `y_r^(k)` has the tangent `y_r^(k+1)`), and the controller receives
+//! `y_r … y_r^(ρ)`: a term in `y_r^(j)` needs `y_r^(j+ρ−2)`, so `j ≤ 2`
+//! ([`MAX_REFERENCE_ORDER`]; the derivation is in [`arc_core::basis`]). `yr3`
+//! and beyond are refused with [`ExprErrorKind::ReferenceOrder`]; every name
+//! `yr` followed by digits is reserved.
+//!
 //! # Evaluation
 //!
-//! [`Expr::eval`] computes the value at given `y` and `t` over any scalar:
-//! `f64` for values, dual numbers for derivatives. Sub-trees that depend on
-//! neither `y` nor `t` (see [`Expr::constant_value`]) are computed in `f64`,
+//! [`Expr::eval`] computes the value at given `y`, `t` and `[y_r, ẏ_r, ÿ_r]`
+//! over any scalar: `f64` for values, dual numbers for derivatives. Sub-trees
+//! that depend on no variable (see [`Expr::constant_value`]) are computed in `f64`,
 //! constants enter as `S::from_f64`, and an operation between a constant `c`
 //! and a scalar `a` uses the cheap [`scale`](arc_core::Scalar::scale) and
 //! [`add_f64`](arc_core::Scalar::add_f64): `c*a` and `a*c` are `a.scale(c)`,
@@ -78,8 +94,8 @@
 //! assert_eq!(err.kind(), ExprErrorKind::UnknownName);
 //! assert_eq!(
 //!     err.to_string(),
-//!     "column 7: unknown name `z`: expected y, t, pi, a constant (P, w) or a \
-//!      function (sin, cos, tan, exp, ln, sqrt, tanh, atan)"
+//!     "column 7: unknown name `z`: expected y, t, yr, yr1, yr2, pi, a constant \
+//!      (P, w) or a function (sin, cos, tan, exp, ln, sqrt, tanh, atan)"
 //! );
 //! assert_eq!(err.render(src), "P*sin(z*t)\n      ^");
 //! ```
@@ -100,8 +116,13 @@
 //! let e = parse("sin(w*t) - y^2/2", &constants).unwrap();
 //! assert_eq!(e.to_string(), "sin(w*t) - y^2/2");
 //! assert!(e.depends_on_y() && e.depends_on_t());
-//! // By hand: sin(2·0) - 3²/2 = -4.5.
-//! assert_eq!(e.eval(3.0_f64, 0.0), -4.5);
+//! // By hand: sin(2·0) - 3²/2 = -4.5 (no reference: yr, yr1, yr2 unused).
+//! assert_eq!(e.eval(3.0_f64, 0.0, &[0.0; 3]), -4.5);
+//!
+//! // A friction in the desired velocity ẏ_r = yr1, at ẏ_r = 0.02 m/s.
+//! let f = parse("tanh(yr1/0.01)", &constants).unwrap();
+//! assert_eq!(f.reference_order(), Some(1));
+//! assert_eq!(f.eval(0.0_f64, 0.0, &[0.0, 0.02, 0.0]), (0.02_f64 / 0.01).tanh());
 //! ```
 
 mod error;
@@ -114,12 +135,46 @@ mod tree;
 pub use error::{ExprError, ExprErrorKind};
 pub use eval::small_integer_exponent;
 pub use parser::{parse, MAX_DEPTH, MAX_NESTING};
+
 pub use tree::{BinOp, Expr, Func};
 
-/// Whether `name` is built into the language: `y`, `t`, `pi` or a function
-/// name. A caller-supplied constant must not be called so.
+/// The highest derivative of the reference a basis function may use (`yr2`,
+/// ÿ_r): see [The reference](self#the-reference).
+pub const MAX_REFERENCE_ORDER: usize = 2;
+
+/// What a name of the form `yr…` means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ReferenceName<'a> {
+    /// `yr`, `yr1`, `yr2`: `y_r^(k)`.
+    Order(u8),
+    /// `yr` and digits naming an order above [`MAX_REFERENCE_ORDER`] (the digits).
+    TooHigh(&'a str),
+    /// `yr` and digits that name no order the language spells so (`yr0`, `yr01`).
+    Malformed,
+}
+
+/// `Some` for `yr` followed by nothing or only ASCII digits.
+pub(crate) fn reference_name(name: &str) -> Option<ReferenceName<'_>> {
+    let digits = name.strip_prefix("yr")?;
+    if !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    Some(match digits {
+        "" => ReferenceName::Order(0),
+        "1" => ReferenceName::Order(1),
+        "2" => ReferenceName::Order(2),
+        _ if digits.starts_with('0') => ReferenceName::Malformed,
+        _ => ReferenceName::TooHigh(digits),
+    })
+}
+
+/// Whether `name` is built into the language: `y`, `t`, `pi`, a function
+/// name, or `yr` followed by nothing or digits (`yr`, `yr1`, `yr2`, and the
+/// refused `yr3` …). A caller-supplied constant must not be called so.
 pub fn is_reserved_name(name: &str) -> bool {
-    matches!(name, "y" | "t" | "pi") || Func::from_name(name).is_some()
+    matches!(name, "y" | "t" | "pi")
+        || Func::from_name(name).is_some()
+        || reference_name(name).is_some()
 }
 
 /// Whether `name` can be a caller-supplied constant: spelled like a name
@@ -173,7 +228,7 @@ mod tests {
             assert_eq!(p(src), p(explicit), "{src} vs {explicit}");
         }
         // And the values agree: by hand, -(2^2) = -4, 2^(3^2) = 512, (1-2)-3 = -4.
-        let at = |src: &str| p(src).eval(0.0_f64, 0.0);
+        let at = |src: &str| p(src).eval(0.0_f64, 0.0, &[0.0; 3]);
         assert_eq!(
             (at("-2^2"), at("2^3^2"), at("1-2-3"), at("2^-1")),
             (-4.0, 512.0, -4.0, 0.5)
@@ -204,13 +259,17 @@ mod tests {
     #[test]
     fn each_error_kind_with_its_column() {
         use ExprErrorKind::*;
-        let table: [(&str, ExprErrorKind, usize, &str); 22] = [
+        let table: [(&str, ExprErrorKind, usize, &str); 26] = [
             ("", Empty, 1, "the expression is empty"),
             ("  \t", Empty, 4, "the expression is empty"),
             ("y # 2", UnexpectedChar, 3, "unexpected character `#`"),
             ("2*1e", MalformedNumber, 3, "number `1e` is malformed"),
             ("y*1e999", NumberOutOfRange, 3, "number `1e999` is out of range"),
-            ("2*z + y", UnknownName, 3, "unknown name `z`: expected y, t, pi, a constant (P, k_1, w) or a function (sin, cos, tan, exp, ln, sqrt, tanh, atan)"),
+            ("2*z + y", UnknownName, 3, "unknown name `z`: expected y, t, yr, yr1, yr2, pi, a constant (P, k_1, w) or a function (sin, cos, tan, exp, ln, sqrt, tanh, atan)"),
+            ("tanh(yr3/P)", ReferenceOrder, 6, "`yr3` is the reference's derivative of order 3, which a basis function cannot use: the controller receives y_r … y_r^(ρ), and a basis term in y_r^(j) needs y_r^(j+ρ−2), so j ≤ 2 (yr, yr1, yr2)"),
+            ("y + yr12", ReferenceOrder, 5, "order 12"),
+            ("yr0*y", UnknownName, 1, "did you mean `yr`?"),
+            ("yr_dot", UnknownName, 1, "expected y, t, yr, yr1, yr2, pi"),
             ("Sin(y)", UnknownName, 1, "did you mean `sin`?"),
             ("log(y)", UnknownName, 1, "did you mean `ln`?"),
             ("e^y", UnknownName, 1, "Euler's number is written `exp(1)`"),
@@ -269,7 +328,7 @@ mod tests {
         }
         // Tall trees right at the limit still evaluate, print and drop.
         let sum = p(&vec!["1"; MAX_DEPTH].join(" + "));
-        assert_eq!(sum.eval(0.0_f64, 0.0), MAX_DEPTH as f64);
+        assert_eq!(sum.eval(0.0_f64, 0.0, &[0.0; 3]), MAX_DEPTH as f64);
         assert_eq!(p(&sum.to_string()), sum);
     }
 
@@ -293,14 +352,15 @@ mod tests {
     #[test]
     fn reserved_and_valid_names() {
         for name in [
-            "y", "t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt", "tanh", "atan",
+            "y", "t", "pi", "sin", "cos", "tan", "exp", "ln", "sqrt", "tanh", "atan", "yr", "yr1",
+            "yr2", "yr3", "yr0", "yr99",
         ] {
             assert!(
                 is_reserved_name(name) && !is_valid_constant_name(name),
                 "{name}"
             );
         }
-        for name in ["P", "w", "k_1", "_x", "Pi", "Y", "e"] {
+        for name in ["P", "w", "k_1", "_x", "Pi", "Y", "e", "yr_1", "Yr", "yrs"] {
             assert!(
                 !is_reserved_name(name) && is_valid_constant_name(name),
                 "{name}"

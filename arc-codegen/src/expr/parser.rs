@@ -25,6 +25,7 @@ use super::error::{
 };
 use super::lexer::{tokenize, Tok, Token, Tokens};
 use super::tree::{BinOp, Expr, Func};
+use super::{reference_name, ReferenceName, MAX_REFERENCE_ORDER};
 
 /// The tallest tree that [`parse`] accepts (each operator, sign and function
 /// call is one level).
@@ -39,7 +40,7 @@ pub const MAX_NESTING: usize = 2 * MAX_DEPTH + 2;
 
 /// Parses `src` into an [`Expr`].
 ///
-/// Names are resolved here: `y`, `t` and `pi` are built in, the function
+/// Names are resolved here: `y`, `t`, `yr`, `yr1`, `yr2` and `pi` are built in, the function
 /// names are those of [`Func`], and any other name must be a key of
 /// `constants`, whose value is copied into the tree next to the name. Built-in
 /// names win over a constant of the same name; callers should reject such
@@ -110,8 +111,8 @@ impl<'s> Parser<'s, '_> {
 
     fn parse_all(&mut self) -> PResult<Expr> {
         if self.tokens.is_empty() && self.lex_error.is_none() {
-            let message = "the expression is empty: expected a number, y, t, pi, a constant \
-                           or a function call";
+            let message = "the expression is empty: expected a number, y, t, yr, yr1, yr2, pi, \
+                           a constant or a function call";
             return Err(self.error(Kind::Empty, self.end(), message));
         }
         let parsed = self.parse_expr()?;
@@ -230,6 +231,13 @@ impl<'s> Parser<'s, '_> {
             "t" => return Ok(leaf(Expr::T)),
             "pi" => return Ok(leaf(Expr::Pi)),
             _ => {}
+        }
+        match reference_name(name) {
+            Some(ReferenceName::Order(k)) => return Ok(leaf(Expr::Yr(k))),
+            Some(ReferenceName::TooHigh(digits)) => {
+                return Err(self.reference_too_high(token, name, digits))
+            }
+            Some(ReferenceName::Malformed) | None => {}
         }
         let Some(func) = Func::from_name(name) else {
             return match self.constants.get(name) {
@@ -374,6 +382,17 @@ impl<'s> Parser<'s, '_> {
             message.push_str("; a product needs an explicit `*`");
         }
         self.error(Kind::UnexpectedToken, token.span(), message)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn reference_too_high(&self, token: Token<'_>, name: &str, digits: &str) -> Box<ExprError> {
+        let message = format!(
+            "`{name}` is the reference's derivative of order {digits}, which a basis function \
+             cannot use: the controller receives y_r … y_r^(ρ), and a basis term in y_r^(j) \
+             needs y_r^(j+ρ−2), so j ≤ {MAX_REFERENCE_ORDER} (yr, yr1, yr2)"
+        );
+        self.error(Kind::ReferenceOrder, token.span(), message)
     }
 
     #[cold]

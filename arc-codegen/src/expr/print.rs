@@ -56,6 +56,8 @@ impl fmt::Display for Expr {
             }
             Expr::Y => f.write_str("y"),
             Expr::T => f.write_str("t"),
+            Expr::Yr(0) => f.write_str("yr"),
+            Expr::Yr(k) => write!(f, "yr{k}"),
             Expr::Pi => f.write_str("pi"),
             Expr::Const { name, .. } => f.write_str(name),
             Expr::Neg(e) => {
@@ -122,6 +124,7 @@ mod tests {
             ("(-2)^2", "(-2)^2"),
             ("+y", "y"),
             ("sin(w*t)^2 + P*cos(-pi)", "sin(w*t)^2 + P*cos(-pi)"),
+            ("tanh(yr1/w) - (yr)*yr2", "tanh(yr1/w) - yr*yr2"),
             (
                 "0.1 + 1e-7 + 6.02E23 + 1e300 + .5",
                 "0.1 + 1e-7 + 6.02e23 + 1e300 + 0.5",
@@ -162,6 +165,7 @@ mod tests {
             (0u32..1000).prop_map(|n| Expr::Num(f64::from(n) / 8.0)),
             Just(Expr::Y),
             Just(Expr::T),
+            (0u8..=2).prop_map(Expr::Yr),
             Just(Expr::Pi),
             prop::sample::select(vec!["P", "w", "k_1"]).prop_map(|n| Expr::Const {
                 name: n.to_string(),

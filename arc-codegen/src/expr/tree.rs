@@ -106,7 +106,7 @@ impl Func {
     }
 }
 
-/// A basis expression in `y` and `t`.
+/// A basis expression in `y`, `t` and the reference `yr`, `yr1`, `yr2`.
 ///
 /// Trees made by the parser hold only finite numbers and names that parse
 /// back; a tree built by hand prints as source that parses back to it only if
@@ -122,6 +122,12 @@ pub enum Expr {
     Y,
     /// The time `t`.
     T,
+    /// The reference's derivative `y_r^(k)`, `k` = 0, 1 or 2 (written `yr`,
+    /// `yr1`, `yr2`): the largest order a basis function may use (see
+    /// [`MAX_REFERENCE_ORDER`](super::MAX_REFERENCE_ORDER)). The parser makes
+    /// no higher order; a hand-built one evaluates to NaN and does not print
+    /// as source that parses.
+    Yr(u8),
     /// The built-in constant `pi` (π).
     Pi,
     /// A caller-supplied constant, resolved when parsing; the name is kept for
@@ -185,9 +191,20 @@ impl Expr {
         self.mentions(&Expr::T)
     }
 
+    /// The highest derivative of the reference the expression uses (`Some(0)`
+    /// for `yr`, `Some(2)` if `yr2` occurs), `None` if it uses none.
+    pub fn reference_order(&self) -> Option<u8> {
+        match self {
+            Expr::Yr(k) => Some(*k),
+            Expr::Num(_) | Expr::Y | Expr::T | Expr::Pi | Expr::Const { .. } => None,
+            Expr::Neg(e) | Expr::Call { arg: e, .. } => e.reference_order(),
+            Expr::Binary { lhs, rhs, .. } => lhs.reference_order().max(rhs.reference_order()),
+        }
+    }
+
     fn mentions(&self, var: &Expr) -> bool {
         match self {
-            Expr::Y | Expr::T => self == var,
+            Expr::Y | Expr::T | Expr::Yr(_) => self == var,
             Expr::Num(_) | Expr::Pi | Expr::Const { .. } => false,
             Expr::Neg(e) | Expr::Call { arg: e, .. } => e.mentions(var),
             Expr::Binary { lhs, rhs, .. } => lhs.mentions(var) || rhs.mentions(var),
@@ -213,6 +230,11 @@ mod tests {
         assert!(!k.depends_on_t() && !k.depends_on_y());
         let y = parse("-(y)", &consts()).unwrap();
         assert!(y.depends_on_y() && !y.depends_on_t());
+        assert_eq!(y.reference_order(), None);
+        let r = parse("tanh(yr1/w) + yr*yr2 - yr", &consts()).unwrap();
+        assert!(!r.depends_on_y() && !r.depends_on_t());
+        assert_eq!(r.reference_order(), Some(2));
+        assert_eq!(parse("sin(yr)", &consts()).unwrap().reference_order(), Some(0));
     }
 
     #[test]

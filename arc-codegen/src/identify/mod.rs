@@ -161,6 +161,16 @@ pub fn identify(
             o.sigmas, o.margin
         )));
     }
+    if let Some((j, k)) = spec.basis.first_reference_use() {
+        // The recording holds t, u, y only: a q that reads the reference
+        // cannot be filtered from it.
+        return Err(IdentifyError::Options(format!(
+            "plant.basis[{j}] reads the reference ({}): the recorded data has no y_r column, \
+             so identification cannot evaluate it; identify with a copy of the spec whose basis \
+             depends on y and t only, then add the reference terms back",
+            if k == 0 { "yr".to_string() } else { format!("yr{k}") }
+        )));
+    }
     let d = &spec.design;
     let (n, dim) = (d.n(), d.dim_theta());
     let unc = d.uncertain().to_vec();

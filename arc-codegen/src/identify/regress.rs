@@ -103,7 +103,8 @@ pub fn build<B: Basis>(
                     (y + f * dy, t + f * dt)
                 }
             };
-            basis.eval(yh, th, &mut q[..p]);
+            // `identify` refuses a basis that reads the reference.
+            basis.eval(yh, th, &[0.0; 3], &mut q[..p]);
             zoh.advance_en(&mut x.eta[..n], yh);
             zoh.advance_en(&mut x.lambda[..n], data.u[k]);
             for (j, qj) in q[..p].iter().enumerate() {

@@ -37,6 +37,31 @@ pub struct RunRecord {
     pub theta_hat_final: Vec<f64>,
     /// True θ of the design model.
     pub theta_true: Vec<f64>,
+    /// For a point-to-point run: the largest |e| (µm) while the reference
+    /// rests, over the dwells after the first move (see
+    /// [`RunRecord::with_rest_max_error`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest_max_error_um: Option<f64>,
+    /// For an adaptive run: the final error of every estimate (see
+    /// [`RunRecord::with_estimate_errors`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub estimate_errors: Vec<EstimateError>,
+}
+
+/// The final error of one parameter estimate.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct EstimateError {
+    /// The parameter's name (`-a1`, `b0`, `c1`, …).
+    pub name: String,
+    /// Its true value in the design model.
+    pub true_value: f64,
+    /// θ̂ at the end of the run.
+    pub final_value: f64,
+    /// `100 (θ̂ − θ)/|θ|`; `None` when the true value is 0.
+    pub error_pct: Option<f64>,
+    /// `100 (θ̂ − θ)/(θ_max − θ_min)`: the error relative to the parameter's
+    /// range (defined for a true value of 0 too; `None` for a known parameter).
+    pub error_pct_of_range: Option<f64>,
 }
 
 impl RunRecord {
@@ -52,7 +77,43 @@ impl RunRecord {
             saturated_fraction: m.saturated_fraction,
             theta_hat_final: m.theta_hat_final.clone(),
             theta_true: theta_true.to_vec(),
+            rest_max_error_um: None,
+            estimate_errors: Vec::new(),
         }
+    }
+
+    /// With the largest |e| at rest, `rest_max_error` in m (stored in µm).
+    pub fn with_rest_max_error(mut self, rest_max_error: f64) -> Self {
+        self.rest_max_error_um = Some(rest_max_error * 1e6);
+        self
+    }
+
+    /// With the final estimate errors of the parameters `names` (dim θ
+    /// entries, like `theta_true` and `theta_hat_final`) whose bounds are
+    /// `theta_min`, `theta_max`. Does nothing when the run has no estimate.
+    pub fn with_estimate_errors(
+        mut self,
+        names: &[&str],
+        theta_min: &[f64],
+        theta_max: &[f64],
+    ) -> Self {
+        let n = self.theta_hat_final.len().min(self.theta_true.len());
+        self.estimate_errors = (0..n)
+            .map(|j| {
+                let (truth, last) = (self.theta_true[j], self.theta_hat_final[j]);
+                let range = theta_max.get(j).zip(theta_min.get(j)).map(|(a, b)| a - b);
+                EstimateError {
+                    name: names.get(j).map_or_else(|| format!("theta_{j}"), |s| s.to_string()),
+                    true_value: truth,
+                    final_value: last,
+                    error_pct: (truth != 0.0).then(|| 100.0 * (last - truth) / truth.abs()),
+                    error_pct_of_range: range
+                        .filter(|r| *r > 0.0)
+                        .map(|r| 100.0 * (last - truth) / r),
+                }
+            })
+            .collect();
+        self
     }
 }
 

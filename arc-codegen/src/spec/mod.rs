@@ -17,27 +17,39 @@ use std::ops::Range;
 use std::path::Path;
 
 use arc_core::{
-    Basis, Complex, Design, DesignError, DesignSpec, Field, ObserverSpec, Scalar, StepSpec,
+    Basis, Complex, BASIS_REFERENCE_LEN, Design, DesignError, DesignSpec, Field, ObserverSpec, Scalar, StepSpec,
 };
 
 use crate::expr::{self, Expr};
 use error::at;
 use file::{PoleEntry, SpecFile};
 
-/// The basis functions of a spec: parsed expressions in `y`, `t` and constants.
+/// The basis functions of a spec: parsed expressions in `y`, `t`, the
+/// reference `yr`, `yr1`, `yr2` and constants.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BasisExprs {
     /// The expressions, in spec order (`q_1` first).
     pub exprs: Vec<Expr>,
 }
 
+impl BasisExprs {
+    /// The first function that reads the reference, with the highest
+    /// derivative it uses (`(j, k)`: `q_(j+1)` uses `y_r^(k)`), if any.
+    pub fn first_reference_use(&self) -> Option<(usize, u8)> {
+        self.exprs
+            .iter()
+            .enumerate()
+            .find_map(|(j, e)| e.reference_order().map(|k| (j, k)))
+    }
+}
+
 impl Basis for BasisExprs {
     fn len(&self) -> usize {
         self.exprs.len()
     }
-    fn eval<S: Scalar>(&self, y: S, t: S, out: &mut [S]) {
+    fn eval<S: Scalar>(&self, y: S, t: S, yr: &[S; BASIS_REFERENCE_LEN], out: &mut [S]) {
         for (o, e) in out.iter_mut().zip(&self.exprs) {
-            *o = e.eval(y, t);
+            *o = e.eval(y, t, yr);
         }
     }
 }
@@ -135,7 +147,7 @@ impl Spec {
                     src,
                     name.span(),
                     format!("constants.{n}"),
-                    format!("constants.{n}: `{n}` cannot name a constant: use a letter followed by letters, digits or `_`, other than y, t, pi and the function names"),
+                    format!("constants.{n}: `{n}` cannot name a constant: use a letter followed by letters, digits or `_`, other than y, t, pi, yr with or without digits (yr, yr1, yr2, …) and the function names"),
                 ));
             } else if !value.get_ref().is_finite() {
                 errors.push(at(

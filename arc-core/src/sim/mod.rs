@@ -8,6 +8,7 @@
 //! is integrated over `[t_k, t_k+1]` by RK4 sub-steps with `u_k` held.
 
 mod driver;
+mod experiment;
 mod metrics;
 mod motor;
 mod parallel;
@@ -18,6 +19,7 @@ pub mod reference;
 pub use driver::{
     quantise, simulate, ControlSample, SampledController, SimConfig, SimError, Trace,
 };
+pub use experiment::{rest_max_error, MotorExperiment};
 pub use metrics::Metrics;
 pub use motor::{Harmonic, LinearMotor, MotorParams};
 pub use parallel::run_parallel;

@@ -119,6 +119,19 @@ impl MotorParams {
     }
 }
 
+impl MotorParams {
+    /// The true θ of the design model whose basis adds a friction in the
+    /// desired velocity, `tanh(ẏ_r/v)`, and a constant to the two cogging
+    /// harmonics: `[−a1, 0, b0, c1..c4, −b0·A_f, 0]` (the motor has no
+    /// constant force, so the constant's coefficient is 0). The friction
+    /// coefficient is the one that makes the model exact wherever the motor
+    /// moves at the desired velocity faster than both smoothing widths.
+    pub fn theta_true_friction_load(&self) -> [f64; 9] {
+        let t = self.theta_true();
+        [t[0], t[1], t[2], t[3], t[4], t[5], t[6], -self.b0 * self.coulomb, 0.0]
+    }
+}
+
 /// Degree of the per-sample Taylor expansion of F_cog (see [`Expansion`]).
 const DEGREE: usize = 12;
 
@@ -430,5 +443,8 @@ mod tests {
         let p = MotorParams::default();
         let th = p.theta_true();
         assert_eq!(th, [-12.5, 0.0, 50.0, 1.0, 1.5, 0.25, 0.5]);
+        // By hand: c_f = −b0·A_f = −50·0.05; with the load −16.7·0.05.
+        assert_eq!(p.theta_true_friction_load()[7..], [-2.5, 0.0]);
+        assert_eq!(p.with_load().theta_true_friction_load()[7], -16.7 * 0.05);
     }
 }

@@ -5,7 +5,9 @@
 //! from `ẏ_r` minus a first-order filtered difference of `y`, forward-Euler
 //! integration, anti-windup by not integrating while saturated.
 //! [`PidGains::for_bandwidth`] places the closed-loop poles of the nominal
-//! plant `b0/(s(s + a1))` at `−ω` (triple).
+//! plant `b0/(s(s + a1))` at `−ω` (triple); [`PidGains::with_poles`] places a
+//! double pole at `−ω` (the bandwidth) and the third at `−ω_i` (the integral
+//! action's corner), the two knobs a sweep tunes per experiment.
 
 use super::{ControlSample, SampledController};
 use crate::StateError;
@@ -31,10 +33,19 @@ impl PidGains {
     /// Triple closed-loop pole at `−omega` (rad/s) for `b0/(s(s + a1))`:
     /// `(s + ω)³ = s³ + (a1 + b0 K_d) s² + b0 K_p s + b0 K_i`.
     pub fn for_bandwidth(omega: f64, a1: f64, b0: f64) -> Self {
+        Self::with_poles(omega, omega, a1, b0)
+    }
+
+    /// Closed-loop poles at `−omega` (double) and `−omega_i` (rad/s) for the
+    /// nominal `b0/(s(s + a1))`:
+    /// `(s + ω)²(s + ω_i) = s³ + (a1 + b0 K_d) s² + b0 K_p s + b0 K_i`, so
+    /// `K_d = (2ω + ω_i − a1)/b0`, `K_p = (ω² + 2ω ω_i)/b0`,
+    /// `K_i = ω² ω_i/b0`; the velocity filter's time constant is `1/(10 ω)`.
+    pub fn with_poles(omega: f64, omega_i: f64, a1: f64, b0: f64) -> Self {
         Self {
-            kp: 3.0 * omega * omega / b0,
-            ki: omega.powi(3) / b0,
-            kd: (3.0 * omega - a1) / b0,
+            kp: (omega * omega + 2.0 * omega * omega_i) / b0,
+            ki: omega * omega * omega_i / b0,
+            kd: (2.0 * omega + omega_i - a1) / b0,
             a1,
             b0,
             tau_d: 1.0 / (10.0 * omega),

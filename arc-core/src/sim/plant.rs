@@ -9,8 +9,14 @@
 //! ```
 //!
 //! with `d = [0_(n−l−1); d_l … d_0]` and `b̄ = [0_(ρ−1); b_m … b_0]`.
+//!
+//! A basis that reads the reference (`y_r, ẏ_r, ÿ_r`, see [`crate::basis`])
+//! needs the plant to know it: [`ClassPlant::with_reference`] gives the plant
+//! the run's reference, evaluated at every RK4 stage time. Without one the
+//! basis sees `y_r = ẏ_r = ÿ_r = 0`.
 
-use crate::{Basis, Design};
+use super::Reference;
+use crate::{Basis, Design, BASIS_REFERENCE_LEN};
 
 /// A continuous-time plant driven through a zero-order hold.
 pub trait Plant: Send {
@@ -37,6 +43,8 @@ pub struct ClassPlant<B> {
     pub delta_tilde: Option<Disturbance>,
     /// Output disturbance d_y(t) (the second argument is t; the first is unused).
     pub output_disturbance: Option<Disturbance>,
+    /// The reference the basis reads (`None`: zeros).
+    reference: Option<Box<dyn Reference>>,
 }
 
 impl<B: Basis> ClassPlant<B> {
@@ -67,7 +75,16 @@ impl<B: Basis> ClassPlant<B> {
             q: vec![0.0; p],
             delta_tilde: None,
             output_disturbance: None,
+            reference: None,
         }
+    }
+
+    /// The same plant with `reference` (the run's own) supplying the
+    /// `y_r, ẏ_r, ÿ_r` its basis reads, so that a reference-dependent
+    /// `q(y, t)ᵀc` is the true disturbance.
+    pub fn with_reference(mut self, reference: Box<dyn Reference>) -> Self {
+        self.reference = Some(reference);
+        self
     }
 
     /// The state x (observer form).
@@ -88,7 +105,11 @@ impl<B: Basis> ClassPlant<B> {
         let n = self.n;
         let y = self.y_of(x[0], t);
         let p = self.q.len();
-        self.basis.eval(y, t, &mut self.q[..p]);
+        let mut yr = [0.0; BASIS_REFERENCE_LEN];
+        if let Some(r) = &self.reference {
+            r.eval(t, &mut yr);
+        }
+        self.basis.eval(y, t, &yr, &mut self.q[..p]);
         let mut dist: f64 = self
             .q
             .iter()

@@ -6,7 +6,7 @@ use super::first::robust_sums;
 use super::{Level, Regressor, StageInput, StageOut};
 use crate::filter::a0_mul;
 use crate::limits::{MAX_N, MAX_P, MAX_RHO, MAX_THETA};
-use crate::{Basis, Design, Dual, Scalar, Tuning};
+use crate::{basis_reference, Basis, Design, Dual, Scalar, Tuning};
 
 /// Stage `P::INDEX + 1`, differentiating stage `P` with `K` dual directions
 /// (`K ≥ 2 + #uncertain`; unused directions stay zero).
@@ -71,9 +71,9 @@ pub(crate) fn differentiate<P: Level, S: Scalar, B: Basis, const K: usize>(
         xd.lambda[i] = c(x.lambda[i]);
         xd.lambda[i].eps[fslot] = tan[i];
     }
-    // ψ_j' = A0 ψ_j + d q_j(y, t)
+    // ψ_j' = A0 ψ_j + d q_j(y, t) (q may read y_r, ẏ_r, ÿ_r: see `crate::basis`)
     let mut qv = [S::zero(); MAX_P];
-    basis.eval(x.y, x.t, &mut qv[..p]);
+    basis.eval(x.y, x.t, &basis_reference(&x.yr), &mut qv[..p]);
     for j in 0..p {
         let psi = &x.psi[j * n..(j + 1) * n];
         a0_mul(k, psi, &mut tan[..n]);
