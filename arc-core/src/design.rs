@@ -366,6 +366,54 @@ impl Design {
         Ok(d)
     }
 
+    /// The same plant, observer, bounds, rates and gains with only the first
+    /// `p` basis functions and their amplitudes `c_1 … c_p` (the other entries
+    /// of θ and of every gain list dropped): for example the paper's cogging
+    /// basis from a design that also adapts friction and a load. The basis
+    /// handed to the controller must be cut alike. `p` above the design's p
+    /// keeps it whole.
+    pub fn first_disturbances(&self, p: usize) -> Result<Self, DesignError> {
+        let dim = self.n + self.m + 1 + p.min(self.p);
+        let cut = |v: &[f64]| {
+            let mut a = [0.0; MAX_THETA];
+            a[..dim].copy_from_slice(&v[..dim]);
+            a
+        };
+        let lists: [[f64; MAX_THETA]; 2 * MAX_RHO] = core::array::from_fn(|k| {
+            let s = &self.steps[(k / 2).min(MAX_RHO - 1)];
+            if k % 2 == 0 {
+                cut(&s.c_phi)
+            } else {
+                cut(&s.c_theta)
+            }
+        });
+        let steps: [StepSpec<'_>; MAX_RHO] = core::array::from_fn(|i| StepSpec {
+            g: self.steps[i].g,
+            eps1: self.steps[i].eps1,
+            eps2: self.steps[i].eps2,
+            c_phi: &lists[2 * i][..dim],
+            c_theta: if i == 0 { &[] } else { &lists[2 * i + 1][..dim] },
+        });
+        let (min, max, init, gamma) = (
+            cut(self.theta_min()),
+            cut(self.theta_max()),
+            cut(self.theta_init()),
+            cut(self.gamma()),
+        );
+        Design::new(&DesignSpec {
+            n: self.n,
+            m: self.m,
+            d: &self.d_vector()[self.n - self.l - 1..],
+            p: p.min(self.p),
+            observer: ObserverSpec::Gains(self.k()),
+            theta_min: &min[..dim],
+            theta_max: &max[..dim],
+            theta_init: &init[..dim],
+            gamma: &gamma[..dim],
+            steps: &steps[..self.rho()],
+        })
+    }
+
     /// Plant order `n`.
     pub fn n(&self) -> usize {
         self.n

@@ -14,7 +14,7 @@ use arc::core::sim::{
     run_parallel, simulate, LinearMotor, Metrics, MotorExperiment, Pid, PidGains,
     SampledController, SimConfig,
 };
-use arc::core::{Controller, Design, DesignSpec, ObserverSpec, StepSpec};
+use arc::core::{Controller, Design};
 
 /// The controllers compared.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,42 +46,13 @@ pub const COGGING: usize = 4;
 /// The parameter names of ARC1's θ (the cogging-only row uses the first 7).
 pub const NAMES: [&str; 9] = ["-a1", "-a0", "b0", "c1", "c2", "c3", "c4", "c_f", "c_0"];
 
-/// ARC1's design with only the first `n + m + 1 + COGGING` entries: the same
-/// observer, bounds, rates and gains, the friction and load functions dropped.
+/// ARC1's design with only the paper's cogging functions: the same observer,
+/// bounds, rates and gains, the friction and load functions dropped.
 pub fn cogging_only(spec: &Spec) -> (Design, BasisExprs) {
-    let d = &spec.design;
-    let dim = d.n() + d.m() + 1 + COGGING;
-    let cut = |v: &[f64]| v[..dim].to_vec();
-    let steps: Vec<(f64, f64, f64, Vec<f64>, Vec<f64>)> = (1..=d.rho())
-        .map(|i| {
-            let s = d.step(i);
-            let c_theta = if i == 1 { Vec::new() } else { cut(&s.c_theta) };
-            (s.g, s.eps1, s.eps2, cut(&s.c_phi), c_theta)
-        })
-        .collect();
-    let step_specs: Vec<StepSpec<'_>> = steps
-        .iter()
-        .map(|(g, eps1, eps2, c_phi, c_theta)| StepSpec {
-            g: *g,
-            eps1: *eps1,
-            eps2: *eps2,
-            c_phi,
-            c_theta,
-        })
-        .collect();
-    let design = Design::new(&DesignSpec {
-        n: d.n(),
-        m: d.m(),
-        d: &d.d_vector()[d.n() - d.l() - 1..],
-        p: COGGING,
-        observer: ObserverSpec::Gains(d.k()),
-        theta_min: &cut(d.theta_min()),
-        theta_max: &cut(d.theta_max()),
-        theta_init: &cut(d.theta_init()),
-        gamma: &cut(d.gamma()),
-        steps: &step_specs,
-    })
-    .expect("a sub-design of a valid design is valid");
+    let design = spec
+        .design
+        .first_disturbances(COGGING)
+        .expect("a sub-design of a valid design is valid");
     let basis = BasisExprs {
         exprs: spec.basis.exprs[..COGGING].to_vec(),
     };
@@ -134,7 +105,9 @@ pub fn run_on(
 
 /// The PID's two knobs: the double closed-loop pole `−ω` (the bandwidth) and
 /// the integral corner `−ω_i` (rad/s), both for the nominal model.
-pub const SWEEP_OMEGA: [f64; 9] = [300.0, 350.0, 400.0, 450.0, 500.0, 550.0, 600.0, 700.0, 800.0];
+pub const SWEEP_OMEGA: [f64; 10] = [
+    300.0, 350.0, 400.0, 450.0, 500.0, 550.0, 600.0, 700.0, 800.0, 1000.0,
+];
 /// `ω_i/ω` of the sweep.
 pub const SWEEP_RATIO: [f64; 7] = [0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0];
 

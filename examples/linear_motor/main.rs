@@ -15,7 +15,7 @@
 //!   ARC2 extended to the new basis; **DRC**: Γ = 0 throughout.
 //! - **PID** with the nominal model's feed-forward, its bandwidth ω and
 //!   integral corner ω_i chosen *per experiment* by a sweep (best RMS error
-//!   after the transient over a 9 × 7 grid, runs that saturate excluded;
+//!   after the transient over a 10 × 7 grid, runs that saturate excluded;
 //!   `controllers::sweep_pid`), so the baseline is the best this PID can do
 //!   on each experiment.
 //! - **ARC1_paper_gains** (`motor-paper.toml`, sine only): the gains as
@@ -28,7 +28,9 @@
 //!
 //! Run: `cargo run --release --example linear_motor [-- --out DIR]`. Writes
 //! `metrics.json` (every run, the PID sweep, for P2P runs the largest error
-//! at rest `rest_max_error_um`, for ARC runs the final estimate errors), CSV
+//! at rest over the dwells after the first move, `rest_max_error_um`, and over
+//! those after the transient, `…_after_transient_um` — the table's "all /
+//! late" —, for ARC runs the final estimate errors), CSV
 //! traces and SVG figures (the paper's Figs 1–7 and `arc1_vs_pid_*.svg`) to
 //! `target/linear_motor/`.
 
@@ -56,8 +58,9 @@ pub(crate) struct Outcome {
     pub(crate) metrics: Metrics,
     /// The true θ of the run's design model (empty for the PID).
     pub(crate) theta_true: Vec<f64>,
-    /// Largest |e| while the reference rests after the first move (P2P only), m.
-    pub(crate) rest_max_error: Option<f64>,
+    /// Largest |e| while the reference rests (P2P only), m: over every dwell
+    /// after the first move, and over those after the transient.
+    pub(crate) rest_max_error: Option<(f64, f64)>,
 }
 
 struct Job {
@@ -81,10 +84,12 @@ fn run(job: &Job, arc1: &Spec, paper: &Spec) -> Outcome {
         Kind::Pid => Vec::new(),
     };
     let dwells = e.dwells(e.duration());
+    let late: Vec<_> = dwells.iter().copied().filter(|d| d.0 >= e.eval_from()).collect();
     Outcome {
         experiment: e,
         kind: job.kind,
-        rest_max_error: (!dwells.is_empty()).then(|| rest_max_error(&trace, &dwells)),
+        rest_max_error: (!dwells.is_empty())
+            .then(|| (rest_max_error(&trace, &dwells), rest_max_error(&trace, &late))),
         trace,
         metrics,
         theta_true,
@@ -192,8 +197,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|o| {
             let mut r = RunRecord::new(o.experiment.name(), o.kind.name(), &o.metrics, &o.theta_true);
-            if let Some(rest) = o.rest_max_error {
-                r = r.with_rest_max_error(rest);
+            if let Some((all, late)) = o.rest_max_error {
+                r = r.with_rest_max_error(all, late);
             }
             let d = match o.kind {
                 Kind::Arc1Cogging => Some(&cog_design),
@@ -256,16 +261,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 fn print_table(outcomes: &[Outcome]) {
     println!();
     println!(
-        "{:<10} {:<17} {:>12} {:>10} {:>12} {:>10} {:>10}",
+        "{:<10} {:<17} {:>12} {:>10} {:>15} {:>10} {:>10}",
         "experiment", "controller", "max |e| µm", "RMS e µm", "rest max µm", "max |u| V", "saturated"
     );
+    println!("{:>57}", "(all / late)");
     for o in outcomes {
         let m = &o.metrics;
-        let rest = o
-            .rest_max_error
-            .map_or("—".to_string(), |r| format!("{:.2}", r * 1e6));
+        let rest = o.rest_max_error.map_or("—".to_string(), |(all, late)| {
+            format!("{:.2} / {:.2}", all * 1e6, late * 1e6)
+        });
         println!(
-            "{:<10} {:<17} {:>12.2} {:>10.2} {:>12} {:>10.2} {:>9.1}%",
+            "{:<10} {:<17} {:>12.2} {:>10.2} {:>15} {:>10.2} {:>9.1}%",
             o.experiment.name(),
             o.kind.name(),
             m.max_error * 1e6,

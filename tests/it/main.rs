@@ -6,6 +6,7 @@ mod closed_loop;
 mod common;
 mod derived_plant;
 mod filters;
+mod flagship;
 mod generated;
 mod generated_c;
 mod generated_rust;

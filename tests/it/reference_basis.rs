@@ -12,7 +12,6 @@ use std::path::Path;
 
 use arc::codegen::emit::Model;
 use arc::codegen::spec::Spec;
-use arc::core::sim::reference::Reference;
 use arc::core::sim::{LinearMotor, MotorExperiment, Plant};
 use arc::core::{Basis, Controller};
 

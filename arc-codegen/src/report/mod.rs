@@ -42,6 +42,10 @@ pub struct RunRecord {
     /// [`RunRecord::with_rest_max_error`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rest_max_error_um: Option<f64>,
+    /// The same over the dwells that start in the evaluation window (after
+    /// the transient).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest_max_error_after_transient_um: Option<f64>,
     /// For an adaptive run: the final error of every estimate (see
     /// [`RunRecord::with_estimate_errors`]).
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -78,13 +82,16 @@ impl RunRecord {
             theta_hat_final: m.theta_hat_final.clone(),
             theta_true: theta_true.to_vec(),
             rest_max_error_um: None,
+            rest_max_error_after_transient_um: None,
             estimate_errors: Vec::new(),
         }
     }
 
-    /// With the largest |e| at rest, `rest_max_error` in m (stored in µm).
-    pub fn with_rest_max_error(mut self, rest_max_error: f64) -> Self {
-        self.rest_max_error_um = Some(rest_max_error * 1e6);
+    /// With the largest |e| at rest (m; stored in µm): over every dwell after
+    /// the first move, and over those after the transient.
+    pub fn with_rest_max_error(mut self, all: f64, after_transient: f64) -> Self {
+        self.rest_max_error_um = Some(all * 1e6);
+        self.rest_max_error_after_transient_um = Some(after_transient * 1e6);
         self
     }
 

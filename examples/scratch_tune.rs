@@ -1,0 +1,1 @@
+/tmp/tune/scratch_tune.rs

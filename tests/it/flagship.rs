@@ -1,0 +1,244 @@
+//! The flagship's headline relations on the realistic motor (Coulomb friction
+//! 0.05 V, unmodelled 5th cogging harmonic, 1 µm encoder, 2.5 kHz, ±10 V),
+//! with shortened runs (CI size; the main job, `cargo run --release --example
+//! linear_motor`, runs 8–20 s). Errors count after the 2 s transient.
+//!
+//! What holds, and is asserted: ARC1 (`motor-friction.toml`: cogging,
+//! friction in ẏ_r and a constant load, all adapted) beats ARC2 (the same law,
+//! Γ = 0 on every disturbance amplitude) and the paper's basis alone on all
+//! four experiments; meets the sine targets (max ≤ 8 µm, RMS ≤ 2 µm) and
+//! rests within 2 µm on both point-to-point runs; rests 3× closer than the
+//! PID tuned for that experiment; and stays stable with a 1.5× longer sample
+//! time and a 1.6× larger plant gain. What does not hold — RMS below the tuned
+//! PID's — is the subject of the flagship's docs and is not asserted.
+
+use std::path::Path;
+
+use arc::codegen::spec::{BasisExprs, Spec};
+use arc::core::sim::{
+    rest_max_error, run_parallel, simulate, LinearMotor, Metrics, MotorExperiment, MotorParams,
+    Pid, PidGains, SampledController, SimConfig,
+};
+use arc::core::Controller;
+
+/// The shortened runs (s): long enough for the transient and, for P2P, at
+/// least two dwells after it.
+fn duration(e: MotorExperiment) -> f64 {
+    match e {
+        MotorExperiment::P2pSlow => 10.0,
+        _ => 6.0,
+    }
+}
+
+fn arc1() -> Spec {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor-friction.toml");
+    Spec::from_path(&path).expect("motor-friction.toml")
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Which {
+    Arc1,
+    /// ARC1's gains with the paper's four cogging functions only.
+    Cogging,
+    /// Γ = 0 on the disturbance amplitudes.
+    Arc2,
+    Pid(f64, f64),
+}
+
+struct Run {
+    metrics: Metrics,
+    /// Largest |e| over the dwells after the transient (m); 0 for the sines.
+    rest: f64,
+}
+
+fn run(
+    spec: &Spec,
+    which: Which,
+    e: MotorExperiment,
+    ts: f64,
+    plant: MotorParams,
+) -> Result<Run, String> {
+    let d = &spec.design;
+    let first_c = d.n() + d.m() + 1;
+    let mut ctl: Box<dyn SampledController> = match which {
+        Which::Arc1 => Box::new(Controller::new(*d, spec.basis.clone(), ts, Some(10.0)).unwrap()),
+        Which::Arc2 => {
+            let mut gamma = d.gamma().to_vec();
+            gamma[first_c..].fill(0.0);
+            let d2 = d.with_gamma(&gamma).unwrap();
+            Box::new(Controller::new(d2, spec.basis.clone(), ts, Some(10.0)).unwrap())
+        }
+        Which::Cogging => {
+            let basis = BasisExprs {
+                exprs: spec.basis.exprs[..4].to_vec(),
+            };
+            let d4 = d.first_disturbances(4).unwrap();
+            Box::new(Controller::new(d4, basis, ts, Some(10.0)).unwrap())
+        }
+        Which::Pid(w, wi) => {
+            let init = d.theta_init();
+            Box::new(Pid::new(PidGains::with_poles(w, wi, -init[0], init[2]), ts, Some(10.0)))
+        }
+    };
+    let mut motor = LinearMotor::new(plant);
+    let reference = e.reference();
+    let t1 = duration(e);
+    let cfg = SimConfig { duration: t1, sample_time: ts, ..SimConfig::default() };
+    let trace = simulate(ctl.as_mut(), &mut motor, reference.as_ref(), &cfg)
+        .map_err(|err| format!("{} {which:?}: {err}", e.name()))?;
+    let t0 = e.eval_from();
+    let dwells: Vec<_> = e.dwells(t1).into_iter().filter(|d| d.0 >= t0).collect();
+    Ok(Run {
+        metrics: Metrics::of(&trace, t0, t1),
+        rest: rest_max_error(&trace, &dwells),
+    })
+}
+
+/// `text` (motor-friction.toml) with the last two basis functions and the
+/// last two entries of every θ list dropped.
+fn cogging_only(text: &str) -> String {
+    let mut out = String::new();
+    let mut in_basis = false;
+    for line in text.lines() {
+        let l = line.trim_start();
+        if l.starts_with("basis = [") {
+            in_basis = true;
+        }
+        if in_basis {
+            if l.starts_with(']') {
+                in_basis = false;
+                out += "    \"cos(2*pi*y/P)\", \"sin(2*pi*y/P)\", \"cos(6*pi*y/P)\", \"sin(6*pi*y/P)\",\n]\n";
+            } else if l.starts_with("basis") {
+                out += "basis = [\n";
+            }
+            continue;
+        }
+        let list = ["theta_min", "theta_max", "theta_init", "gamma", "c_phi", "c_theta"]
+            .iter()
+            .any(|k| l.starts_with(k));
+        match (list, line.find('['), line.rfind(']')) {
+            (true, Some(a), Some(b)) => {
+                let items: Vec<&str> = line[a + 1..b].split(',').collect();
+                out += &format!("{}[{}]\n", &line[..a], items[..items.len() - 2].join(","));
+            }
+            _ => out += &format!("{line}\n"),
+        }
+    }
+    out
+}
+
+#[test]
+fn the_cogging_only_design_is_the_spec_without_the_friction_and_load_entries() {
+    // Independent of `Design::first_disturbances`: the spec text with q_5, q_6
+    // and the last two entries of every list deleted, read by the spec reader.
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor-friction.toml"),
+    )
+    .unwrap();
+    let cut = cogging_only(&text);
+    let by_hand = Spec::parse(&cut).unwrap_or_else(|e| panic!("{e}\n{cut}"));
+    let d4 = arc1().design.first_disturbances(4).unwrap();
+    let h = &by_hand.design;
+    assert_eq!((d4.p(), d4.dim_theta()), (4, 7));
+    assert_eq!(d4.theta_min(), h.theta_min());
+    assert_eq!(d4.theta_max(), h.theta_max());
+    assert_eq!(d4.theta_init(), h.theta_init());
+    assert_eq!(d4.gamma(), h.gamma());
+    assert_eq!(d4.k(), h.k());
+    assert_eq!(d4.d_vector(), h.d_vector());
+    for i in 1..=2 {
+        let (a, b) = (d4.step(i), h.step(i));
+        assert_eq!((a.g, a.eps1, a.eps2), (b.g, b.eps1, b.eps2));
+        assert_eq!(a.c_phi, b.c_phi);
+        assert_eq!(a.c_theta, b.c_theta);
+    }
+    assert_eq!(by_hand.basis.exprs, arc1().basis.exprs[..4]);
+}
+
+#[test]
+fn arc1_beats_arc2_and_the_paper_basis_and_meets_its_targets() {
+    let spec = arc1();
+    let jobs: Vec<(MotorExperiment, Which)> = MotorExperiment::ALL
+        .iter()
+        .flat_map(|&e| [Which::Arc1, Which::Arc2, Which::Cogging].map(|w| (e, w)))
+        .collect();
+    let runs = run_parallel(&jobs, |&(e, w)| run(&spec, w, e, 4e-4, e.plant()));
+    let get = |e: MotorExperiment, w: Which| {
+        let i = jobs.iter().position(|j| *j == (e, w)).unwrap();
+        runs[i].as_ref().unwrap_or_else(|err| panic!("{err}"))
+    };
+    for e in MotorExperiment::ALL {
+        let (a1, a2, cog) = (get(e, Which::Arc1), get(e, Which::Arc2), get(e, Which::Cogging));
+        let um = |r: &Run| (r.metrics.max_error * 1e6, r.metrics.rms_error * 1e6);
+        let ((m1, r1), (m2, r2), (mc, rc)) = (um(a1), um(a2), um(cog));
+        eprintln!(
+            "{:<10} ARC1 {m1:.2}/{r1:.2}  ARC2 {m2:.2}/{r2:.2}  cogging only {mc:.2}/{rc:.2} µm  rest {:.2} µm",
+            e.name(),
+            a1.rest * 1e6
+        );
+        // Margins: ARC2 measured ≥ 5× ARC1, the paper's basis ≥ 2.5×.
+        assert!(2.0 * m1 < m2 && 2.0 * r1 < r2, "{}: ARC1 vs ARC2", e.name());
+        assert!(1.5 * m1 < mc && 1.5 * r1 < rc, "{}: ARC1 vs cogging only", e.name());
+        assert_eq!(a1.metrics.saturated_fraction, 0.0, "{}", e.name());
+        if e.moves().is_some() {
+            assert!(a1.rest < 2e-6, "{}: rest error {:.2} µm > 2 µm", e.name(), a1.rest * 1e6);
+        }
+    }
+    let sine = get(MotorExperiment::Sine, Which::Arc1);
+    assert!(sine.metrics.max_error < 8e-6 && sine.metrics.rms_error < 2e-6);
+}
+
+#[test]
+fn arc1_rests_closer_than_the_tuned_pid() {
+    // The PID's bandwidth ω and integral corner ω_i by a small sweep around
+    // the main job's choices (best RMS on that experiment, this run length).
+    let spec = arc1();
+    let grid = [(450.0, 360.0), (450.0, 270.0), (600.0, 360.0), (600.0, 480.0), (800.0, 400.0)];
+    for e in [MotorExperiment::P2pFast, MotorExperiment::P2pSlow] {
+        let pids = run_parallel(&grid, |&(w, wi)| run(&spec, Which::Pid(w, wi), e, 4e-4, e.plant()).ok());
+        let best = pids
+            .iter()
+            .flatten()
+            .filter(|r| r.metrics.saturated_fraction == 0.0)
+            .min_by(|a, b| a.metrics.rms_error.total_cmp(&b.metrics.rms_error))
+            .expect("a stable PID");
+        let a1 = run(&spec, Which::Arc1, e, 4e-4, e.plant()).unwrap();
+        eprintln!(
+            "{:<10} rest: ARC1 {:.2} µm, tuned PID {:.2} µm (max {:.2} vs {:.2} µm)",
+            e.name(),
+            a1.rest * 1e6,
+            best.rest * 1e6,
+            a1.metrics.max_error * 1e6,
+            best.metrics.max_error * 1e6
+        );
+        assert!(3.0 * a1.rest < best.rest, "{}: rest error not 3× below the PID's", e.name());
+        if e == MotorExperiment::P2pSlow {
+            assert!(a1.metrics.max_error < best.metrics.max_error, "p2p_slow max error");
+        }
+    }
+}
+
+#[test]
+fn arc1_is_stable_with_margin() {
+    // The sampled loop survives a 1.5× longer sample time (2.5 → 1.67 kHz) and
+    // a 1.6× larger input gain (b0 = 80, the bound of θ, a1 scaled alike): no
+    // sample saturates and the error stays bounded.
+    let spec = arc1();
+    let mut heavy = MotorParams::default();
+    heavy.b0 *= 1.6;
+    heavy.a1 *= 1.6;
+    let cases = [
+        (MotorExperiment::Sine, 6e-4, MotorParams::default()),
+        (MotorExperiment::P2pFast, 6e-4, MotorParams::default()),
+        (MotorExperiment::Sine, 4e-4, heavy.clone()),
+        (MotorExperiment::P2pFast, 4e-4, heavy),
+    ];
+    let runs = run_parallel(&cases, |(e, ts, p)| run(&spec, Which::Arc1, *e, *ts, p.clone()));
+    for ((e, ts, p), r) in cases.iter().zip(&runs) {
+        let r = r.as_ref().unwrap_or_else(|err| panic!("{err}"));
+        let (m, rms) = (r.metrics.max_error * 1e6, r.metrics.rms_error * 1e6);
+        eprintln!("{:<10} T_s {ts:e} b0 {}: max {m:.2} µm RMS {rms:.2} µm", e.name(), p.b0);
+        assert_eq!(r.metrics.saturated_fraction, 0.0, "{} T_s {ts} b0 {}", e.name(), p.b0);
+        assert!(m < 40.0 && rms < 6.0, "{} T_s {ts} b0 {}: {m} / {rms} µm", e.name(), p.b0);
+    }
+}
