@@ -234,8 +234,9 @@ pub fn nominal(spec: &Spec, design: &Design, run: &NominalRun) -> Result<KappaRe
         out: Vec::new(),
         saturated: 0,
     };
-    let mut plant = ClassPlant::new(design, &theta, spec.basis.clone());
     let reference = build_reference(&run.reference, rho)?;
+    let mut plant = ClassPlant::new(design, &theta, spec.basis.clone())
+        .with_reference(build_reference(&run.reference, rho)?);
     let trace = simulate(&mut rec, &mut plant, reference.as_ref(), &cfg)
         .map_err(|e| format!("nominal run: {e}"))?;
     if rec.out.is_empty() {

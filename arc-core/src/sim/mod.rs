@@ -8,6 +8,7 @@
 //! is integrated over `[t_k, t_k+1]` by RK4 sub-steps with `u_k` held.
 
 mod driver;
+mod experiment;
 mod metrics;
 mod motor;
 mod parallel;
@@ -19,6 +20,7 @@ pub use driver::{
     quantise, simulate, simulate_into, ControlSample, Recorder, SampleRecord, SampledController,
     SimConfig, SimError, Trace, TraceRecorder, MAX_RK4_STEPS, MAX_SAMPLES, MAX_SUBSTEPS,
 };
+pub use experiment::{rest_max_error, MotorExperiment};
 pub use metrics::{Metrics, MetricsRecorder};
 pub use motor::{Harmonic, LinearMotor, MotorParams};
 pub use parallel::run_parallel;
