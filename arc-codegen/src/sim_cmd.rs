@@ -370,7 +370,6 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         spec.u_max
     };
     let ctl = Controller::new(*d, spec.basis.clone(), ts, ctl_limit).map_err(|e| e.to_string())?;
-    let reference = build_reference(&opts.reference, rho)?;
     let mut plant: Box<dyn Plant> = match opts.plant {
         // The class plant's disturbance q(y, t)ᵀc reads the run's reference.
         PlantChoice::Class => Box::new(

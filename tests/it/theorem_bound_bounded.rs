@@ -52,7 +52,7 @@ impl Basis for Pick {
     fn len(&self) -> usize {
         self.0
     }
-    fn eval<S: Scalar>(&self, y: S, t: S, out: &mut [S]) {
+    fn eval<S: Scalar>(&self, y: S, t: S, _yr: &[S; 3], out: &mut [S]) {
         let all = [y.sin(), t.scale(2.0).cos()];
         out[..self.0].copy_from_slice(&all[..self.0]);
     }

@@ -638,6 +638,7 @@ CASES = [
             dict(g=8.0, eps1=0.6, eps2=0.5, c_phi=[0.6, 0.5, 0.4, 0.7, 0.6, 0.5],
                  c_theta=[2.0, 2.5, 3.0, 2.0, 2.5, 3.0]),
         ],
+        sane=1e5,
         seed=7007,
     ),
     dict(
@@ -660,6 +661,7 @@ CASES = [
             dict(g=6.0, eps1=1.0, eps2=1.0, c_phi=[0.2, 0.15, 0.25, 0.2, 0.1, 0.3],
                  c_theta=[1.5, 2.0, 3.0, 2.0, 1.0, 5.0]),
         ],
+        sane=1e5,
         seed=8008,
     ),
 ]
@@ -826,7 +828,15 @@ def main():
     print(f"sympy {sp.__version__}, mpmath {mpmath.__version__}, python {sys.version.split()[0]}, "
           f"working precision {DPS} digits")
     start = time.time()
+    # Optional case names on the command line regenerate only those cases
+    # (each case seeds its own generator, so the others are unaffected).
+    wanted = set(sys.argv[1:])
+    unknown = wanted - {c["name"] for c in CASES}
+    if unknown:
+        sys.exit(f"unknown case(s): {', '.join(sorted(unknown))}")
     for c in CASES:
+        if wanted and c["name"] not in wanted:
+            continue
         t0 = time.time()
         run_case(c)
         print(f"  ({time.time() - t0:.1f} s)")

@@ -595,7 +595,7 @@ impl Tuning {{
     pub fn with_tuning(tuning: &Tuning) -> Result<Self, TuningError> {
         tuning.check()?;
         let gains = tuning.flat();
-        Ok(Self { eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: tuning.theta_init, t_last: f64::NEG_INFINITY, gains, derived: derive(&gains) })
+        Ok(Self { theta_hat: tuning.theta_init, gains, derived: derive(&gains), ..Self::new() })
     }
 
     /// Change the tuning between samples (filters and θ̂ kept). Refused, with

@@ -679,7 +679,7 @@ fn overflow_error(
             ),
             Culprit::CPhi(i, j) => (
                 format!("step[{}].c_phi[{j}]", i + 1),
-                step_span(*i, &|s| s.c_phi.span()),
+                step_span(*i, &|s| s.c_phi.as_ref().map_or(s.g.span(), |c| c.span())),
                 num(owned.steps[*i].c_phi[*j]),
             ),
             Culprit::CTheta(i, j) => (

@@ -351,7 +351,11 @@ pub(crate) fn extremeness(v: f64) -> f64 {
 
 /// `q = e(y, t)` at the two nominal states, as text (`NaN / NaN`).
 pub(crate) fn nominal_basis_values(e: &Expr) -> String {
-    let [a, b] = [(1e-3, 0.0137), (-1e-3, 0.0211)].map(|(y, t)| e.eval(y, t));
+    // y, t and the reference (y_r, ẏ_r, ÿ_r) of the two nominal states.
+    let [a, b] = [(1.0, 0.0137), (-1.0, 0.0211)].map(|(s, t): (f64, f64)| {
+        let yr = [0, 1, 2].map(|k| s * 0.5e-3 * (-0.7f64).powi(k));
+        e.eval(s * 1e-3, t, &yr)
+    });
     if a.to_bits() == b.to_bits() {
         format!("{a}")
     } else {
