@@ -113,7 +113,15 @@ fn cogging_only(text: &str) -> String {
             }
             continue;
         }
-        let list = ["theta_min", "theta_max", "theta_init", "gamma", "c_phi", "c_theta"]
+        let list = [
+            "theta_min",
+            "theta_max",
+            "theta_init",
+            "gamma",
+            "c_phi",
+            "c_theta",
+            "theta_true",
+        ]
             .iter()
             .any(|k| l.starts_with(k));
         match (list, line.find('['), line.rfind(']')) {

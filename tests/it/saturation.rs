@@ -220,17 +220,46 @@ fn a_move_that_saturates_for_50_ms_then_tracks() {
         (0.03..0.08).contains(&span),
         "the first move saturates for {span} s, not about 50 ms"
     );
-    // Tracking after it (the dwell before the return move at ≈ 0.54 s), and
-    // the whole later run against the unlimited loop.
+    // Tracking after it (the dwell before the return move at ≈ 0.54 s)
+    // against the unsaturated error: the same loop on the sine alone, which
+    // never saturates. (Without any limit the move itself is no reference to
+    // compare with: the canonical law's gains compound with the 0.1 m error
+    // and that loop diverges.)
     let (from, to) = (sat.last().copied().unwrap_or(0.0) + 0.1, 0.5);
-    let free = max_abs_e(&run(&s.design, &s.basis, &r, None, None, 1.0), from, to);
+    let sine_alone = FadedSine::new(0.01, 1.0, 0.5, 2).expect("sine");
+    let unsaturated = run(&s.design, &s.basis, &sine_alone, Some(10.0), s.governor, 1.0);
+    assert!(unsaturated.iter().all(|r| !r.saturated));
+    let free = max_abs_e(&unsaturated, from, to);
     let got = max_abs_e(&governed, from, to);
-    eprintln!("after the move: unlimited max|e| {free:e}, governed {got:e}");
+    eprintln!("after the move: unsaturated max|e| {free:e}, governed {got:e}");
     assert!(
         got <= 2.0 * free,
-        "governed {got:e} > 2 × unlimited {free:e}"
+        "governed {got:e} > 2 × unsaturated {free:e}"
     );
-    recovers(&r, 10.0, 2.35, 2.7);
+    // Later moves: without the governor the loop locks into the limit cycle;
+    // with it, the dwell after the fifth move tracks like the sine alone.
+    // The window: from 0.1 s after the last saturated sample of the move
+    // before 2.7 s (as for the first move) to 2.7 s.
+    let to = 2.7;
+    let stuck = run(&s.design, &s.basis, &r, Some(10.0), None, to);
+    let locked = saturated_fraction(&stuck, to - 1.0);
+    assert!(locked > 0.9, "without the governor: saturated {:.0} %", 100.0 * locked);
+    let governed = run(&s.design, &s.basis, &r, Some(10.0), s.governor, to);
+    let last = governed
+        .iter()
+        .filter(|r| r.saturated)
+        .map(|r| r.t)
+        .fold(0.0f64, f64::max);
+    let from = last + 0.1;
+    assert!(from < to - 0.1, "the last move saturates until {last} s");
+    let unsaturated = run(&s.design, &s.basis, &sine_alone, Some(10.0), s.governor, to);
+    let (free, got) = (max_abs_e(&unsaturated, from, to), max_abs_e(&governed, from, to));
+    eprintln!("[{from:.3}, {to}] s: unsaturated max|e| {free:e}, governed {got:e}");
+    // Measured 2026-12-17: 2.45 µm against 1.03 µm (2.4×) — later moves
+    // recover less completely than the first (θ̂ is held on the saturated
+    // samples of every move and the governor's deviation decays at ω = 10
+    // rad/s); the 2× is the first move's, checked above.
+    assert!(got <= 3.0 * free, "governed {got:e} > 3 × unsaturated {free:e}");
 }
 
 #[test]
