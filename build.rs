@@ -7,9 +7,6 @@
 //! passes the objects to the linker of the bench targets only
 //! (`cargo::rustc-link-arg-benches`): nothing else links them.
 //!
-//! It also sets `--cfg arc_bench_deep` when `ARC_BENCH_DEEP` is set (and not
-//! `0`): `benches/scaling.rs` then specialises ρ = 4..6 too.
-//!
 //! On success it sets `--cfg arc_bench_c`. Without a C compiler, with
 //! `ARC_SKIP_C` set, or if generation fails, the build goes on without that
 //! cfg and `ARC_BENCH_C_SKIPPED` says why; the bench then prints that the C
@@ -27,12 +24,6 @@ const NAME: &str = "motor";
 
 fn main() {
     println!("cargo::rustc-check-cfg=cfg(arc_bench_c)");
-    println!("cargo::rustc-check-cfg=cfg(arc_bench_deep)");
-    // benches/scaling.rs: the specialised ρ = 4..6 modules take minutes of rustc each.
-    println!("cargo::rerun-if-env-changed=ARC_BENCH_DEEP");
-    if env::var_os("ARC_BENCH_DEEP").is_some_and(|v| !v.is_empty() && v != "0") {
-        println!("cargo::rustc-cfg=arc_bench_deep");
-    }
     println!("cargo::rerun-if-changed=build.rs");
     println!("cargo::rerun-if-changed={SPEC}");
     for var in ["ARC_SKIP_C", "CC", "CFLAGS"] {

@@ -8,7 +8,8 @@
 //! 2 of 8, ρ = 6: 1 of 9), the others known. Stage ρ nests ρ − 1 dual levels
 //! with K = 2 + #uncertain directions (rounded up to an instantiated K), so the
 //! runtime's cost grows like (2K + 1)^(ρ−1); the specialised code is the traced
-//! graph, whose size grows the same way before hash-consing and folding.
+//! graph (rewritten by the emitters), whose size grows the same way before
+//! hash-consing and folding.
 //!
 //! Rows: `runtime/rhoN` and `specialised/rhoN`, one full control sample (law,
 //! clamped θ̂ update, exact filter advance). Each timed sample steps a fresh
@@ -19,15 +20,12 @@
 //! are only a scaling workload: open loop (no plant), their gains drive λ and u
 //! to overflow within a few samples at ρ ≥ 4.
 //!
-//! **Specialised ρ ≥ 4 is opt-in** (`ARC_BENCH_DEEP=1 cargo bench --bench
-//! scaling`): those modules are 13–17 k lines of straight-line code, and rustc
-//! at the bench profile (opt-level 3, one codegen unit) takes minutes for each.
-//! Measured on the 2-core VM (rustc 1.95, the generated module alone as an
-//! rlib, `-C opt-level=3 -C codegen-units=1`, no LTO): ρ = 2: 0.6 s, ρ = 3:
-//! 2.8 s, ρ = 4: 141 s, ρ = 5: 185 s, ρ = 6: 407 s (with another rustc on the
-//! second core); the bench binary adds fat LTO on top. CI builds the benches on
-//! every run, so by default only ρ = 2, 3 are specialised. Default build of
-//! this bench (warm dependencies): 136 s.
+//! Every depth is specialised. The generated modules are cut into functions
+//! of at most 1000 statements with reused locals, so rustc at the bench
+//! profile builds each in seconds (the module alone as an rlib, `-C
+//! opt-level=3 -C codegen-units=1`, no LTO: ρ = 4 about 1 s, ρ = 6 about 3.5 s
+//! of CPU, `cargo run --release --example scaling`); before that split,
+//! ρ = 4..6 took 141–407 s each and were opt-in.
 //!
 //! Run: `cargo bench --bench scaling`. The runtime at ρ ≥ 4 needs a few MiB of
 //! stack (see `arc_core::stage`), which the main thread criterion runs on has.
@@ -46,11 +44,8 @@ mod support;
 
 arc::derive::from_spec!("benches/specs/rho2.toml", name = rho2);
 arc::derive::from_spec!("benches/specs/rho3.toml", name = rho3);
-#[cfg(arc_bench_deep)]
 arc::derive::from_spec!("benches/specs/rho4.toml", name = rho4);
-#[cfg(arc_bench_deep)]
 arc::derive::from_spec!("benches/specs/rho5.toml", name = rho5);
-#[cfg(arc_bench_deep)]
 arc::derive::from_spec!("benches/specs/rho6.toml", name = rho6);
 
 /// Sample time of every scaling spec (s).
@@ -146,20 +141,12 @@ fn scaling(c: &mut Criterion) {
     runtime_row::<4>(&mut group, 3);
     specialised_row!(group, rho3, 3);
     runtime_row::<5>(&mut group, 4);
-    #[cfg(arc_bench_deep)]
     specialised_row!(group, rho4, 4);
     runtime_row::<6>(&mut group, 5);
-    #[cfg(arc_bench_deep)]
     specialised_row!(group, rho5, 5);
     runtime_row::<7>(&mut group, 6);
-    #[cfg(arc_bench_deep)]
     specialised_row!(group, rho6, 6);
     group.finish();
-    #[cfg(not(arc_bench_deep))]
-    println!(
-        "scaling: specialised ρ = 4..6 not built (minutes of rustc each); \
-         ARC_BENCH_DEEP=1 cargo bench --bench scaling builds them"
-    );
 
     let rows: Vec<String> = (2..=6)
         .flat_map(|r| [format!("runtime/rho{r}"), format!("specialised/rho{r}")])
