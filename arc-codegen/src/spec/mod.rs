@@ -249,7 +249,12 @@ impl Spec {
             }
         };
         // The robust terms decide which step lists are read.
+        let before = errors.len();
         let form = robust::form(src, &file, &mut errors);
+        if errors.len() > before {
+            // An unknown form: which step lists belong is unknown too.
+            return Err(errs(errors));
+        }
         let dim = (*plant.n.get_ref())
             .saturating_add(*plant.m.get_ref())
             .saturating_add(1 + exprs.len());

@@ -119,6 +119,28 @@ pub(crate) struct OwnedDesign {
 }
 
 impl OwnedDesign {
+    /// How far the values `c` names are from 1, in decades (the largest).
+    fn extremeness_of(&self, c: &Culprit) -> f64 {
+        let most = |v: &[f64]| v.iter().map(|&x| extremeness(x)).fold(0.0, f64::max);
+        match *c {
+            Culprit::Observer => match &self.observer {
+                OwnedObserver::Poles(p) => p
+                    .iter()
+                    .map(|z| extremeness(z.re).max(extremeness(z.im)))
+                    .fold(0.0, f64::max),
+                OwnedObserver::Gains(k) => most(k),
+            },
+            Culprit::Param(j) => most(&[self.theta_min[j], self.theta_max[j], self.theta_init[j]]),
+            Culprit::Gamma(j) => extremeness(self.gamma[j]),
+            Culprit::G(i) => extremeness(self.steps[i].g),
+            Culprit::Eps1(i) => extremeness(self.steps[i].eps1),
+            Culprit::Eps2(i) => extremeness(self.steps[i].eps2),
+            Culprit::CPhi(i, j) => extremeness(self.steps[i].c_phi[j]),
+            Culprit::CTheta(i, j) => extremeness(self.steps[i].c_theta[j]),
+            Culprit::Constant(_) | Culprit::D | Culprit::Basis(_) => f64::INFINITY,
+        }
+    }
+
     pub(crate) fn from_spec(s: &DesignSpec<'_>) -> Self {
         Self {
             n: s.n,
@@ -293,6 +315,18 @@ pub(crate) fn culprits(
             all.extend((0..dim).map(|j| Culprit::CTheta(i, j)));
         }
     }
+    // Numeric fields most extreme first (decades from 1; ties in file
+    // order): a gain of 1e308 is repaired before poles of −200 that merely
+    // make it overflow sooner. Constants, D and the basis keep their place.
+    let numeric_from = all
+        .iter()
+        .position(|c| matches!(c, Culprit::Observer))
+        .unwrap_or(all.len());
+    all[numeric_from..].sort_by(|a, b| {
+        design
+            .extremeness_of(b)
+            .total_cmp(&design.extremeness_of(a))
+    });
     let start = || Trial {
         design: design.clone(),
         constants: constants.clone(),

@@ -271,7 +271,7 @@ delta_bar = 0.05
                     )
                 }),
                 "step[1].c_phi",
-                "g = 2.0",
+                "[[step]]",
                 "missing",
             ),
             (

@@ -384,7 +384,7 @@ mod tests {
     fn the_message_reads_like_the_flags() {
         let e = cfg(1e9, 4e-4, 10).samples().unwrap_err().to_string();
         assert!(
-            e.starts_with("a duration of 1e9 s at a sample time of 0.0004 s is 2.500e12 samples"),
+            e.starts_with("a duration of 1e9 s at a sample time of 4e-4 s is 2.500e12 samples"),
             "{e}"
         );
     }

@@ -1,1 +1,0 @@
-/tmp/tune/scratch_tune.rs
