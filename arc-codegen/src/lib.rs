@@ -5,6 +5,7 @@
 //! [`graph`] printed as Rust or C99) and the `arc` command-line tool.
 #![warn(missing_docs)]
 
+#[cfg(feature = "assist")]
 pub mod assist;
 pub mod check;
 pub mod emit;

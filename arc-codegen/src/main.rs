@@ -13,7 +13,9 @@ use std::io::{Read, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
-use arc_codegen::assist::kappa::NominalRun;
+use arc_codegen::assist::envelope::{EnvelopeSpec, StepMove};
+use arc_codegen::assist::run::RunSettings;
+use arc_codegen::assist::verdict::CheckPlan;
 use arc_codegen::assist::{self, AssistOptions};
 use arc_codegen::excite::Excitation;
 use arc_codegen::gen_cmd::{self, GenOptions, Lang};
@@ -47,11 +49,15 @@ fn emit(text: &str) -> Result<(), ExitCode> {
 
 const USAGE: &str = "usage:
   arc check SPEC [--strict]   validate SPEC and print dimensions, θ table, observer and Theorem 1 condition
-      [--sample-time TS [--delta-bar D] [--duration S (2)] [--quantum Q (0)] [--no-suggest]
+      [--sample-time TS [--delta-bar D] [--duration S (2)] [--quantum Q (0)]
+       [--step H (the sine's amplitude; 0: none)] [--step-time S (a quarter period)]
+       [--suggest OUT.toml]
        [reference options as for arc sim]]
-                              with TS: Theorem 1's bounds (57) for |Δ̄_1| ≤ D, the sampled-loop
-                              check of κ_i along a nominal run, and a suggested gain set (TOML)
-                              when it fails (--strict: a failed check is an error)
+                              with TS: Theorem 1's bounds (57) for |Δ̄_1| ≤ D and the sampled-loop
+                              check: the one-sample map linearised at the initial state, along
+                              perfect tracking of the reference and of a step of H, and along the
+                              nominal closed-loop runs (--strict: a failed check is an error);
+                              --suggest writes the spec with synthesised gains to OUT.toml
   arc eval SPEC STATE         evaluate the control law at STATE (one JSON object or JSON Lines; '-' = stdin)
   arc sim SPEC [options] [--strict]
                               simulate SPEC's controller against its plant (true θ from
@@ -192,12 +198,7 @@ fn take_strict(args: &[String]) -> (Vec<String>, bool) {
 
 fn cmd_check(args: &[String]) -> ExitCode {
     let strict = args.iter().any(|a| a == "--strict");
-    let no_suggest = args.iter().any(|a| a == "--no-suggest");
-    let rest: Vec<String> = args
-        .iter()
-        .filter(|a| *a != "--strict" && *a != "--no-suggest")
-        .cloned()
-        .collect();
+    let rest: Vec<String> = args.iter().filter(|a| *a != "--strict").cloned().collect();
     let Some(file) = rest.first().filter(|a| !a.starts_with("--")) else {
         report!("error: arc check takes a SPEC first\n{USAGE}");
         return ExitCode::from(2);
@@ -208,6 +209,7 @@ fn cmd_check(args: &[String]) -> ExitCode {
     };
     let mut refs = ReferenceFlags::default();
     let (mut ts, mut delta_bar, mut duration, mut quantum) = (None, 0.0, 2.0, 0.0);
+    let (mut step, mut step_time, mut suggest) = (None, None, None);
     for (flag, value) in &pairs {
         let r: Result<(), String> = (|| {
             if refs.take(flag, value)? {
@@ -218,6 +220,9 @@ fn cmd_check(args: &[String]) -> ExitCode {
                 "--delta-bar" => delta_bar = number(flag, value)?,
                 "--duration" => duration = number(flag, value)?,
                 "--quantum" => quantum = number(flag, value)?,
+                "--step" => step = Some(number(flag, value)?),
+                "--step-time" => step_time = Some(number(flag, value)?),
+                "--suggest" => suggest = Some(value.clone()),
                 other => return Err(format!("unknown option {other}")),
             }
             Ok(())
@@ -233,6 +238,16 @@ fn cmd_check(args: &[String]) -> ExitCode {
     }
     if let Some(t) = ts.filter(|t| *t <= 0.0) {
         report!("error: --sample-time: {t} must be > 0");
+        return ExitCode::from(2);
+    }
+    if !(duration > 0.0) {
+        report!("error: --duration: {duration} must be > 0 s");
+        return ExitCode::from(2);
+    }
+    if suggest.is_some() && ts.is_none() {
+        report!(
+            "error: --suggest needs --sample-time (the gains are synthesised for one sample time)"
+        );
         return ExitCode::from(2);
     }
     let spec = match load(file) {
@@ -257,35 +272,105 @@ fn cmd_check(args: &[String]) -> ExitCode {
             "warning: Theorem 1's gain condition fails: the guarantees of Theorem 1 do not apply"
         );
     }
-    if let Some(sample_time) = ts {
-        let o = AssistOptions {
-            run: NominalRun {
-                reference: refs.choice(),
+    let Some(sample_time) = ts else {
+        return ExitCode::SUCCESS;
+    };
+    let reference = refs.choice();
+    // Default: with a sine, a step of its amplitude rising in a quarter
+    // period (as steep as the sine); the moves of p2p are steps already.
+    let (step_size, default_rise) = match reference {
+        ReferenceChoice::Sine {
+            amplitude,
+            frequency,
+            ..
+        } => (
+            step.unwrap_or(amplitude),
+            if frequency > 0.0 {
+                0.25 / frequency
+            } else {
+                0.25
+            },
+        ),
+        ReferenceChoice::PointToPoint { .. } => (step.unwrap_or(0.0), 0.05),
+    };
+    let step_time = step_time.unwrap_or(default_rise);
+    let o = AssistOptions {
+        plan: CheckPlan {
+            envelope: EnvelopeSpec {
+                reference,
                 duration,
+                step: (step_size != 0.0).then_some(StepMove {
+                    size: step_size,
+                    rise: step_time,
+                }),
+            },
+            run: RunSettings {
                 sample_time,
                 quantum,
                 substeps: 10,
+                every: 10,
             },
-            delta_bar,
-            suggest: !no_suggest,
+            closed_loop: true,
+            screen: false,
+        },
+        delta_bar,
+    };
+    let assistant = match assist::Assistant::new(&spec, &o) {
+        Ok(a) => a,
+        Err(e) => {
+            report!("error: {file}: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let passes = match assistant.check() {
+        Ok(a) => {
+            if let Err(code) = emit(&format!("\n{}", a.text)) {
+                return code;
+            }
+            a.verdict.passes()
+        }
+        Err(e) => {
+            report!("error: {file}: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if !passes {
+        report!("warning: the sampled-loop check does not pass at T_s = {sample_time} s (see the scans marked FAIL or MARGINAL)");
+    }
+    if let Some(out) = &suggest {
+        let src = match std::fs::read_to_string(file) {
+            Ok(s) => s,
+            Err(e) => {
+                report!("error: {file}: {e}");
+                return ExitCode::from(1);
+            }
         };
-        match assist::report(&spec, &o) {
-            Ok(a) => {
-                if let Err(code) = emit(&format!("\n{}", a.text)) {
+        match assistant.suggest(&src) {
+            Ok(r) => {
+                if let Err(code) = emit(&format!("\n{}", r.text)) {
                     return code;
                 }
-                if !a.check.passes() {
-                    report!("warning: the sampled-loop check fails at T_s = {sample_time} s (see the steps marked WARN)");
-                    if strict {
+                match &r.toml {
+                    Some(text) => {
+                        if let Err(e) = std::fs::write(out, text) {
+                            report!("error: {out}: {e}");
+                            return ExitCode::from(1);
+                        }
+                        report!("wrote {out}");
+                    }
+                    None => {
+                        report!("error: no synthesised gain set passes the check at T_s = {sample_time} s; {out} not written");
                         return ExitCode::from(1);
                     }
                 }
             }
             Err(e) => {
-                report!("error: {file}: {e}");
+                report!("error: {file}: gain synthesis: {e}");
                 return ExitCode::from(1);
             }
         }
+    } else if !passes && strict {
+        return ExitCode::from(1);
     }
     ExitCode::SUCCESS
 }

@@ -1,7 +1,8 @@
-//! The sampled-loop check: the total coefficient κ_i of `z_i` in `α_i`, term by
-//! term, along a nominal closed-loop run.
+//! The loop-gain terms: the total coefficient κ_i of `z_i` in `α_i`, term by
+//! term — the diagnostic that tells *which* gain drives a loop the
+//! sampled-loop check ([`super::verdict`]) finds unstable.
 //!
-//! From the canonical stages (DESIGN.md §1):
+//! From the canonical stages:
 //!
 //! ```text
 //! step 1:  α_1 = α_1a − κ_1 z_1,  κ_1 = (k_1s + h_1/(4ε_11) + 1/(4ε_12)) / b_min,
@@ -12,10 +13,11 @@
 //!
 //! (norms over the uncertain parameters). With `v_m,2 ≈ α_1`, `ż_1` contains
 //! `b_m α_1 ∋ −b_m κ_1 z_1`: the rate of the `z_1` loop is `b_m κ_1 ≥ b_min κ_1`,
-//! which is why step 1 is judged by `b_min κ_1 T_s` (the bracket times `T_s`)
-//! and step `i ≥ 2` by `κ_i T_s` (`ż_i ∋ −κ_i z_i` directly). A forward-Euler
-//! view of the hold: a rate `r` sampled at `T_s` is lost once `r T_s` is well
-//! above 1 (ERRATA.md rule of thumb: keep both ≲ 1).
+//! so step 1 is reported as `b_min κ_1 T_s` and step `i ≥ 2` as `κ_i T_s`.
+//! These rates alone do not decide stability: they miss the couplings between
+//! the `z_i` (`ż_1 ∋ b_m z_2`, `ż_2 ∋ −b̂_m z_1`: an oscillation near `b_m`
+//! rad/s that a rate of `g_i` damps only lightly), which is why the verdict
+//! comes from the whole one-sample map ([`super::linear`]).
 //!
 //! **No second controller.** The terms are recomputed on `f64` from what the
 //! law already exposes: `φ_i` (the law's output), `∂α_(i−1)/∂y` and
@@ -23,18 +25,9 @@
 //! derivatives) and the gains. `g_i + ‖C_θ‖² + ‖C_φΓφ‖²` is compared with
 //! the law's `k_is` ([`Terms::k_s_mismatch`]) so a drift between this
 //! decomposition and the recursion shows.
-//!
-//! **The nominal run.** The spec's controller against the plant of the class
-//! with θ_true (`[simulation] theta_true`, else θ_init), the chosen reference,
-//! the spec's `u_max`, no encoder quantisation (unless asked); κ at every
-//! sample.
 
-use arc_core::sim::{simulate, ClassPlant, ControlSample, SampledController, SimConfig};
 use arc_core::stage::{stage_jet, StageInput};
-use arc_core::{Basis, Controller, Design, LawOutput, StateError};
-
-use crate::sim_cmd::{build_reference, ReferenceChoice};
-use crate::spec::{BasisExprs, Spec};
+use arc_core::{Basis, Design, LawOutput};
 
 /// Names of the terms of κ_i.
 pub const TERM_NAMES: [&str; 5] = [
@@ -108,22 +101,7 @@ pub fn terms_at<B: Basis>(
         .collect()
 }
 
-/// What the nominal run needs.
-#[derive(Clone, Debug, PartialEq)]
-pub struct NominalRun {
-    /// The reference.
-    pub reference: ReferenceChoice,
-    /// Duration (s).
-    pub duration: f64,
-    /// Sample time (s).
-    pub sample_time: f64,
-    /// Sensor quantum (0 = exact).
-    pub quantum: f64,
-    /// RK4 sub-steps per sample.
-    pub substeps: usize,
-}
-
-/// Per step: the statistics of `κ_i T_s` over the run.
+/// Per step: the statistics of `κ_i T_s` over a run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepStats {
     /// Step (1-based).
@@ -142,106 +120,21 @@ pub struct StepStats {
     pub k_s_mismatch: f64,
 }
 
-impl StepStats {
-    /// Whether the step passes (`max ≤ 1`).
-    pub fn passes(&self) -> bool {
-        self.max <= 1.0
+/// The statistics of every step over the recorded `(t, terms)` of a run
+/// (empty when nothing was recorded).
+pub fn stats(rec: &[(f64, Vec<Terms>)], rho: usize) -> Vec<StepStats> {
+    if rec.is_empty() {
+        return Vec::new();
     }
-}
-
-/// The result of the nominal run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct KappaReport {
-    /// Per step.
-    pub steps: Vec<StepStats>,
-    /// The fraction of samples at the actuator limit.
-    pub saturated_fraction: f64,
-    /// max |z_1| over the run (true output).
-    pub max_abs_e: f64,
-    /// The θ used as truth, and where it came from.
-    pub theta_true: (Vec<f64>, &'static str),
-    /// Samples.
-    pub samples: usize,
-}
-
-impl KappaReport {
-    /// Whether every step passes.
-    pub fn passes(&self) -> bool {
-        self.steps.iter().all(StepStats::passes)
-    }
-}
-
-/// The controller, recording the κ terms of every sample.
-struct Recording<'a> {
-    ctl: Controller<BasisExprs>,
-    basis: &'a BasisExprs,
-    out: Vec<(f64, Vec<Terms>)>,
-    saturated: usize,
-}
-
-impl SampledController for Recording<'_> {
-    fn sample(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<ControlSample, StateError> {
-        let x = self.ctl.stage_input(t, y, yr)?;
-        let s = self.ctl.step(t, y, yr)?;
-        let ts = self.ctl.zoh().sample_time();
-        let terms = terms_at(self.ctl.design(), self.basis, &x, &s.law, ts);
-        self.out.push((t, terms));
-        self.saturated += usize::from(s.saturated);
-        Ok(ControlSample {
-            u: s.u,
-            saturated: s.saturated,
-        })
-    }
-    fn theta_hat(&self) -> &[f64] {
-        self.ctl.theta_hat()
-    }
-}
-
-/// Run `design` (with `spec`'s basis, `u_max` and θ_true) on `run` and collect κ.
-pub fn nominal(spec: &Spec, design: &Design, run: &NominalRun) -> Result<KappaReport, String> {
-    let (theta, from) = match &spec.theta_true {
-        Some(t) => (t.clone(), "[simulation] theta_true"),
-        None => (
-            design.theta_init().to_vec(),
-            "theta_init (no [simulation] theta_true)",
-        ),
-    };
-    let rho = design.rho();
-    let ctl = Controller::new(*design, spec.basis.clone(), run.sample_time, spec.u_max)
-        .map_err(|e| e.to_string())?;
-    let mut rec = Recording {
-        ctl,
-        basis: &spec.basis,
-        out: Vec::new(),
-        saturated: 0,
-    };
-    let mut plant = ClassPlant::new(design, &theta, spec.basis.clone());
-    let reference = build_reference(&run.reference, rho)?;
-    let cfg = SimConfig {
-        duration: run.duration,
-        sample_time: run.sample_time,
-        substeps: run.substeps,
-        quantum: run.quantum,
-        rho,
-        record_every: 1,
-    };
-    let trace = simulate(&mut rec, &mut plant, reference.as_ref(), &cfg)
-        .map_err(|e| format!("nominal run: {e}"))?;
-    if rec.out.is_empty() {
-        return Err("nominal run: no samples (duration shorter than one sample)".into());
-    }
-    let samples = rec.out.len();
-    let steps = (0..rho)
+    (0..rho)
         .map(|i| {
-            let mut v: Vec<f64> = rec.out.iter().map(|(_, t)| t[i].kts).collect();
+            let mut v: Vec<f64> = rec.iter().map(|(_, t)| t[i].kts).collect();
             let (kmax, (t_max, at)) = rec
-                .out
                 .iter()
                 .map(|(t, terms)| (terms[i].kts, (*t, terms[i])))
                 .max_by(|a, b| a.0.total_cmp(&b.0))
                 .expect("at least one sample");
             let mism = rec
-                .out
                 .iter()
                 .map(|(_, t)| t[i].k_s_mismatch)
                 .fold(0.0, f64::max);
@@ -257,12 +150,35 @@ pub fn nominal(spec: &Spec, design: &Design, run: &NominalRun) -> Result<KappaRe
                 k_s_mismatch: mism,
             }
         })
-        .collect();
-    Ok(KappaReport {
-        steps,
-        saturated_fraction: rec.saturated as f64 / samples as f64,
-        max_abs_e: trace.e.iter().fold(0.0, |a, e| a.max(e.abs())),
-        theta_true: (theta, from),
-        samples,
-    })
+        .collect()
+}
+
+/// What step `i`'s state-dependent terms are made of, at one state: `φ_i`,
+/// and (for `i ≥ 2`) `∂α_(i−1)/∂y` and `∂α_(i−1)/∂θ̂`. They depend on the
+/// gains of steps `1 … i−1` only, which is what lets the synthesis set the
+/// gains step by step.
+#[derive(Clone, Copy, Debug)]
+pub struct Raw {
+    /// `φ_i` (dim θ entries used).
+    pub phi: [f64; arc_core::limits::MAX_THETA],
+    /// `∂α_(i−1)/∂y` (0 for step 1).
+    pub d_y: f64,
+    /// `∂α_(i−1)/∂θ̂` (0 for step 1).
+    pub d_theta: [f64; arc_core::limits::MAX_THETA],
+}
+
+/// [`Raw`] of step `i` at `x`.
+pub fn raw_at<B: Basis>(design: &Design, basis: &B, i: usize, x: &StageInput<f64>) -> Raw {
+    let out = arc_core::stage::eval_stage(design, basis, i, x);
+    let (d_y, d_theta) = if i == 1 {
+        (0.0, [0.0; arc_core::limits::MAX_THETA])
+    } else {
+        let jet = stage_jet(design, basis, i - 1, x);
+        (jet.d_y, jet.d_theta)
+    };
+    Raw {
+        phi: out.phi,
+        d_y,
+        d_theta,
+    }
 }

@@ -1,189 +1,169 @@
 //! The gain assistant of `arc check --sample-time Ts`: what Theorem 1
-//! guarantees ([`bounds`]), whether the gains can work in a sampled loop
-//! ([`kappa`]), and a scaled gain set that can ([`mod@suggest`]).
+//! guarantees ([`bounds`]), whether the sampled loop is stable
+//! ([`verdict`]: the linearised one-sample map of [`linear`] along the
+//! envelope of [`envelope`] and the runs of [`run`]), which loop-gain terms
+//! dominate ([`kappa`]), and gains synthesised to pass ([`synth`], written
+//! back into the spec by [`spec_out`]).
 //!
-//! Units: the spec carries none. Outputs are printed in the spec's output unit
-//! with SI prefixes on it, taking that unit to be the metre (as for the motor:
-//! y in m, t in s, so `|z_1|` prints as e.g. `3.2 µm` and time constants in ms).
+//! Units: the spec carries none. Output errors are printed in the spec's
+//! output unit, times in s with SI prefixes.
 
 pub mod bounds;
+pub mod condition;
+pub mod envelope;
+pub mod gains;
 pub mod kappa;
-pub mod suggest;
+pub mod linear;
+pub mod run;
+pub mod spec_out;
+pub mod synth;
+pub mod tape;
+pub mod text;
+pub mod verdict;
 
 use std::fmt::Write;
 
-use arc_core::Design;
-
-use bounds::{si, Theorem1Bounds};
-use kappa::{nominal, KappaReport, NominalRun, TERM_NAMES};
-use suggest::{suggest, toml_fragment};
+use arc_core::theorem::theorem1_condition;
+use linear::LoopModel;
+use synth::{synthesise, Synthesis};
+use verdict::{check, envelope_states, nominal_theta, CheckPlan, EnvelopeStates, Verdict};
 
 use crate::spec::Spec;
 
 /// Options of the assistant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AssistOptions {
-    /// The nominal run (reference, duration, sample time, quantum).
-    pub run: NominalRun,
+    /// What the check covers.
+    pub plan: CheckPlan,
     /// δ̄, the bound of the lumped uncertainty `|Δ̄_1|` of (57) (units of ẏ).
     pub delta_bar: f64,
-    /// Whether to search for a suggestion when the check fails.
-    pub suggest: bool,
 }
 
-/// The assistant's findings.
+/// The check of a spec's gains.
 pub struct AssistReport {
     /// The text.
     pub text: String,
-    /// The check of the spec's gains.
-    pub check: KappaReport,
-    /// Whether a suggestion was made and passes its own check.
-    pub suggestion_passes: Option<bool>,
-    /// The suggested TOML fragment, if any.
-    pub fragment: Option<String>,
+    /// The verdict.
+    pub verdict: Verdict,
 }
 
-fn bounds_text(s: &mut String, d: &Design, delta_bar: f64) {
-    let b = Theorem1Bounds::of(d, delta_bar);
-    let _ = writeln!(s, "  λρ = 2 min g_i = {} 1/s", b.lambda);
-    let _ = writeln!(
-        s,
-        "  ε̄ρ1 = Σ ε_i1 = {}, ε̄ρ2 = Σ ε_i2 = {}",
-        b.eps1_sum, b.eps2_sum
-    );
-    let _ = writeln!(
-        s,
-        "  δ̄ (bound of |Δ̄_1|, units of ẏ) = {delta_bar}: V_∞ = (ε̄ρ1 + ε̄ρ2 δ̄²)/λρ = {:.4e}",
-        b.v_inf
-    );
-    let _ = writeln!(
-        s,
-        "  steady state |z_1| ≤ √(2 V_∞) = {}; transient: V_ρ with τ = 1/λρ = {}, |z_1| envelope with 2/λρ = {}",
-        si(b.z1_inf, "m"),
-        si(b.tau_v, "s"),
-        si(b.tau_z, "s")
-    );
+/// The synthesis and the spec it produced.
+pub struct SuggestReport {
+    /// The text (the search, the bounds, the check of the result).
+    pub text: String,
+    /// The synthesis.
+    pub synthesis: Synthesis,
+    /// The whole spec with the synthesised gains (when they pass).
+    pub toml: Option<String>,
 }
 
-fn kappa_text(s: &mut String, k: &KappaReport, ts: f64) {
-    let _ = writeln!(
-        s,
-        "  nominal run: {} samples at T_s = {}, θ_true from {}; saturated {:.1}% of samples, max |z_1| = {}",
-        k.samples,
-        si(ts, "s"),
-        k.theta_true.1,
-        100.0 * k.saturated_fraction,
-        si(k.max_abs_e, "m")
-    );
-    for st in &k.steps {
-        let what = if st.step == 1 {
-            "b_min·κ_1·T_s"
-        } else {
-            "κ_i·T_s"
-        };
-        let dom = st.at_max.dominant();
-        let name = if st.step == 1 && dom == 3 {
-            "1/4ε_12"
-        } else {
-            TERM_NAMES[dom]
-        };
+/// One spec under examination: the traced law and the envelope, computed once
+/// for the check and the synthesis.
+pub struct Assistant<'a> {
+    spec: &'a Spec,
+    options: AssistOptions,
+    model: LoopModel,
+    env: EnvelopeStates,
+}
+
+impl<'a> Assistant<'a> {
+    /// Trace `spec`'s law and compute its envelope.
+    pub fn new(spec: &'a Spec, options: &AssistOptions) -> Result<Self, String> {
+        let ts = options.plan.run.sample_time;
+        Ok(Self {
+            model: LoopModel::new(&spec.design, &spec.basis, ts, spec.u_max)?,
+            env: envelope_states(spec, &options.plan)?,
+            spec,
+            options: options.clone(),
+        })
+    }
+
+    fn heading(&self, s: &mut String) {
+        let (_, from) = nominal_theta(self.spec);
         let _ = writeln!(
             s,
-            "  step {}: {what}: max {:.3e} (t = {:.4} s), 99% {:.3e}, median {:.3e}  {}",
-            st.step,
-            st.max,
-            st.t_max,
-            st.p99,
-            st.median,
-            if st.passes() { "pass" } else { "WARN" }
-        );
-        let parts: Vec<String> = (0..5)
-            .filter(|&j| !(st.step == 1 && j == 4))
-            .map(|j| {
-                let n = if st.step == 1 && j == 3 {
-                    "1/4ε_12"
-                } else {
-                    TERM_NAMES[j]
-                };
-                format!("{n} = {:.3e}", st.at_max.parts[j])
-            })
-            .collect();
-        let _ = writeln!(
-            s,
-            "    at the max: {} — dominated by {name}",
-            parts.join(", ")
+            "Sampled-loop check at T_s = {}: the one-sample map linearised (plant of the class with θ from {from}, exact ZOH filters, the law, θ̂ held: θ_init at rest and in the runs' start, the nominal θ along perfect tracking); stable when every eigenvalue |μ| < 1:",
+            bounds::si(self.options.plan.run.sample_time, "s")
         );
     }
-}
 
-/// Run the assistant on `spec`.
-pub fn report(spec: &Spec, o: &AssistOptions) -> Result<AssistReport, String> {
-    let d = &spec.design;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "Theorem 1 (A) guarantees (eq. 57; output unit taken as m):"
-    );
-    bounds_text(&mut s, d, o.delta_bar);
-    let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "Sampled-loop check (κ_i = total coefficient of z_i in α_i; warn above 1):"
-    );
-    let check = nominal(spec, d, &o.run)?;
-    kappa_text(&mut s, &check, o.run.sample_time);
-    let mut suggestion_passes = None;
-    let mut fragment = None;
-    if check.passes() {
-        let _ = writeln!(s, "Sampled-loop check: pass");
-    } else {
-        for st in check.steps.iter().filter(|st| !st.passes()) {
+    /// Check the spec's own gains.
+    pub fn check(&self) -> Result<AssistReport, String> {
+        let d = &self.spec.design;
+        let mut s = String::new();
+        let _ = writeln!(s, "Theorem 1 (A) guarantees (eq. 57):");
+        text::bounds(&mut s, d, self.options.delta_bar);
+        let _ = writeln!(s);
+        self.heading(&mut s);
+        let verdict = check(self.spec, &self.model, &self.options.plan, &self.env)?;
+        text::verdict(&mut s, &verdict, self.spec.u_max);
+        Ok(AssistReport { text: s, verdict })
+    }
+
+    /// Synthesise gains; `src` is the spec's text, rewritten with them.
+    pub fn suggest(&self, src: &str) -> Result<SuggestReport, String> {
+        let plan = &self.options.plan;
+        let ts = plan.run.sample_time;
+        let syn = synthesise(self.spec, plan, &self.env, &self.model)?;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Gain synthesis: every gain from the loop bandwidth ω; ω down the grid 2^(−k/2)/T_s, the first that passes the check's screen (initial state, perfect tracking) refined, then verified with the closed-loop runs:"
+        );
+        for c in &syn.log {
             let _ = writeln!(
                 s,
-                "warning: step {}: κ·T_s reaches {:.3e} > 1 at t = {:.4} s: the gains cannot work at T_s = {}",
-                st.step,
-                st.max,
-                st.t_max,
-                si(o.run.sample_time, "s")
-            );
-        }
-        if o.suggest {
-            let sug = suggest(spec, &check, &o.run)?;
-            let _ = writeln!(s);
-            let _ = writeln!(
-                s,
-                "Suggested gains (scaling rule: see `arc_codegen::assist::suggest`):"
-            );
-            for line in &sug.log {
-                let _ = writeln!(s, "  {line}");
-            }
-            let holds = arc_core::theorem::theorem1_condition(&sug.design).all(|r| r.holds());
-            let _ = writeln!(
-                s,
-                "  Theorem 1 condition for the suggestion: {}",
-                if holds { "holds" } else { "FAILS" }
-            );
-            bounds_text(&mut s, &sug.design, o.delta_bar);
-            kappa_text(&mut s, &sug.check, o.run.sample_time);
-            let _ = writeln!(
-                s,
-                "  suggestion {} its own sampled-loop check",
-                if sug.passes {
-                    "passes"
+                "  ω = {:.4e} 1/s (ω·T_s = {:.4}): {} — radius {:.6}{}",
+                c.omega,
+                c.omega * ts,
+                c.outcome,
+                c.radius,
+                if c.radius_margin.is_nan() {
+                    String::new()
                 } else {
-                    "does NOT pass (more rounds needed)"
+                    format!(", with margin {:.6}", c.radius_margin)
                 }
             );
-            let frag = toml_fragment(&sug.design, &sug.steps);
-            let _ = writeln!(s, "\n{frag}");
-            suggestion_passes = Some(sug.passes && holds);
-            fragment = Some(frag);
         }
+        let holds = theorem1_condition(&syn.design).all(|r| r.holds());
+        let _ = writeln!(
+            s,
+            "Chosen: ω = {:.4e} 1/s; Theorem 1's condition {}",
+            syn.omega,
+            if holds { "holds" } else { "FAILS" }
+        );
+        let _ = writeln!(s, "Theorem 1 (A) guarantees for the synthesised gains — the price of the bandwidth (eq. 57):");
+        text::bounds(&mut s, &syn.design, self.options.delta_bar);
+        self.heading(&mut s);
+        text::verdict(&mut s, &syn.verdict, self.spec.u_max);
+        let toml = if syn.passes {
+            let header = format!(
+                "# Gains synthesised by `arc check --sample-time {ts:e} --suggest` (loop bandwidth ω = {:.4e} 1/s):\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n",
+                syn.omega
+            );
+            Some(spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts)?)
+        } else {
+            let _ = writeln!(
+                s,
+                "No gain set of the recipe passes at T_s = {}: nothing written. The loop's fastest coupling is the z_1–z_2 oscillation near √(b_m b̂_m) = {:.4e} rad/s; damping it needs rates of that order, which T_s must allow (ω·T_s ≲ 0.3): sample faster, or narrow the envelope (smaller --step, slower reference).",
+                bounds::si(ts, "s"),
+                {
+                    let (theta, _) = nominal_theta(self.spec);
+                    let n = self.spec.design.n();
+                    (theta[n] * self.spec.design.theta_init()[n]).sqrt()
+                }
+            );
+            None
+        };
+        Ok(SuggestReport {
+            text: s,
+            synthesis: syn,
+            toml,
+        })
     }
-    Ok(AssistReport {
-        text: s,
-        check,
-        suggestion_passes,
-        fragment,
-    })
+}
+
+/// Check `spec`'s gains (a one-shot [`Assistant`]).
+pub fn report(spec: &Spec, o: &AssistOptions) -> Result<AssistReport, String> {
+    Assistant::new(spec, o)?.check()
 }

@@ -8,10 +8,10 @@
 use crate::limits::MAX_N;
 
 /// Capacity of the augmented matrices used for the exact ZOH (`n + 2`).
-pub(crate) const MAX_AUG: usize = MAX_N + 2;
+pub const MAX_AUG: usize = MAX_N + 2;
 
 /// A dense square matrix with a runtime size `dim ≤ MAX_AUG`.
-pub(crate) type Mat = [[f64; MAX_AUG]; MAX_AUG];
+pub type Mat = [[f64; MAX_AUG]; MAX_AUG];
 
 fn matmul(a: &Mat, b: &Mat, dim: usize) -> Mat {
     let mut c = [[0.0; MAX_AUG]; MAX_AUG];
@@ -35,7 +35,7 @@ fn norm1(a: &Mat, dim: usize) -> f64 {
 }
 
 /// `e^(M h)` for the leading `dim × dim` block of `m`.
-pub(crate) fn expm(m: &Mat, h: f64, dim: usize) -> Mat {
+pub fn expm(m: &Mat, h: f64, dim: usize) -> Mat {
     let mut a = [[0.0; MAX_AUG]; MAX_AUG];
     for i in 0..dim {
         for j in 0..dim {

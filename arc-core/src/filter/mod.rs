@@ -15,7 +15,7 @@
 //! [`Zoh`] advances the filters exactly over one sample with their inputs held.
 
 mod discretize;
-pub(crate) mod expm;
+pub mod expm;
 
 pub use discretize::Zoh;
 

@@ -1,0 +1,178 @@
+//! The operating envelope the check covers, and the states of perfect
+//! tracking along it.
+//!
+//! **What the user states.** The reference of `arc sim` (a faded sine of a
+//! given amplitude and frequency, or back-and-forth moves) and, in addition, a
+//! step: a `C^ρ` smoothstep move of `size` in `rise` seconds from rest
+//! ([`arc_core::sim::reference::SmoothMove`]), then a dwell. The actuator
+//! limit is the spec's `u_max`.
+//!
+//! **Perfect tracking.** For each reference the check needs the states the
+//! controller passes through when the loop does its job, *before* (and
+//! whether or not) the closed loop can be run: the filters driven by `y = y_r`
+//! exactly. η and ψ then are exactly what perfect tracking gives (they see only
+//! `y`); λ is driven by the law's own `u` with `z_1 ≡ 0`, which converges to
+//! the input that makes the model follow `y_r` — at `z = 0` every gain term of
+//! the law vanishes (`z_1 = 0` and `ẏ_c − ẏ_r = b̂_m z_2 = 0`), so that input is
+//! the same for every gain set. The run uses *safe* gains (the fixed rate
+//! `g_i = 0.1/T_s`, robust and tuning terms switched off by huge ε and tiny
+//! `C_θ`, `Γ = 0`) and θ̂ = the nominal θ, so the λ it records is the
+//! feedforward of the nominal plant; the check evaluates every candidate's law
+//! at these states with that θ̂ (perfect tracking with the model right; the
+//! initial state and the closed-loop runs see θ̂ = θ_init). The envelope does
+//! not depend on the gains being checked, which is what lets the synthesis use
+//! it for every candidate.
+
+use arc_core::sim::reference::{Reference, SmoothMove};
+use arc_core::stage::StageInput;
+use arc_core::{Controller, Design};
+
+use super::gains::{design_with_steps, OwnedStep};
+use crate::sim_cmd::{build_reference, ReferenceChoice};
+use crate::spec::Spec;
+
+/// A step of the envelope: a smoothstep move of `size` in `rise` seconds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepMove {
+    /// Height (output unit).
+    pub size: f64,
+    /// Rise time (s).
+    pub rise: f64,
+}
+
+/// The envelope the user states.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvelopeSpec {
+    /// The main reference and its duration (s).
+    pub reference: ReferenceChoice,
+    /// Duration of each run (s).
+    pub duration: f64,
+    /// An optional step.
+    pub step: Option<StepMove>,
+}
+
+/// One reference of the envelope.
+pub struct EnvelopeRun {
+    /// A short name (`sine`, `p2p`, `step`).
+    pub name: String,
+    /// The reference.
+    pub reference: Box<dyn Reference>,
+    /// Duration (s).
+    pub duration: f64,
+}
+
+impl EnvelopeSpec {
+    /// The references of the envelope, for a plant of relative degree `rho`.
+    pub fn runs(&self, rho: usize) -> Result<Vec<EnvelopeRun>, String> {
+        let name = match self.reference {
+            ReferenceChoice::Sine { .. } => "sine",
+            ReferenceChoice::PointToPoint { .. } => "p2p",
+        };
+        let mut runs = vec![EnvelopeRun {
+            name: name.into(),
+            reference: build_reference(&self.reference, rho)?,
+            duration: self.duration,
+        }];
+        if let Some(s) = self.step {
+            runs.push(EnvelopeRun {
+                name: "step".into(),
+                reference: Box::new(step_reference(s, rho, self.duration)?),
+                duration: self.duration,
+            });
+        }
+        Ok(runs)
+    }
+}
+
+/// The step of `s` as a `C^ρ` move that rises in `s.rise` seconds and dwells
+/// for the rest of a `duration`-long run.
+pub fn step_reference(s: StepMove, rho: usize, duration: f64) -> Result<SmoothMove, String> {
+    if !(s.size.is_finite() && s.size != 0.0) {
+        return Err(format!(
+            "--step: {} must be a finite, nonzero height",
+            s.size
+        ));
+    }
+    if !(s.rise.is_finite() && s.rise > 0.0) {
+        return Err(format!("--step-time: {} must be > 0 s", s.rise));
+    }
+    let order = rho.max(1);
+    // v_max and a_max chosen so that the velocity bound gives exactly `rise`
+    // (the acceleration bound is then slack): T_m = |d| σ_1 / v_max.
+    let probe =
+        SmoothMove::new(0.0, s.size, 1.0, f64::MAX, 0.0, order).map_err(|e| e.to_string())?;
+    let sigma1 = probe.move_time() / s.size.abs();
+    let v_max = s.size.abs() * sigma1 / s.rise;
+    SmoothMove::new(0.0, s.size, v_max, f64::MAX, duration.max(s.rise), order)
+        .map_err(|e| e.to_string())
+}
+
+/// The gains of the perfect-tracking run (see the module docs).
+fn safe_design(design: &Design, ts: f64) -> Result<Design, String> {
+    let dim = design.dim_theta();
+    let steps: Vec<OwnedStep> = (1..=design.rho())
+        .map(|i| OwnedStep {
+            g: 0.1 / ts,
+            eps1: 1e100,
+            eps2: 1e100,
+            c_phi: vec![0.0; dim],
+            c_theta: if i == 1 {
+                Vec::new()
+            } else {
+                vec![1e-100; dim]
+            },
+        })
+        .collect();
+    design_with_steps(design, &steps, &vec![0.0; dim])
+}
+
+/// A state of perfect tracking.
+#[derive(Clone, Copy, Debug)]
+pub struct IdealState {
+    /// The stage input (θ̂ = the nominal θ, clamped to its bounds).
+    pub x: StageInput<f64>,
+    /// The input that keeps the nominal model on the reference there.
+    pub u_ideal: f64,
+}
+
+/// The states of perfect tracking along `run`, every `every`-th sample, and
+/// whether (and when) the run stopped early.
+pub fn ideal_states(
+    spec: &Spec,
+    run: &EnvelopeRun,
+    ts: f64,
+    theta_nominal: &[f64],
+    every: usize,
+) -> Result<(Vec<IdealState>, Option<String>), String> {
+    let d = &spec.design;
+    let rho = d.rho();
+    let safe = safe_design(d, ts)?;
+    let mut ctl = Controller::new(safe, spec.basis.clone(), ts, None).map_err(|e| e.to_string())?;
+    let theta: Vec<f64> = (0..d.dim_theta())
+        .map(|j| theta_nominal[j].clamp(d.theta_min()[j], d.theta_max()[j]))
+        .collect();
+    let (eta, lambda, psi) = (
+        ctl.eta().to_vec(),
+        ctl.lambda().to_vec(),
+        ctl.psi().to_vec(),
+    );
+    ctl.set_state(&eta, &lambda, &psi, &theta)
+        .map_err(|e| e.to_string())?;
+    let steps = (run.duration / ts).round() as usize;
+    let mut yr = vec![0.0; rho + 1];
+    let mut out = Vec::with_capacity(steps / every.max(1) + 1);
+    for k in 0..steps {
+        let t = k as f64 * ts;
+        run.reference.eval(t, &mut yr);
+        let x = ctl.stage_input(t, yr[0], &yr).map_err(|e| e.to_string())?;
+        match ctl.step(t, yr[0], &yr) {
+            Ok(s) => {
+                if k % every.max(1) == 0 {
+                    out.push(IdealState { x, u_ideal: s.u });
+                }
+            }
+            Err(e) => return Ok((out, Some(format!("at t = {t} s: {e}")))),
+        }
+    }
+    Ok((out, None))
+}

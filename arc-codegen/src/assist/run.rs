@@ -1,0 +1,156 @@
+//! The nominal closed-loop run: the spec's controller against the plant of the
+//! class with the nominal θ on one reference of the envelope, as `arc sim`
+//! runs it (RK4 sub-steps, the spec's `u_max`), recording what the check
+//! reports: `max |u|`, `max |α_i|`, saturation, the tracking error, the κ_i
+//! terms, and the stage input every few samples for the linearisation. A run
+//! that diverges keeps everything recorded up to the divergence.
+
+use arc_core::sim::{simulate, ClassPlant, ControlSample, SampledController, SimConfig};
+use arc_core::stage::StageInput;
+use arc_core::{Controller, Design, StateError};
+
+use super::envelope::EnvelopeRun;
+use super::kappa::{stats, terms_at, StepStats, Terms};
+use crate::spec::{BasisExprs, Spec};
+
+/// Settings of a nominal run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunSettings {
+    /// Sample time (s).
+    pub sample_time: f64,
+    /// Sensor quantum (0 = exact).
+    pub quantum: f64,
+    /// RK4 sub-steps per sample.
+    pub substeps: usize,
+    /// Record the stage input every this many samples.
+    pub every: usize,
+}
+
+/// What a nominal run recorded.
+#[derive(Clone, Debug)]
+pub struct ClosedLoop {
+    /// The reference's name.
+    pub name: String,
+    /// Samples run.
+    pub samples: usize,
+    /// The κ_i statistics per step.
+    pub kappa: Vec<StepStats>,
+    /// The fraction of samples at the actuator limit.
+    pub saturated_fraction: f64,
+    /// `max |u|` the law asked for (before the limit).
+    pub max_abs_u: f64,
+    /// `max |α_i|` per step.
+    pub max_abs_alpha: Vec<f64>,
+    /// `max |z_1|` over the run (true output).
+    pub max_abs_e: f64,
+    /// `max |z_1|` over the second half of the run (after the transient).
+    pub late_abs_e: f64,
+    /// `(t, x)` every [`RunSettings::every`] samples.
+    pub states: Vec<(f64, StageInput<f64>)>,
+    /// Why the run stopped early, if it did.
+    pub stopped: Option<String>,
+}
+
+struct Recording<'a> {
+    ctl: Controller<BasisExprs>,
+    basis: &'a BasisExprs,
+    every: usize,
+    k: usize,
+    terms: Vec<(f64, Vec<Terms>)>,
+    states: Vec<(f64, StageInput<f64>)>,
+    saturated: usize,
+    max_u: f64,
+    max_alpha: Vec<f64>,
+}
+
+impl SampledController for Recording<'_> {
+    fn sample(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<ControlSample, StateError> {
+        let x = self.ctl.stage_input(t, y, yr)?;
+        let s = self.ctl.step(t, y, yr)?;
+        let ts = self.ctl.zoh().sample_time();
+        self.terms
+            .push((t, terms_at(self.ctl.design(), self.basis, &x, &s.law, ts)));
+        if self.k % self.every == 0 {
+            self.states.push((t, x));
+        }
+        self.k += 1;
+        self.saturated += usize::from(s.saturated);
+        self.max_u = self.max_u.max(s.u_law.abs());
+        for (m, a) in self.max_alpha.iter_mut().zip(&s.law.alpha) {
+            *m = m.max(a.abs());
+        }
+        Ok(ControlSample {
+            u: s.u,
+            saturated: s.saturated,
+        })
+    }
+    fn theta_hat(&self) -> &[f64] {
+        self.ctl.theta_hat()
+    }
+}
+
+/// Run `design` (with `spec`'s basis and `u_max`) against the plant with
+/// parameters `theta` on `run`.
+pub fn closed_loop(
+    spec: &Spec,
+    design: &Design,
+    theta: &[f64],
+    run: &EnvelopeRun,
+    settings: &RunSettings,
+) -> Result<ClosedLoop, String> {
+    let rho = design.rho();
+    let ctl = Controller::new(
+        *design,
+        spec.basis.clone(),
+        settings.sample_time,
+        spec.u_max,
+    )
+    .map_err(|e| e.to_string())?;
+    let mut rec = Recording {
+        ctl,
+        basis: &spec.basis,
+        every: settings.every.max(1),
+        k: 0,
+        terms: Vec::new(),
+        states: Vec::new(),
+        saturated: 0,
+        max_u: 0.0,
+        max_alpha: vec![0.0; rho],
+    };
+    let mut plant = ClassPlant::new(design, theta, spec.basis.clone());
+    let cfg = SimConfig {
+        duration: run.duration,
+        sample_time: settings.sample_time,
+        substeps: settings.substeps,
+        quantum: settings.quantum,
+        rho,
+        record_every: 1,
+    };
+    let (e, stopped) = match simulate(&mut rec, &mut plant, run.reference.as_ref(), &cfg) {
+        Ok(trace) => (trace.e, None),
+        Err(err) => (Vec::new(), Some(err.to_string())),
+    };
+    let samples = rec.terms.len();
+    let half = e.len() / 2;
+    let max_abs = |v: &[f64]| v.iter().fold(0.0_f64, |a, e| a.max(e.abs()));
+    Ok(ClosedLoop {
+        name: run.name.clone(),
+        samples,
+        kappa: stats(&rec.terms, rho),
+        saturated_fraction: rec.saturated as f64 / samples.max(1) as f64,
+        max_abs_u: rec.max_u,
+        max_abs_alpha: rec.max_alpha,
+        max_abs_e: if stopped.is_some() {
+            f64::INFINITY
+        } else {
+            max_abs(&e)
+        },
+        late_abs_e: if stopped.is_some() {
+            f64::INFINITY
+        } else {
+            max_abs(&e[half..])
+        },
+        states: rec.states,
+        stopped,
+    })
+}

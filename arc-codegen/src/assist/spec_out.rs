@@ -1,0 +1,97 @@
+//! The spec with synthesised gains, as TOML: the user's file with
+//! `[adaptation] gamma` and every `[[step]]`'s `g`, `eps1`, `eps2`, `c_phi`,
+//! `c_theta` replaced in place (comments and every other section kept as
+//! written) and `[controller] sample_time` set to the sample time the gains
+//! were synthesised for. The result is read back and compared with the
+//! synthesised design before it is returned, so what is written is what was
+//! checked.
+
+use toml_edit::{DocumentMut, Item, Table, Value};
+
+use super::gains::OwnedStep;
+use crate::spec::Spec;
+
+/// `v` as a TOML float literal that reads back to exactly `v`.
+fn float(v: f64) -> Result<Value, String> {
+    format!("{v:e}")
+        .parse::<Value>()
+        .map_err(|e| format!("cannot write {v} as TOML: {e}"))
+}
+
+fn floats(v: &[f64]) -> Result<Value, String> {
+    let items: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
+    format!("[{}]", items.join(", "))
+        .parse::<Value>()
+        .map_err(|e| format!("cannot write a list as TOML: {e}"))
+}
+
+/// Replace `table[key]` by `new`, keeping the old value's comments and spacing.
+fn set(table: &mut Table, key: &str, mut new: Value) {
+    if let Some(old) = table.get(key).and_then(Item::as_value) {
+        *new.decor_mut() = old.decor().clone();
+    }
+    table.insert(key, Item::Value(new));
+}
+
+/// `src` (the user's spec) with `gamma`, `steps` and `sample_time` in place,
+/// preceded by `header` (comment lines). Errors if `src` is not the spec's
+/// shape or the result does not read back to the same gains.
+pub fn rewrite(
+    src: &str,
+    header: &str,
+    gamma: &[f64],
+    steps: &[OwnedStep],
+    sample_time: f64,
+) -> Result<String, String> {
+    let mut doc: DocumentMut = src.parse().map_err(|e| format!("the spec as TOML: {e}"))?;
+    let adaptation = doc
+        .get_mut("adaptation")
+        .and_then(Item::as_table_mut)
+        .ok_or("the spec has no [adaptation] table")?;
+    set(adaptation, "gamma", floats(gamma)?);
+    let tables = doc
+        .get_mut("step")
+        .and_then(Item::as_array_of_tables_mut)
+        .ok_or("the spec has no [[step]] tables")?;
+    if tables.len() != steps.len() {
+        return Err(format!(
+            "the spec has {} [[step]] tables, the synthesis {}",
+            tables.len(),
+            steps.len()
+        ));
+    }
+    for (t, st) in tables.iter_mut().zip(steps) {
+        set(t, "g", float(st.g)?);
+        set(t, "eps1", float(st.eps1)?);
+        set(t, "eps2", float(st.eps2)?);
+        set(t, "c_phi", floats(&st.c_phi)?);
+        if !st.c_theta.is_empty() {
+            set(t, "c_theta", floats(&st.c_theta)?);
+        }
+    }
+    if doc.get("controller").is_none() {
+        doc.insert("controller", Item::Table(Table::new()));
+    }
+    let controller = doc
+        .get_mut("controller")
+        .and_then(Item::as_table_mut)
+        .ok_or("[controller] is not a table")?;
+    set(controller, "sample_time", float(sample_time)?);
+    let out = format!("{header}{doc}");
+    // Read back: the written gains must be exactly the synthesised ones.
+    let back = Spec::parse(&out).map_err(|e| format!("the rewritten spec does not load: {e}"))?;
+    let d = &back.design;
+    let same = d.gamma() == gamma
+        && steps.iter().enumerate().all(|(k, st)| {
+            let g = d.step(k + 1);
+            g.g == st.g
+                && g.eps1 == st.eps1
+                && g.eps2 == st.eps2
+                && g.c_phi[..st.c_phi.len()] == st.c_phi[..]
+                && (st.c_theta.is_empty() || g.c_theta[..st.c_theta.len()] == st.c_theta[..])
+        });
+    if !same {
+        return Err("the rewritten spec reads back to other gains (internal error)".into());
+    }
+    Ok(out)
+}

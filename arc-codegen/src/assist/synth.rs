@@ -1,0 +1,416 @@
+//! Gain synthesis: every gain of the spec from one number, the loop bandwidth
+//! `ω` (1/s), and a finite search over `ω` judged by the sampled-loop check.
+//!
+//! **The recipe** (for one `ω`). Each κ_i — the total coefficient of `z_i` in
+//! `α_i` — is given the budget `ω_i` (`ω_i = ω` for `i ≥ 2`; `ω_1 = ω b_min /
+//! b_nom`, so that the `z_1` loop's rate `b_m κ_1` is `ω` at the nominal `b_m`)
+//! and each of its terms a fixed share of it *at its largest over the
+//! envelope's states of perfect tracking* ([`super::envelope`]):
+//!
+//! | term of κ_i | share | set by |
+//! |---|---|---|
+//! | `g_i` | [`SHARE_G`] | `g_i = SHARE_G ω_i` |
+//! | `h_i/4ε_i1`, `h_i = ‖θ_M‖²‖φ_i‖²` | [`SHARE_H`] | `ε_i1 = max h_i / (4 SHARE_H ω_i)` |
+//! | `(∂α_(i−1)/∂y)²/4ε_i2` (step 1: `1/4ε_12`) | [`SHARE_E`] | `ε_i2 = max (∂α_(i−1)/∂y)² / (4 SHARE_E ω_i)` |
+//! | `‖C_φΓφ_i‖² + ‖(∂α_(i−1)/∂θ̂) C_θi‖²` | [`SHARE_C`] | Γ, C_φ, C_θ below |
+//!
+//! Step `i`'s terms depend on the gains of steps `1 … i−1` only, so the steps
+//! are set in order. Every quantity is a rate (1/s) measured on the plant's
+//! own signals, so the recipe does not depend on the units of `y`, `u` or θ:
+//! rescaling the input by `s` (`b → s b`) rescales the maxima and the gains
+//! with it. For each adapted parameter `r` (uncertain, Γ_r > 0 in the spec),
+//! with `P_r = max |φ_i,r|` and `Q_r = max |∂α_(i−1)/∂θ̂_r|` over steps and
+//! envelope, `n_a` adapted parameters, `c = √(ρ(ρ−1)/4)` and the C-budget
+//! `b_C = SHARE_C min_i ω_i`:
+//!
+//! ```text
+//! Γ_r = b_C / (2 n_a c P_r Q_r),   C_θi,r = √(b_C / 2 n_a) / Q_r,   C_φk,r = 1.01 c / C_θi,r
+//! ```
+//!
+//! so each of the two terms is `b_C / 2 n_a` per parameter at its maximum, and
+//! Theorem 1's condition `C_φk,r² ≥ (ρ/4) Σ_(j=2..ρ) 1/C_θj,r²` holds with 2 %
+//! to spare (`(ρ/4)(ρ−1)/C_θ² = c²/C_θ²`). Parameters the spec does not adapt
+//! (Γ_r = 0) stay unadapted, with `C_θ` so small that their term vanishes.
+//! The ε's are then set once more with these in place.
+//!
+//! **The search** never oscillates: `ω` runs down the finite grid
+//! `ω_k = 2^(−k/2)/T_s`, `k = 0 … GRID` (from `κ T_s = 1`, beyond which no
+//! sampled loop holds, to `10⁻³/T_s`). Each candidate is *screened* by the
+//! check's states that need no run — the initial state and the envelope — and
+//! the first (largest) `ω` that passes with the gain margin is refined by
+//! [`BISECTIONS`] bisections in `log ω` towards the failing neighbour above,
+//! then *verified* by the full check (closed-loop runs of the envelope's
+//! references). A candidate that fails verification is dropped and the scan
+//! goes on down the grid. Every step either moves strictly down the finite
+//! grid or halves a bracket a fixed number of times, so the search ends after
+//! at most `GRID + 1` screens, `BISECTIONS` refinements and `GRID + 1`
+//! verifications. Among passing gains the largest `ω` is kept: the fastest
+//! loop the sample time supports with the margin, whose price — the bound
+//! (57) from the ε's and `λρ = 2 min g_i` — is printed with it.
+
+use arc_core::stage::StageInput;
+use arc_core::theorem::theorem1_condition;
+use arc_core::Design;
+
+use super::gains::{design_with_steps, OwnedStep};
+use super::kappa::raw_at;
+use super::linear::LoopModel;
+use super::verdict::{check, initial_state, CheckPlan, EnvelopeStates, Verdict};
+use crate::spec::Spec;
+
+/// Share of κ_i given to `g_i`.
+pub const SHARE_G: f64 = 0.5;
+/// Share of κ_i given to `h_i/4ε_i1` at its largest on the envelope.
+pub const SHARE_H: f64 = 0.25;
+/// Share of κ_i given to `(∂α_(i−1)/∂y)²/4ε_i2` (step 1: `1/4ε_12`).
+pub const SHARE_E: f64 = 0.1;
+/// Share of κ_i given to the adaptation terms `‖C_φΓφ‖² + ‖(∂α/∂θ̂)C_θ‖²`.
+pub const SHARE_C: f64 = 0.15;
+/// Grid points below `ω_0 = 1/T_s` (ratio √2: down to about `10⁻³/T_s`).
+pub const GRID: usize = 20;
+/// Bisections in `log ω` refining the first passing grid point.
+pub const BISECTIONS: usize = 3;
+
+/// One candidate the search looked at.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Screened {
+    /// Its bandwidth (1/s).
+    pub omega: f64,
+    /// The largest spectral radius at the nominal plant (∞ if not computable).
+    pub radius: f64,
+    /// The largest radius with the plant's gain × and ÷ the margin.
+    pub radius_margin: f64,
+    /// What happened: `screen` or `verify`, and the outcome.
+    pub outcome: String,
+}
+
+/// The synthesised gains and how they were found.
+#[derive(Clone, Debug)]
+pub struct Synthesis {
+    /// The chosen bandwidth (1/s).
+    pub omega: f64,
+    /// The design with the synthesised gains.
+    pub design: Design,
+    /// Its steps.
+    pub steps: Vec<OwnedStep>,
+    /// Its Γ.
+    pub gamma: Vec<f64>,
+    /// The full check of the chosen gains.
+    pub verdict: Verdict,
+    /// Every candidate, in the order looked at.
+    pub log: Vec<Screened>,
+    /// Whether the chosen gains pass the full check and Theorem 1's condition.
+    pub passes: bool,
+}
+
+/// The gains of the recipe for `omega` (see the module docs), from the
+/// perfect-tracking states `env`.
+pub fn recipe(
+    spec: &Spec,
+    omega: f64,
+    env: &[StageInput<f64>],
+    b_nom: f64,
+) -> Result<(Design, Vec<OwnedStep>, Vec<f64>), String> {
+    let d0 = &spec.design;
+    let (rho, dim) = (d0.rho(), d0.dim_theta());
+    let unc = d0.uncertain().to_vec();
+    let theta_m_sq = d0.theta_m_sq();
+    let budget = |i: usize| {
+        if i == 1 {
+            omega * d0.b_min() / b_nom
+        } else {
+            omega
+        }
+    };
+    let placeholder = |i: usize| OwnedStep {
+        g: SHARE_G * budget(i),
+        eps1: 1e100,
+        eps2: 1e100,
+        c_phi: vec![0.0; dim],
+        c_theta: if i == 1 {
+            Vec::new()
+        } else {
+            (0..dim)
+                .map(|r| if unc.contains(&r) { 1e-100 } else { 0.0 })
+                .collect()
+        },
+    };
+    let mut steps: Vec<OwnedStep> = (1..=rho).map(placeholder).collect();
+    let mut gamma = vec![0.0; dim];
+    let mut p_max = vec![0.0_f64; dim];
+    let mut q_max = vec![0.0_f64; dim];
+    // Pass 1 (no adaptation terms) measures P_r, Q_r; pass 2 sets the ε's
+    // with the adaptation terms in place.
+    for pass in 0..2 {
+        for i in 1..=rho {
+            let design = design_with_steps(d0, &steps, &gamma)?;
+            let raws: Vec<_> = env
+                .iter()
+                .map(|x| raw_at(&design, &spec.basis, i, x))
+                .collect();
+            let h = raws
+                .iter()
+                .map(|r| theta_m_sq * unc.iter().map(|&j| r.phi[j] * r.phi[j]).sum::<f64>())
+                .fold(0.0, f64::max);
+            let e = raws.iter().map(|r| r.d_y * r.d_y).fold(0.0, f64::max);
+            if pass == 0 {
+                for r in &raws {
+                    for &j in &unc {
+                        p_max[j] = p_max[j].max(r.phi[j].abs());
+                        if i > 1 {
+                            q_max[j] = q_max[j].max(r.d_theta[j].abs());
+                        }
+                    }
+                }
+            }
+            let w = budget(i);
+            let st = &mut steps[i - 1];
+            st.eps1 = finite_or(h, 1.0) / (4.0 * SHARE_H * w);
+            st.eps2 = if i == 1 {
+                1.0 / (4.0 * SHARE_E * w)
+            } else {
+                finite_or(e, 1.0) / (4.0 * SHARE_E * w)
+            };
+        }
+        if pass == 0 {
+            set_adaptation(d0, &mut steps, &mut gamma, &p_max, &q_max, omega, budget(1));
+        }
+    }
+    // Four significant digits: what is written is what is checked.
+    for st in &mut steps {
+        st.g = round4(st.g);
+        st.eps1 = round4(st.eps1);
+        st.eps2 = round4(st.eps2);
+        st.c_phi.iter_mut().for_each(|c| *c = round4(*c));
+        st.c_theta.iter_mut().for_each(|c| *c = round4(*c));
+    }
+    gamma.iter_mut().for_each(|g| *g = round4(*g));
+    let design = design_with_steps(d0, &steps, &gamma)?;
+    Ok((design, steps, gamma))
+}
+
+/// `v` rounded to four significant digits (as its `{:.3e}` text reads back).
+fn round4(v: f64) -> f64 {
+    format!("{v:.3e}").parse().unwrap_or(v)
+}
+
+/// `v` when it is positive and finite, else `fallback`.
+fn finite_or(v: f64, fallback: f64) -> f64 {
+    if v.is_finite() && v > 0.0 {
+        v
+    } else {
+        fallback
+    }
+}
+
+/// Γ, C_φ and C_θ from the envelope maxima (module docs).
+fn set_adaptation(
+    d0: &Design,
+    steps: &mut [OwnedStep],
+    gamma: &mut [f64],
+    p_max: &[f64],
+    q_max: &[f64],
+    omega: f64,
+    omega_1: f64,
+) {
+    let rho = d0.rho() as f64;
+    let c = (rho * (rho - 1.0) / 4.0).sqrt();
+    let adapted: Vec<usize> = d0
+        .uncertain()
+        .iter()
+        .copied()
+        .filter(|&r| d0.gamma()[r] > 0.0 && p_max[r] * q_max[r] > 0.0)
+        .filter(|&r| (p_max[r] * q_max[r]).is_finite())
+        .collect();
+    let n_a = adapted.len().max(1) as f64;
+    let b_c = SHARE_C * omega.min(omega_1);
+    for &r in d0.uncertain() {
+        if adapted.contains(&r) {
+            gamma[r] = b_c / (2.0 * n_a * c * p_max[r] * q_max[r]);
+            let c_theta = (b_c / (2.0 * n_a)).sqrt() / q_max[r];
+            for (k, st) in steps.iter_mut().enumerate() {
+                st.c_phi[r] = 1.01 * c / c_theta;
+                if k > 0 {
+                    st.c_theta[r] = c_theta;
+                }
+            }
+        } else {
+            // Not adapted: the C_θ term must still be > 0; make it negligible.
+            gamma[r] = 0.0;
+            let c_theta = 1e-6 * omega.sqrt() / finite_or(q_max[r], 1.0);
+            for (k, st) in steps.iter_mut().enumerate() {
+                st.c_phi[r] = 0.0;
+                if k > 0 {
+                    st.c_theta[r] = c_theta;
+                }
+            }
+        }
+    }
+}
+
+/// Screen `model`'s gains on the states that need no run; the largest radii
+/// at the nominal plant and with the margin.
+fn screen(
+    spec: &Spec,
+    model: &LoopModel,
+    plan: &CheckPlan,
+    env: &EnvelopeStates,
+) -> (f64, f64, bool) {
+    let plan = CheckPlan {
+        screen: true,
+        ..plan.clone()
+    };
+    match check(spec, model, &plan, env) {
+        Ok(v) => {
+            let margin = std::iter::once(&v.initial)
+                .chain(v.envelope.iter().map(|(s, _, _)| s))
+                .map(|s| s.worst_margin)
+                .fold(0.0, f64::max);
+            (v.worst_radius(), margin, v.passes())
+        }
+        Err(_) => (f64::INFINITY, f64::INFINITY, false),
+    }
+}
+
+/// Synthesise gains for `spec` at the plan's sample time (module docs).
+pub fn synthesise(
+    spec: &Spec,
+    plan: &CheckPlan,
+    env: &EnvelopeStates,
+    base: &LoopModel,
+) -> Result<Synthesis, String> {
+    let ts = plan.run.sample_time;
+    let d0 = &spec.design;
+    let (theta, _) = super::verdict::nominal_theta(spec);
+    let b_nom = theta[d0.n()];
+    if !(b_nom > 0.0) {
+        return Err(format!(
+            "the nominal b_m = {b_nom} is not positive: the synthesis needs sgn b_m > 0"
+        ));
+    }
+    let mut states: Vec<StageInput<f64>> = env
+        .runs
+        .iter()
+        .flat_map(|(_, s, _, _)| s.iter().map(|(_, x)| *x))
+        .collect();
+    states.push(initial_state(spec, plan)?);
+    let mut log = Vec::new();
+    let candidate =
+        |omega: f64, log: &mut Vec<Screened>| -> Option<(Design, Vec<OwnedStep>, Vec<f64>, bool)> {
+            let (design, steps, gamma) = match recipe(spec, omega, &states, b_nom) {
+                Ok(v) => v,
+                Err(e) => {
+                    log.push(Screened {
+                        omega,
+                        radius: f64::INFINITY,
+                        radius_margin: f64::INFINITY,
+                        outcome: format!("screen: recipe failed: {e}"),
+                    });
+                    return None;
+                }
+            };
+            let model = base.with_gains(&design);
+            let (radius, radius_margin, passes) = screen(spec, &model, plan, env);
+            log.push(Screened {
+                omega,
+                radius,
+                radius_margin,
+                outcome: format!("screen: {}", if passes { "pass" } else { "fail" }),
+            });
+            Some((design, steps, gamma, passes))
+        };
+    let grid: Vec<f64> = (0..=GRID)
+        .map(|k| 0.5_f64.powf(k as f64 / 2.0) / ts)
+        .collect();
+    let mut best: Option<Synthesis> = None;
+    let mut k = 0;
+    while k < grid.len() {
+        let omega = grid[k];
+        let Some(c) = candidate(omega, &mut log) else {
+            k += 1;
+            continue;
+        };
+        if !c.3 {
+            k += 1;
+            continue;
+        }
+        // Refine towards the failing neighbour above (if there is one).
+        let mut chosen = (omega, c.0, c.1, c.2);
+        if k > 0 {
+            let (mut lo, mut hi) = (omega.ln(), grid[k - 1].ln());
+            for _ in 0..BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                match candidate(mid.exp(), &mut log) {
+                    Some(m) if m.3 => {
+                        lo = mid;
+                        chosen = (mid.exp(), m.0, m.1, m.2);
+                    }
+                    _ => hi = mid,
+                }
+            }
+        }
+        // Verify with the closed-loop runs.
+        let model = base.with_gains(&chosen.1);
+        let verdict = check(spec, &model, plan, env)?;
+        let holds = theorem1_condition(&chosen.1).all(|r| r.holds());
+        let passes = verdict.passes() && holds;
+        log.push(Screened {
+            omega: chosen.0,
+            radius: verdict.worst_radius(),
+            radius_margin: f64::NAN,
+            outcome: format!(
+                "verify: {}",
+                if passes {
+                    "pass"
+                } else if !holds {
+                    "Theorem 1's condition fails"
+                } else {
+                    "the closed-loop runs fail"
+                }
+            ),
+        });
+        let syn = Synthesis {
+            omega: chosen.0,
+            design: chosen.1,
+            steps: chosen.2,
+            gamma: chosen.3,
+            verdict,
+            log: Vec::new(),
+            passes,
+        };
+        if passes {
+            best = Some(syn);
+            break;
+        }
+        if best.is_none() {
+            best = Some(syn);
+        }
+        k += 1;
+    }
+    match best {
+        Some(mut s) => {
+            s.log = log;
+            Ok(s)
+        }
+        None => {
+            // Nothing passed the screen: report the candidate with the smallest radius.
+            let pick = log
+                .iter()
+                .filter(|c| c.radius.is_finite())
+                .min_by(|a, b| a.radius.total_cmp(&b.radius))
+                .map(|c| c.omega)
+                .ok_or("no candidate gain set could be evaluated")?;
+            let (design, steps, gamma) = recipe(spec, pick, &states, b_nom)?;
+            let verdict = check(spec, &base.with_gains(&design), plan, env)?;
+            Ok(Synthesis {
+                omega: pick,
+                design,
+                steps,
+                gamma,
+                verdict,
+                log,
+                passes: false,
+            })
+        }
+    }
+}

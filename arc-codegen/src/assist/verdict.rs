@@ -1,0 +1,333 @@
+//! The honest sampled-loop check: the spectral radius of the linearised
+//! one-sample map ([`super::linear`]) at the initial state, along the states of
+//! perfect tracking of every reference of the envelope
+//! ([`super::envelope`]) and along the nominal closed-loop runs
+//! ([`super::run`]).
+//!
+//! **Verdict.** At every state where the law is not saturated, the one-sample
+//! map `J` of the loop with the nominal plant must have spectral radius
+//! `< 1`: otherwise a small deviation grows from sample to sample and
+//! `arc sim` diverges (or settles into a limit cycle at the actuator limit).
+//! That is the *fail* line, and it is computed before anything is run: the
+//! initial state and the perfect-tracking envelope depend only on the plant,
+//! the reference and the gains. **Margin:** the loop must stay stable when the
+//! plant's input gain `b` is [`GAIN_MARGIN`] times larger or smaller than the
+//! nominal one (a 6 dB gain margin, which also covers a truth elsewhere in
+//! the box), and when sampled [`SAMPLE_MARGIN`] times slower (the inner
+//! loops of the λ filter do not involve `b`; this margin keeps them clear of
+//! the sample rate); without it the verdict is *marginal*. The closed-loop runs add
+//! what only a run shows: the states the loop really visits (transients,
+//! adaptation, saturation), `max |u|`, `max |α_i|`, the float64 conditioning
+//! of `u` ([`super::condition`]) and whether the run stayed finite.
+
+use arc_core::stage::StageInput;
+
+use super::condition::digits_at;
+use super::envelope::{ideal_states, EnvelopeSpec};
+use super::linear::{LoopModel, Spectrum};
+use super::run::{closed_loop, ClosedLoop, RunSettings};
+use crate::spec::Spec;
+
+/// The gain margin asked for: stable with `b × 2` and `b / 2`.
+pub const GAIN_MARGIN: f64 = 2.0;
+/// The sample-time margin asked for: stable when sampled at `1.5 T_s`.
+pub const SAMPLE_MARGIN: f64 = 1.5;
+/// States of the envelope examined per reference (evenly spaced).
+pub const ENVELOPE_POINTS: usize = 400;
+
+/// How a set of states fared.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Level {
+    /// Stable with the gain margin at every unsaturated state.
+    Pass,
+    /// Stable at the nominal plant, but not with the margin.
+    Marginal,
+    /// Unstable (or not computable) somewhere at the nominal plant.
+    Fail,
+}
+
+/// The spectra over a set of states.
+#[derive(Clone, Debug)]
+pub struct Scan {
+    /// What the states are.
+    pub what: String,
+    /// States examined.
+    pub points: usize,
+    /// States where the law was saturated (the loop is open there: skipped).
+    pub saturated: usize,
+    /// The largest spectral radius at the nominal plant and where (t).
+    pub worst: Option<(f64, Spectrum)>,
+    /// The largest spectral radius with the plant's gain × or ÷ [`GAIN_MARGIN`]
+    /// or sampled at [`SAMPLE_MARGIN`] `T_s`.
+    pub worst_margin: f64,
+    /// `max |u|` the law asked for.
+    pub max_abs_u: f64,
+    /// `max |α_i|` per step.
+    pub max_abs_alpha: Vec<f64>,
+    /// The fewest digits of `u` kept under 1-ulp input changes, and where (t).
+    pub min_digits: Option<(f64, f64)>,
+    /// Why the scan could not be completed, if it could not.
+    pub failure: Option<String>,
+}
+
+impl Scan {
+    fn new(what: String, rho: usize) -> Self {
+        Self {
+            what,
+            points: 0,
+            saturated: 0,
+            worst: None,
+            worst_margin: 0.0,
+            max_abs_u: 0.0,
+            max_abs_alpha: vec![0.0; rho],
+            min_digits: None,
+            failure: None,
+        }
+    }
+
+    /// The level of this scan.
+    pub fn level(&self) -> Level {
+        match &self.worst {
+            _ if self.failure.is_some() => Level::Fail,
+            Some((_, s)) if s.radius >= 1.0 => Level::Fail,
+            None if self.points > self.saturated => Level::Fail,
+            _ if self.worst_margin >= 1.0 => Level::Marginal,
+            _ => Level::Pass,
+        }
+    }
+
+    /// Examine the state `x` at time `t` (conditioning too when `digits`);
+    /// `slow` is `model` sampled at [`SAMPLE_MARGIN`] `T_s`.
+    fn add(
+        &mut self,
+        models: (&LoopModel, &LoopModel),
+        theta: &[f64],
+        t: f64,
+        x: &StageInput<f64>,
+        digits: bool,
+    ) {
+        let (model, slow) = models;
+        if self.failure.is_some() {
+            return;
+        }
+        self.points += 1;
+        let spec = model
+            .jet(x)
+            .and_then(|jet| Ok((jet, model.spectrum_at(&jet, theta)?)));
+        let (jet, spec) = match spec {
+            Ok(v) => v,
+            Err(e) => {
+                self.failure = Some(format!("at t = {t} s: {e}"));
+                return;
+            }
+        };
+        self.max_abs_u = self.max_abs_u.max(jet.u.abs());
+        for (m, a) in self.max_abs_alpha.iter_mut().zip(&jet.alpha) {
+            *m = m.max(a.abs());
+        }
+        if digits {
+            if let Some(d) = digits_at(model, x) {
+                if self.min_digits.is_none_or(|(m, _)| d < m) {
+                    self.min_digits = Some((d, t));
+                }
+            }
+        }
+        if spec.saturated {
+            self.saturated += 1;
+            return;
+        }
+        if self
+            .worst
+            .as_ref()
+            .is_none_or(|(_, w)| spec.radius > w.radius)
+        {
+            self.worst = Some((t, spec));
+        }
+        let radius = |r: Result<Spectrum, String>| r.map_or(f64::INFINITY, |s| s.radius);
+        for f in [GAIN_MARGIN, 1.0 / GAIN_MARGIN] {
+            let r = radius(model.spectrum_at(&jet, &scaled_gain(model, theta, f)));
+            self.worst_margin = self.worst_margin.max(r);
+        }
+        let r = radius(slow.spectrum_at(&jet, theta));
+        self.worst_margin = self.worst_margin.max(r);
+    }
+}
+
+/// `theta` with the plant's input gain `b_m … b_0` multiplied by `f`.
+pub fn scaled_gain(model: &LoopModel, theta: &[f64], f: f64) -> Vec<f64> {
+    let d = model.design();
+    let mut v = theta.to_vec();
+    for b in &mut v[d.n()..=d.n() + d.m()] {
+        *b *= f;
+    }
+    v
+}
+
+/// What the check examines and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckPlan {
+    /// The envelope.
+    pub envelope: EnvelopeSpec,
+    /// The nominal runs' settings.
+    pub run: RunSettings,
+    /// Whether to run the closed loops (the synthesis screens candidates
+    /// without them).
+    pub closed_loop: bool,
+    /// Screening (the synthesis): no closed loops, every
+    /// [`SCREEN_EVERY`]-th envelope state, and stop at the first state that
+    /// fails, nominal or with the margins.
+    pub screen: bool,
+}
+
+/// The envelope states a screen examines: one in this many.
+pub const SCREEN_EVERY: usize = 4;
+
+/// The check's findings.
+#[derive(Clone, Debug)]
+pub struct Verdict {
+    /// The initial state (everything at rest, `t = 0`).
+    pub initial: Scan,
+    /// Per reference: the perfect-tracking scan, `max |u|` of the ideal input,
+    /// and why the perfect-tracking run stopped early, if it did.
+    pub envelope: Vec<(Scan, f64, Option<String>)>,
+    /// Per reference: the closed-loop scan and run.
+    pub closed: Vec<(Scan, ClosedLoop)>,
+}
+
+impl Verdict {
+    /// The worst level over every scan (and a closed-loop run that stopped fails).
+    pub fn level(&self) -> Level {
+        let mut level = Level::Pass;
+        let scans = std::iter::once(&self.initial)
+            .chain(self.envelope.iter().map(|(s, _, _)| s))
+            .chain(self.closed.iter().map(|(s, _)| s));
+        for s in scans {
+            match s.level() {
+                Level::Fail => return Level::Fail,
+                Level::Marginal => level = Level::Marginal,
+                Level::Pass => {}
+            }
+        }
+        if self.closed.iter().any(|(_, c)| c.stopped.is_some()) {
+            return Level::Fail;
+        }
+        level
+    }
+
+    /// Whether the loop passes (with its margin).
+    pub fn passes(&self) -> bool {
+        self.level() == Level::Pass
+    }
+
+    /// The largest spectral radius at the nominal plant over every scan.
+    pub fn worst_radius(&self) -> f64 {
+        std::iter::once(&self.initial)
+            .chain(self.envelope.iter().map(|(s, _, _)| s))
+            .chain(self.closed.iter().map(|(s, _)| s))
+            .map(|s| {
+                if s.failure.is_some() {
+                    f64::INFINITY
+                } else {
+                    s.worst.as_ref().map_or(0.0, |(_, w)| w.radius)
+                }
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The nominal θ of the check: `[simulation] theta_true`, else θ_init.
+pub fn nominal_theta(spec: &Spec) -> (Vec<f64>, &'static str) {
+    match &spec.theta_true {
+        Some(t) => (t.clone(), "[simulation] theta_true"),
+        None => (
+            spec.design.theta_init().to_vec(),
+            "theta_init (no [simulation] theta_true)",
+        ),
+    }
+}
+
+/// The perfect-tracking states of every reference of `plan` (gain-independent:
+/// computed once, shared by every candidate the synthesis screens).
+pub struct EnvelopeStates {
+    /// Per reference: name, states (θ̂ = the nominal θ, clamped to its
+    /// bounds: perfect tracking with the model right), `max |u|` ideal, early stop.
+    pub runs: Vec<(String, Vec<(f64, StageInput<f64>)>, f64, Option<String>)>,
+}
+
+/// Compute the envelope states of `plan` for `spec`.
+pub fn envelope_states(spec: &Spec, plan: &CheckPlan) -> Result<EnvelopeStates, String> {
+    let d = &spec.design;
+    let ts = plan.run.sample_time;
+    let (theta, _) = nominal_theta(spec);
+    let mut runs = Vec::new();
+    for run in plan.envelope.runs(d.rho())? {
+        let steps = (run.duration / ts).round().max(1.0) as usize;
+        let every = (steps / ENVELOPE_POINTS).max(1);
+        let (states, stopped) = ideal_states(spec, &run, ts, &theta, every)?;
+        let max_u = states.iter().fold(0.0_f64, |m, s| m.max(s.u_ideal.abs()));
+        let states = states.into_iter().map(|s| (s.x.t, s.x)).collect();
+        runs.push((run.name, states, max_u, stopped));
+    }
+    Ok(EnvelopeStates { runs })
+}
+
+/// The initial state: everything at rest, θ̂ = θ_init, the reference at `t = 0`.
+pub fn initial_state(spec: &Spec, plan: &CheckPlan) -> Result<StageInput<f64>, String> {
+    let d = &spec.design;
+    let runs = plan.envelope.runs(d.rho())?;
+    let mut x = StageInput::zeros();
+    let mut yr = vec![0.0; d.rho() + 1];
+    runs[0].reference.eval(0.0, &mut yr);
+    x.yr[..=d.rho()].copy_from_slice(&yr);
+    x.y = 0.0;
+    x.theta[..d.dim_theta()].copy_from_slice(d.theta_init());
+    Ok(x)
+}
+
+/// Check `model`'s gains (its design) for `spec`'s plant on `plan`, with the
+/// envelope states `env` (from [`envelope_states`]).
+pub fn check(
+    spec: &Spec,
+    model: &LoopModel,
+    plan: &CheckPlan,
+    env: &EnvelopeStates,
+) -> Result<Verdict, String> {
+    let d = model.design();
+    let rho = d.rho();
+    let (theta, _) = nominal_theta(spec);
+    let slow = model.with_sample_time_scaled(SAMPLE_MARGIN)?;
+    let models = (model, &slow);
+    let mut initial = Scan::new("initial state (at rest, t = 0)".into(), rho);
+    initial.add(models, &theta, 0.0, &initial_state(spec, plan)?, true);
+    let mut envelope = Vec::new();
+    let stride = if plan.screen { SCREEN_EVERY } else { 1 };
+    let failed = |s: &Scan| plan.screen && s.level() != Level::Pass;
+    for (name, states, max_u, stopped) in &env.runs {
+        let mut scan = Scan::new(format!("{name}: perfect tracking"), rho);
+        if !failed(&initial) {
+            for (k, (t, x)) in states.iter().enumerate().step_by(stride) {
+                scan.add(models, &theta, *t, x, !plan.screen && k % 20 == 0);
+                if failed(&scan) {
+                    break;
+                }
+            }
+        }
+        envelope.push((scan, *max_u, stopped.clone()));
+    }
+    let mut closed = Vec::new();
+    if plan.closed_loop && !plan.screen {
+        for run in plan.envelope.runs(rho)? {
+            let cl = closed_loop(spec, d, &theta, &run, &plan.run)?;
+            let mut scan = Scan::new(format!("{}: closed loop", run.name), rho);
+            for (k, (t, x)) in cl.states.iter().enumerate() {
+                scan.add(models, &theta, *t, x, k % 20 == 0);
+            }
+            closed.push((scan, cl));
+        }
+    }
+    Ok(Verdict {
+        initial,
+        envelope,
+        closed,
+    })
+}
