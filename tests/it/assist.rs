@@ -1,17 +1,18 @@
-//! `arc check --sample-time`: Theorem 1's bounds, the sampled-loop check and
-//! the suggested gains.
+//! `arc check --sample-time`: Theorem 1's bounds and the sampled-loop check
+//! (the linearised one-sample map) against independent derivations.
 
 use std::path::Path;
 
 use arc::codegen::assist::bounds::Theorem1Bounds;
-use arc::codegen::assist::kappa::NominalRun;
+use arc::codegen::assist::envelope::{EnvelopeSpec, StepMove};
+use arc::codegen::assist::linear::LoopModel;
+use arc::codegen::assist::run::RunSettings;
+use arc::codegen::assist::verdict::{CheckPlan, Level};
 use arc::codegen::assist::{self, AssistOptions};
-use arc::codegen::sim_cmd::{build_reference, ReferenceChoice};
+use arc::codegen::sim_cmd::ReferenceChoice;
 use arc::codegen::spec::Spec;
-use arc::core::sim::reference::Reference;
-use arc::core::sim::{
-    simulate, ClassPlant, ControlSample, MotorParams, SampledController, SimConfig,
-};
+use arc::core::sim::reference::{FadedSine, Reference};
+use arc::core::sim::{simulate, ClassPlant, ControlSample, Plant, SampledController, SimConfig};
 use arc::core::{Controller, NoBasis, StateError};
 
 fn spec(name: &str) -> Spec {
@@ -23,103 +24,223 @@ fn spec(name: &str) -> Spec {
     .unwrap()
 }
 
-fn options() -> AssistOptions {
-    AssistOptions {
-        run: NominalRun {
+/// The check's plan: a 0.05 sine at 1 Hz and a step of 0.05 in 0.25 s, `duration` s each.
+pub fn plan(sample_time: f64, duration: f64) -> CheckPlan {
+    CheckPlan {
+        envelope: EnvelopeSpec {
             reference: ReferenceChoice::Sine {
                 amplitude: 0.05,
                 frequency: 1.0,
                 fade: 0.5,
             },
-            duration: 1.0,
-            sample_time: 4e-4,
+            duration,
+            step: Some(StepMove {
+                size: 0.05,
+                rise: 0.25,
+            }),
+        },
+        run: RunSettings {
+            sample_time,
             quantum: 0.0,
             substeps: 10,
+            every: 10,
         },
+        closed_loop: true,
+        screen: false,
+    }
+}
+
+fn options(sample_time: f64) -> AssistOptions {
+    AssistOptions {
+        plan: plan(sample_time, 1.0),
         delta_bar: 0.0,
-        suggest: true,
     }
 }
 
 #[test]
-fn paper_gains_warn_at_step_2_practical_gains_pass() {
-    let paper = assist::report(&spec("motor-paper.toml"), &options()).unwrap();
-    assert!(!paper.check.passes());
-    assert!(!paper.check.steps[1].passes(), "step 2 must fail");
-    assert!(paper.text.contains("warning: step 2"), "{}", paper.text);
-    // ERRATA.md estimates κ2 ≳ 2e6 1/s for these gains: κ2·T_s ≫ 1.
-    assert!(paper.check.steps[1].max > 100.0);
-    let practical = assist::report(&spec("motor.toml"), &options()).unwrap();
-    assert!(practical.check.passes(), "{}", practical.text);
-    assert!(practical.fragment.is_none());
+fn paper_gains_fail_practical_gains_pass() {
+    let paper = assist::report(&spec("motor-paper.toml"), &options(4e-4)).unwrap();
+    assert_eq!(paper.verdict.level(), Level::Fail, "{}", paper.text);
+    // The paper's Γ (10⁶–10⁸ with C_φ ≈ 10⁻⁴) put ‖C_φΓφ‖² of order 10¹⁰ 1/s
+    // into step 2 on the runs: the loop alternates sample to sample.
+    assert!(paper.verdict.worst_radius() > 10.0, "{}", paper.text);
+    assert!(paper.text.contains("Nyquist"), "{}", paper.text);
+    let practical = assist::report(&spec("motor.toml"), &options(4e-4)).unwrap();
+    assert_eq!(practical.verdict.level(), Level::Pass, "{}", practical.text);
     // The decomposition g + ‖C_φΓφ‖² + ‖C_θ‖² reproduces the law's own k_is
-    // (computed by the recursion) along both runs.
-    for st in paper.check.steps.iter().chain(&practical.check.steps) {
-        assert!(
-            st.k_s_mismatch < 1e-9,
-            "step {}: k_s mismatch {}",
-            st.step,
-            st.k_s_mismatch
-        );
+    // (computed by the recursion) along every closed-loop run.
+    for (_, cl) in paper.verdict.closed.iter().chain(&practical.verdict.closed) {
+        for st in &cl.kappa {
+            assert!(
+                st.k_s_mismatch < 1e-9,
+                "step {}: k_s mismatch {}",
+                st.step,
+                st.k_s_mismatch
+            );
+        }
     }
 }
 
-#[test]
-fn the_suggestion_passes_its_own_check_and_runs_without_saturating() {
-    let paper = spec("motor-paper.toml");
-    let a = assist::report(&paper, &options()).unwrap();
-    assert_eq!(a.suggestion_passes, Some(true), "{}", a.text);
-    // Paste the fragment into the paper spec: Γ into [adaptation], the steps replaced.
-    let frag = a.fragment.unwrap();
-    let src = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor-paper.toml"),
-    )
-    .unwrap();
-    let gamma_line = frag.lines().find(|l| l.starts_with("gamma")).unwrap();
-    let steps: String = frag
-        .lines()
-        .skip_while(|l| !l.starts_with("[[step]]"))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    let head: String = src
-        .lines()
-        .take_while(|l| !l.starts_with("[[step]]"))
-        .map(|l| {
-            if l.starts_with("gamma") {
-                gamma_line.to_string()
-            } else {
-                l.to_string()
-            }
-        })
-        .map(|l| format!("{l}\n"))
-        .collect();
-    let tail = &src[src.find("[controller]").unwrap()..];
-    let suggested = Spec::parse(&format!("{head}{steps}{tail}")).expect("suggested spec loads");
-    // Its own check (a fresh run through the public path) passes.
-    let again = assist::report(&suggested, &options()).unwrap();
-    assert!(again.check.passes(), "{}", again.text);
-    // And against the motor's true θ (not the θ_init the check uses) it does not saturate.
-    let d = &suggested.design;
-    let mut ctl = Controller::new(*d, suggested.basis.clone(), 4e-4, suggested.u_max).unwrap();
-    let mut plant = ClassPlant::new(
-        d,
-        &MotorParams::default().theta_true(),
-        suggested.basis.clone(),
-    );
-    let reference = build_reference(&options().run.reference, 2).unwrap();
-    let cfg = SimConfig {
-        duration: 3.0,
-        sample_time: 4e-4,
-        substeps: 10,
-        quantum: 1e-6,
-        rho: 2,
-        record_every: 1,
-    };
-    let tr = simulate(&mut ctl, &mut plant, reference.as_ref(), &cfg).unwrap();
-    assert!(tr.saturated.iter().all(|s| !s), "saturated");
-    let max_e = tr.e.iter().skip(5000).fold(0.0_f64, |a, e| a.max(e.abs()));
-    assert!(max_e < 1e-4, "max |e| after 2 s = {max_e}");
+/// The one-sample map of the sampled loop, computed from its parts as the
+/// simulator runs them: the runtime controller's step (its own recursion on
+/// nested duals and its exact filter advance) and the class plant integrated
+/// by RK4 in 400 sub-steps, from the stacked state `X = [x, η, λ, ψ]`.
+fn one_sample(
+    spec: &Spec,
+    theta: &[f64],
+    theta_hat: &[f64],
+    t: f64,
+    yr: &[f64],
+    ts: f64,
+    x: &[f64],
+) -> Vec<f64> {
+    let d = &spec.design;
+    let (n, p) = (d.n(), d.p());
+    let mut plant = ClassPlant::new(d, theta, spec.basis.clone());
+    plant.set_state(&x[..n]);
+    let mut ctl = Controller::new(*d, spec.basis.clone(), ts, None).unwrap();
+    ctl.set_state(&x[n..2 * n], &x[2 * n..3 * n], &x[3 * n..3 * n + p * n], theta_hat)
+        .unwrap();
+    let y = plant.output(t);
+    let s = ctl.step(t, y, yr).unwrap();
+    plant.advance(t, ts, s.u, 400);
+    let mut out = plant.state().to_vec();
+    out.extend_from_slice(ctl.eta());
+    out.extend_from_slice(ctl.lambda());
+    out.extend_from_slice(ctl.psi());
+    out
 }
+
+/// The Jacobian of [`LoopModel`] (exact derivatives of the traced law,
+/// `e^(A_p T_s)` for the plant) against central differences of the sampled
+/// loop itself ([`one_sample`]), at a state of a closed-loop run of the motor
+/// (ρ = 2, cogging basis in `y`) and of the ρ = 3 servo (ripple basis). The
+/// plant part linearises `q(y)` at the sample, so the tolerance allows for
+/// `q` moving within the sample (relative 10⁻⁵ of the column).
+#[test]
+fn the_one_sample_jacobian_is_the_sampled_loops_own() {
+    let servo = Spec::parse(SERVO3).unwrap();
+    for (spec, theta, ts) in [
+        (
+            spec("motor.toml"),
+            vec![-12.5, 0.0, 50.0, 1.0, 1.5, 0.25, 0.5],
+            4e-4,
+        ),
+        (servo.clone(), servo.theta_true.clone().unwrap(), 1e-4),
+    ] {
+        let d = &spec.design;
+        let (n, p, rho) = (d.n(), d.p(), d.rho());
+        let model = LoopModel::new(d, &spec.basis, ts, None).unwrap();
+        // A state off the envelope: a closed-loop run with θ̂ adapting, 0.3 s in.
+        let mut ctl = Controller::new(*d, spec.basis.clone(), ts, None).unwrap();
+        let mut plant = ClassPlant::new(d, &theta, spec.basis.clone());
+        let reference = FadedSine::new(0.05, 2.0, 0.1, rho).unwrap();
+        let mut yr = vec![0.0; rho + 1];
+        let steps = (0.3 / ts) as usize;
+        for k in 0..steps {
+            let t = k as f64 * ts;
+            reference.eval(t, &mut yr);
+            let s = ctl.step(t, plant.output(t), &yr).unwrap();
+            plant.advance(t, ts, s.u, 10);
+        }
+        let t = steps as f64 * ts;
+        reference.eval(t, &mut yr);
+        let theta_hat = ctl.theta_hat().to_vec();
+        let mut x: Vec<f64> = plant.state().to_vec();
+        x.extend_from_slice(ctl.eta());
+        x.extend_from_slice(ctl.lambda());
+        x.extend_from_slice(ctl.psi());
+        let big = x.len();
+        assert_eq!(big, 3 * n + p * n);
+        let stage = ctl.stage_input(t, plant.output(t), &yr).unwrap();
+        let jet = model.jet(&stage).unwrap();
+        let j = model.jacobian(&jet, &theta);
+        // Steps relative to the size of each block (x, η, λ, ψ_j), so that a
+        // tiny entry is not perturbed below the rounding of the others.
+        let block = |c: usize| {
+            let b = if c < 3 * n { c / n } else { 3 + (c - 3 * n) / n };
+            let r = if b < 3 { b * n..b * n + n } else { 3 * n + (b - 3) * n..3 * n + (b - 2) * n };
+            x[r].iter().fold(0.0_f64, |a, v| a.max(v.abs()))
+        };
+        let central = |c: usize, h: f64| -> Vec<f64> {
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            xp[c] += h;
+            xm[c] -= h;
+            let fp = one_sample(&spec, &theta, &theta_hat, t, &yr, ts, &xp);
+            let fm = one_sample(&spec, &theta, &theta_hat, t, &yr, ts, &xm);
+            (0..big).map(|r| (fp[r] - fm[r]) / (2.0 * h)).collect()
+        };
+        for c in 0..big {
+            // Central differences at steps 10⁻¹ … 10⁻⁹ of the block's size;
+            // the answer is where two successive steps agree best (below it
+            // rounding takes over, above it the law's curvature), their
+            // difference the estimate's own error.
+            let base = x[c].abs().max(block(c)).max(1e-12);
+            let d: Vec<Vec<f64>> = (1..=9).map(|k| central(c, base * 10f64.powi(-k))).collect();
+            let diff = |k: usize| {
+                (0..big)
+                    .map(|r| (d[k][r] - d[k + 1][r]).abs())
+                    .fold(0.0, f64::max)
+            };
+            let best = (0..d.len() - 1)
+                .min_by(|&a, &b| diff(a).total_cmp(&diff(b)))
+                .unwrap();
+            let (fd, err) = (&d[best + 1], diff(best));
+            let scale = (0..big)
+                .map(|r| fd[r].abs().max(j[r * big + c].abs()))
+                .fold(0.0, f64::max);
+            for r in 0..big {
+                let got = j[r * big + c];
+                assert!(
+                    err <= 1e-5 * scale + 1e-12 && (got - fd[r]).abs() <= 1e-5 * scale + 4.0 * err + 1e-12,
+                    "n = {n}: ∂X⁺[{r}]/∂X[{c}]: J = {got:e}, central difference {:e} (± {err:e})",
+                    fd[r]
+                );
+            }
+        }
+    }
+}
+
+/// A ρ = 3 servo (position in rad, input in V):
+/// `y⁽³⁾ + a2 ÿ + a1 ẏ = b0 u + c1 + c2 sin 8y + c3 cos 8y`, a0 = 0 known, six
+/// parameters uncertain, b_0 in the thousands (truth 2500, θ_init 2000), and a
+/// new user's first gains (g = 100 at every step, robust terms and adaptation
+/// weak). The κ_i are tiny (κ_i T_s = 0.02 at rest at T_s = 2·10⁻⁴ s).
+pub const SERVO3: &str = r#"
+[plant]
+n = 3
+m = 0
+d = [1.0]
+basis = ["1", "sin(8*y)", "cos(8*y)"]
+[observer]
+poles = [-100.0, -100.0, -100.0]
+[adaptation]   # theta = [-a2, -a1, -a0, b0, c1, c2, c3]
+theta_min  = [-120.0, -1000.0, 0.0, 1500.0, -500.0, -500.0, -500.0]
+theta_max  = [ -30.0,  -200.0, 0.0, 3500.0,  500.0,  500.0,  500.0]
+theta_init = [ -60.0,  -500.0, 0.0, 2000.0,    0.0,    0.0,    0.0]
+gamma      = [ 1e-2,    1e-2,  0.0,  1e-2,    1e-2,   1e-2,   1e-2]
+[[step]]
+g = 100.0
+eps1 = 1e10
+eps2 = 1e10
+c_phi = [1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0]
+[[step]]
+g = 100.0
+eps1 = 1e10
+eps2 = 1e10
+c_phi = [1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0]
+c_theta = [2.0, 2.0, 1.0, 2.0, 2.0, 2.0, 2.0]
+[[step]]
+g = 100.0
+eps1 = 1e10
+eps2 = 1e10
+c_phi = [1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1.0]
+c_theta = [2.0, 2.0, 1.0, 2.0, 2.0, 2.0, 2.0]
+[controller]
+sample_time = 2e-4
+[simulation]
+theta_true = [-60.0, -500.0, 0.0, 2500.0, -200.0, 300.0, 150.0]
+"#;
 
 /// y_r ≡ 1 (all derivatives 0) from rest at 0: z_1(0) = −1.
 struct Constant;

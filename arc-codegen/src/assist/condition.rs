@@ -7,9 +7,11 @@
 //! `(∂α_(i−1)/∂y)²` compounds, reach this). The measure is empirical: the law
 //! (the traced program, on `f64`, bit-for-bit the runtime's arithmetic) at
 //! [`TRIALS`] copies of the state whose every nonzero input is moved one ulp up
-//! or down (deterministic pseudo-random signs); the spread is
-//! `max |u' − u| / |u|` and the digits `−log10(spread)` (16 when nothing moved).
-//! Below [`WARN_DIGITS`] the check warns.
+//! or down (deterministic pseudo-random signs); the spread is `max |u' − u|`,
+//! and the digits kept are `−log10(spread / U)` with `U` the largest `|u|`
+//! over the states examined together (16 when nothing moved): relative to the
+//! size of the control, so that a state where `u` happens to pass through 0 is
+//! not counted as ill-conditioned. Below [`WARN_DIGITS`] the check warns.
 
 use super::linear::LoopModel;
 use arc_core::stage::StageInput;
@@ -44,12 +46,13 @@ impl Signs {
     }
 }
 
-/// The digits of `u` kept at `x` (see the module docs); `None` when `u = 0`
-/// or the law is not finite there.
-pub fn digits_at(model: &LoopModel, x: &StageInput<f64>) -> Option<f64> {
+/// The spread `max |u' − u|` of `u` at `x` under one-ulp input changes (see
+/// the module docs; infinite if a perturbed `u` is not finite); `None` when
+/// the law is not finite there.
+pub fn spread_at(model: &LoopModel, x: &StageInput<f64>) -> Option<f64> {
     let base = model.inputs(x);
     let u0 = model.u_at(&base).ok()?;
-    if !u0.is_finite() || u0 == 0.0 {
+    if !u0.is_finite() {
         return None;
     }
     // Everything before the gains is an input the controller reads or holds.
@@ -63,15 +66,22 @@ pub fn digits_at(model: &LoopModel, x: &StageInput<f64>) -> Option<f64> {
         }
         let u = model.u_at(&v).ok()?;
         if !u.is_finite() {
-            return Some(0.0);
+            return Some(f64::INFINITY);
         }
-        spread = spread.max((u - u0).abs() / u0.abs());
+        spread = spread.max((u - u0).abs());
     }
-    Some(if spread == 0.0 {
+    Some(spread)
+}
+
+/// The digits kept by a control of size `u_scale` with spread `spread`.
+pub fn digits(spread: f64, u_scale: f64) -> f64 {
+    if spread == 0.0 {
         16.0
+    } else if u_scale == 0.0 || !spread.is_finite() {
+        0.0
     } else {
-        (-spread.log10()).clamp(0.0, 16.0)
-    })
+        (-(spread / u_scale).log10()).clamp(0.0, 16.0)
+    }
 }
 
 #[cfg(test)]

@@ -9,23 +9,29 @@
 //!
 //! **Perfect tracking.** For each reference the check needs the states the
 //! controller passes through when the loop does its job, *before* (and
-//! whether or not) the closed loop can be run: the filters driven by `y = y_r`
-//! exactly. η and ψ then are exactly what perfect tracking gives (they see only
-//! `y`); λ is driven by the law's own `u` with `z_1 ≡ 0`, which converges to
-//! the input that makes the model follow `y_r` — at `z = 0` every gain term of
-//! the law vanishes (`z_1 = 0` and `ẏ_c − ẏ_r = b̂_m z_2 = 0`), so that input is
-//! the same for every gain set. The run uses *safe* gains (the fixed rate
-//! `g_i = 0.1/T_s`, robust and tuning terms switched off by huge ε and tiny
-//! `C_θ`, `Γ = 0`) and θ̂ = the nominal θ, so the λ it records is the
-//! feedforward of the nominal plant; the check evaluates every candidate's law
-//! at these states with that θ̂ (perfect tracking with the model right; the
-//! initial state and the closed-loop runs see θ̂ = θ_init). The envelope does
-//! not depend on the gains being checked, which is what lets the synthesis use
-//! it for every candidate.
+//! whether or not) the closed loop can be run: `y = y_r` and `z_1 = … = z_ρ =
+//! 0` with a fixed estimate θ̂. η and ψ are then the filters driven by `y_r`
+//! (they see only `y`); λ must put every `z_i` at 0. At `z = 0` every gain
+//! term of the law vanishes (`z_1 = 0`, and `ẏ_c − ẏ_r = b̂_m z_2 = 0` kills
+//! the gains inside `α̇_(i−1)c`), so these states — and the input there, the
+//! feedforward that keeps the model with that θ̂ on `y_r` — are the same for
+//! every gain set, which is what lets the synthesis use them for every
+//! candidate. They are computed in two stages: the filters run with `y = y_r`
+//! and λ driven by a *safe* law (the fixed rate `g_i = 0.1/T_s`, robust and
+//! tuning terms switched off by huge ε and tiny `C_θ`, `Γ = 0`), which brings λ
+//! near the tracking manifold; then each recorded λ is moved onto it by
+//! Newton's method on `z_2(λ) = … = z_ρ(λ) = 0` (minimum-norm steps, exact
+//! derivatives of the traced law), [`on_tracking_manifold`]. It is done
+//! twice when they differ: with θ̂ = θ_init (the loop as it starts) and with
+//! θ̂ = the nominal θ (the loop once adapted).
 
 use arc_core::sim::reference::{Reference, SmoothMove};
 use arc_core::stage::StageInput;
 use arc_core::{Controller, Design};
+use faer::linalg::solvers::Solve;
+use faer::Mat;
+
+use super::linear::LoopModel;
 
 use super::gains::{design_with_steps, OwnedStep};
 use crate::sim_cmd::{build_reference, ReferenceChoice};
@@ -108,7 +114,7 @@ pub fn step_reference(s: StepMove, rho: usize, duration: f64) -> Result<SmoothMo
 }
 
 /// The gains of the perfect-tracking run (see the module docs).
-fn safe_design(design: &Design, ts: f64) -> Result<Design, String> {
+pub fn safe_design(design: &Design, ts: f64) -> Result<Design, String> {
     let dim = design.dim_theta();
     let steps: Vec<OwnedStep> = (1..=design.rho())
         .map(|i| OwnedStep {
@@ -126,30 +132,23 @@ fn safe_design(design: &Design, ts: f64) -> Result<Design, String> {
     design_with_steps(design, &steps, &vec![0.0; dim])
 }
 
-/// A state of perfect tracking.
-#[derive(Clone, Copy, Debug)]
-pub struct IdealState {
-    /// The stage input (θ̂ = the nominal θ, clamped to its bounds).
-    pub x: StageInput<f64>,
-    /// The input that keeps the nominal model on the reference there.
-    pub u_ideal: f64,
-}
-
-/// The states of perfect tracking along `run`, every `every`-th sample, and
-/// whether (and when) the run stopped early.
+/// The states of the safe run along `run` with the estimate `theta_hat`
+/// (clamped to its bounds), every `every`-th sample — near perfect tracking,
+/// see [`on_tracking_manifold`] for the last step — and whether (and when)
+/// the run stopped early.
 pub fn ideal_states(
     spec: &Spec,
     run: &EnvelopeRun,
     ts: f64,
-    theta_nominal: &[f64],
+    theta_hat: &[f64],
     every: usize,
-) -> Result<(Vec<IdealState>, Option<String>), String> {
+) -> Result<(Vec<StageInput<f64>>, Option<String>), String> {
     let d = &spec.design;
     let rho = d.rho();
     let safe = safe_design(d, ts)?;
     let mut ctl = Controller::new(safe, spec.basis.clone(), ts, None).map_err(|e| e.to_string())?;
     let theta: Vec<f64> = (0..d.dim_theta())
-        .map(|j| theta_nominal[j].clamp(d.theta_min()[j], d.theta_max()[j]))
+        .map(|j| theta_hat[j].clamp(d.theta_min()[j], d.theta_max()[j]))
         .collect();
     let (eta, lambda, psi) = (
         ctl.eta().to_vec(),
@@ -166,13 +165,52 @@ pub fn ideal_states(
         run.reference.eval(t, &mut yr);
         let x = ctl.stage_input(t, yr[0], &yr).map_err(|e| e.to_string())?;
         match ctl.step(t, yr[0], &yr) {
-            Ok(s) => {
+            Ok(_) => {
                 if k % every.max(1) == 0 {
-                    out.push(IdealState { x, u_ideal: s.u });
+                    out.push(x);
                 }
             }
             Err(e) => return Ok((out, Some(format!("at t = {t} s: {e}")))),
         }
     }
     Ok((out, None))
+}
+
+/// Newton iterations allowed per state.
+pub const NEWTON_STEPS: usize = 12;
+
+/// `x` with λ moved onto the manifold `z_2 = … = z_ρ = 0` (module docs), by
+/// minimum-norm Newton steps `Δλ = −Jᵀ (J Jᵀ)⁻¹ z` with `J = ∂(z_2 … z_ρ)/∂λ`
+/// from `model`'s traced law; and the largest `|z_i|` left, relative to
+/// `1 + max |α_i|`. Errors if the law is not finite there.
+pub fn on_tracking_manifold(
+    model: &LoopModel,
+    x: &StageInput<f64>,
+) -> Result<(StageInput<f64>, f64), String> {
+    let d = model.design();
+    let (n, rho) = (d.n(), d.rho());
+    let k = rho - 1;
+    let mut x = *x;
+    let mut residual = f64::INFINITY;
+    for _ in 0..=NEWTON_STEPS {
+        let jet = model.jet(&x)?;
+        let scale = 1.0 + jet.alpha[..rho].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        residual = jet.z[1..rho].iter().fold(0.0_f64, |a, v| a.max(v.abs())) / scale;
+        if !residual.is_finite() {
+            return Err("the law is not finite on the way to perfect tracking".into());
+        }
+        if residual <= 1e-13 || k == 0 {
+            break;
+        }
+        // J: rows z_2..z_ρ, columns λ_1..λ_n (directions 1 + n … 1 + 2n).
+        let jm = Mat::<f64>::from_fn(k, n, |r, c| jet.dz[r + 1][1 + n + c]);
+        let jjt = Mat::<f64>::from_fn(k, k, |a, b| (0..n).map(|c| jm[(a, c)] * jm[(b, c)]).sum());
+        let mut y = Mat::<f64>::from_fn(k, 1, |r, _| jet.z[r + 1]);
+        jjt.partial_piv_lu().solve_in_place(y.as_mut());
+        for c in 0..n {
+            let step: f64 = (0..k).map(|r| jm[(r, c)] * y[(r, 0)]).sum();
+            x.lambda[c] -= step;
+        }
+    }
+    Ok((x, residual))
 }

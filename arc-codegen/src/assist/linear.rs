@@ -11,7 +11,7 @@
 //! ```text
 //! x⁺ = Φ_p x + Γ_p u,       Φ_p = e^(A_p T_s),  Γ_p = ∫_0^T_s e^(A_p s) ds b̄
 //! η⁺ = Φ η + Γ_en y,        λ⁺ = Φ λ + Γ_en u,    ψ_j⁺ = Φ ψ_j + Γ_d q_j(y, t)
-//! u  = α_ρ(t, y, η, λ, ψ, θ̂, y_r…y_r^(ρ)) − v_m,ρ+1   (0 while saturated)
+//! u  = α_ρ(t, y, η, λ, ψ, θ̂, y_r…y_r^(ρ)) − v_m,ρ+1
 //! ```
 //!
 //! where `A_p` is the plant's companion matrix (first column `θ_0 … θ_(n−1)`,
@@ -26,7 +26,11 @@
 //!        ⎣ Γ_d q_y e_1ᵀ         0             0                I_p ⊗ Φ ⎦
 //! ```
 //!
-//! with `u_y = ∂u/∂y` etc. as row vectors. The loop is locally stable at a
+//! with `u_y = ∂u/∂y` etc. as row vectors. At a state where the law asks for
+//! more than the actuator limit the map is still the one *with* the law's
+//! feedback: a loop that is unstable there lives in a limit cycle at the
+//! limit, while a stable one only waits for the demand to come back inside it.
+//! The loop is locally stable at a
 //! state when every eigenvalue `μ` of `J` lies inside the unit circle; each
 //! maps to a continuous-time equivalent `s = ln μ / T_s` (rate `−Re s`,
 //! frequency `|Im s|`), which is how modes are reported.
@@ -63,6 +67,8 @@ pub struct LawJet {
     pub alpha: [f64; MAX_RHO],
     /// `z_1 … z_ρ`.
     pub z: [f64; MAX_RHO],
+    /// `∂z_i/∂(y, η, λ, ψ)`, in the order of [`DIRS`].
+    pub dz: [[f64; DIRS]; MAX_RHO],
     /// `q(y, t)`.
     pub q: [f64; MAX_P],
     /// `∂q/∂y`.
@@ -101,7 +107,7 @@ pub struct Spectrum {
     pub weakest: Option<Mode>,
     /// The spectral radius.
     pub radius: f64,
-    /// Whether the law was saturated there (the loop is then open: `u` held at the limit).
+    /// Whether the law asked for more than the actuator limit there.
     pub saturated: bool,
 }
 
@@ -223,11 +229,13 @@ impl LoopModel {
             du,
             alpha: [0.0; MAX_RHO],
             z: [0.0; MAX_RHO],
+            dz: [[0.0; DIRS]; MAX_RHO],
             q: [0.0; MAX_P],
             dq_dy: [0.0; MAX_P],
         };
         for i in 0..rho {
             jet.z[i] = out[1 + i].re;
+            jet.dz[i][..K].copy_from_slice(&out[1 + i].eps);
             jet.alpha[i] = out[1 + rho + i].re;
         }
         for j in 0..p {
@@ -244,22 +252,21 @@ impl LoopModel {
     }
 
     /// The one-sample Jacobian `J` (row-major, `N × N`, `N = 3n + p n`) at a
-    /// state where the law gave `jet`, for the plant with parameters `theta`.
+    /// state where the law gave `jet`, for the plant with parameters `theta`
+    /// (with the law's feedback, saturated or not: see the module docs).
     pub fn jacobian(&self, jet: &LawJet, theta: &[f64]) -> Vec<f64> {
         let d = &self.design;
         let (n, m, p) = (d.n(), d.m(), d.p());
         let big = 3 * n + p * n;
         let mut j = vec![0.0; big * big];
         let mut row_u = vec![0.0; big];
-        if !self.saturates(jet.u) {
-            row_u[0] = jet.du[0];
-            for i in 0..n {
-                row_u[n + i] = jet.du[1 + i];
-                row_u[2 * n + i] = jet.du[1 + n + i];
-            }
-            for k in 0..p * n {
-                row_u[3 * n + k] = jet.du[1 + 2 * n + k];
-            }
+        row_u[0] = jet.du[0];
+        for i in 0..n {
+            row_u[n + i] = jet.du[1 + i];
+            row_u[2 * n + i] = jet.du[1 + n + i];
+        }
+        for k in 0..p * n {
+            row_u[3 * n + k] = jet.du[1 + 2 * n + k];
         }
         // Plant: companion column θ_0..θ_(n−1) plus d·σ, σ = Σ c_j ∂q_j/∂y.
         let dv = d.d_vector();
@@ -391,4 +398,52 @@ pub fn plant_zoh(col: &[f64], b: &[f64], h: f64) -> ([[f64; MAX_N]; MAX_N], [f64
         gamma[i] = e[i][n] * pw(i as i32);
     }
     (phi, gamma)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plant_zoh_matches_closed_forms() {
+        // ẋ1 = −a x1 + x2, ẋ2 = b u (closed form by hand):
+        // Φ = [[e^(−aT), (1 − e^(−aT))/a], [0, 1]],
+        // Γ = b [(T − (1 − e^(−aT))/a)/a, T].
+        for (a, t) in [(3.0, 1e-3), (1e4, 1e-4), (0.0, 0.5)] {
+            let b = 2.5;
+            let (phi, gamma) = plant_zoh(&[-a, 0.0], &[0.0, b], t);
+            let e = (-a * t).exp();
+            let f = if a == 0.0 { t } else { (1.0 - e) / a };
+            let g = if a == 0.0 { t * t / 2.0 } else { (t - f) / a };
+            let want_phi = [[e, f], [0.0, 1.0]];
+            let want_gamma = [b * g, b * t];
+            for i in 0..2 {
+                for j in 0..2 {
+                    let w: f64 = want_phi[i][j];
+                    assert!((phi[i][j] - w).abs() <= 1e-12 * w.abs().max(1e-3), "a = {a}: Φ[{i}][{j}]");
+                }
+                let w: f64 = want_gamma[i];
+                assert!((gamma[i] - w).abs() <= 1e-11 * w.abs(), "a = {a}: Γ[{i}] {} vs {w}", gamma[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn spectrum_of_a_scaled_rotation_and_of_an_alternation() {
+        // r·R(θ): eigenvalues r e^(±iθ), so s = (ln r, θ)/T.
+        let (r, th, ts) = (0.9_f64, 0.3_f64, 1e-3);
+        let j = [r * th.cos(), -r * th.sin(), r * th.sin(), r * th.cos()];
+        let s = spectrum_of(&j, 2, ts).unwrap();
+        assert!((s.radius - r).abs() < 1e-14);
+        assert!((s.dominant.s.0 - r.ln() / ts).abs() < 1e-9);
+        assert!((s.dominant.s.1 - th / ts).abs() < 1e-9);
+        let w = s.weakest.unwrap();
+        let zeta = -r.ln() / r.ln().hypot(th);
+        assert!((w.zeta() - zeta).abs() < 1e-12);
+        // μ = −1.5: a growing alternation at the Nyquist frequency π/T.
+        let s = spectrum_of(&[-1.5], 1, ts).unwrap();
+        assert_eq!(s.dominant.mu, (-1.5, 0.0));
+        assert!((s.dominant.s.1 - std::f64::consts::PI / ts).abs() < 1e-9);
+        assert!(s.dominant.s.0 > 0.0);
+    }
 }

@@ -70,9 +70,10 @@ impl<'a> Assistant<'a> {
     /// Trace `spec`'s law and compute its envelope.
     pub fn new(spec: &'a Spec, options: &AssistOptions) -> Result<Self, String> {
         let ts = options.plan.run.sample_time;
+        let model = LoopModel::new(&spec.design, &spec.basis, ts, spec.u_max)?;
         Ok(Self {
-            model: LoopModel::new(&spec.design, &spec.basis, ts, spec.u_max)?,
-            env: envelope_states(spec, &options.plan)?,
+            env: envelope_states(spec, &options.plan, &model)?,
+            model,
             spec,
             options: options.clone(),
         })
@@ -82,7 +83,7 @@ impl<'a> Assistant<'a> {
         let (_, from) = nominal_theta(self.spec);
         let _ = writeln!(
             s,
-            "Sampled-loop check at T_s = {}: the one-sample map linearised (plant of the class with θ from {from}, exact ZOH filters, the law, θ̂ held: θ_init at rest and in the runs' start, the nominal θ along perfect tracking); stable when every eigenvalue |μ| < 1:",
+            "Sampled-loop check at T_s = {}: the one-sample map linearised (plant of the class with θ from {from}, exact ZOH filters, the law, θ̂ held); stable when every eigenvalue |μ| < 1:",
             bounds::si(self.options.plan.run.sample_time, "s")
         );
     }
@@ -108,12 +109,13 @@ impl<'a> Assistant<'a> {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "Gain synthesis: every gain from the loop bandwidth ω; ω down the grid 2^(−k/2)/T_s, the first that passes the check's screen (initial state, perfect tracking) refined, then verified with the closed-loop runs:"
+            "Gain synthesis: every gain from the loop bandwidth ω and a share profile; ω down the grid 2^(−k/2)/T_s, the first that passes the check's screen (initial state, perfect tracking) refined, then verified with the closed-loop runs; the next profile if none verifies:"
         );
         for c in &syn.log {
             let _ = writeln!(
                 s,
-                "  ω = {:.4e} 1/s (ω·T_s = {:.4}): {} — radius {:.6}{}",
+                "  shares {}: ω = {:.4e} 1/s (ω·T_s = {:.4}): {} — radius {:.6}{}",
+                c.profile + 1,
                 c.omega,
                 c.omega * ts,
                 c.outcome,
@@ -126,10 +128,17 @@ impl<'a> Assistant<'a> {
             );
         }
         let holds = theorem1_condition(&syn.design).all(|r| r.holds());
+        let sh = &synth::PROFILES[syn.profile];
         let _ = writeln!(
             s,
-            "Chosen: ω = {:.4e} 1/s; Theorem 1's condition {}",
+            "{}: ω = {:.4e} 1/s, shares {} (g {}, h/4ε1 {}, (∂α/∂y)²/4ε2 {}, adaptation {}); Theorem 1's condition {}",
+            if syn.passes { "Chosen" } else { "Closest (does not pass)" },
             syn.omega,
+            syn.profile + 1,
+            sh.g,
+            sh.h,
+            sh.e,
+            sh.c,
             if holds { "holds" } else { "FAILS" }
         );
         let _ = writeln!(s, "Theorem 1 (A) guarantees for the synthesised gains — the price of the bandwidth (eq. 57):");

@@ -1,8 +1,9 @@
 //! The nominal closed-loop run: the spec's controller against the plant of the
 //! class with the nominal θ on one reference of the envelope, as `arc sim`
 //! runs it (RK4 sub-steps, the spec's `u_max`), recording what the check
-//! reports: `max |u|`, `max |α_i|`, saturation, the tracking error, the κ_i
-//! terms, and the stage input every few samples for the linearisation. A run
+//! reports: `max |u|`, `max |α_i|`, saturation and the tracking error at
+//! every sample, the κ_i terms and the stage input every
+//! [`RunSettings::every`] samples (for the linearisation). A run
 //! that diverges keeps everything recorded up to the divergence.
 
 use arc_core::sim::{simulate, ClassPlant, ControlSample, SampledController, SimConfig};
@@ -22,7 +23,7 @@ pub struct RunSettings {
     pub quantum: f64,
     /// RK4 sub-steps per sample.
     pub substeps: usize,
-    /// Record the stage input every this many samples.
+    /// Record the stage input and the κ_i terms every this many samples.
     pub every: usize,
 }
 
@@ -67,10 +68,10 @@ impl SampledController for Recording<'_> {
     fn sample(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<ControlSample, StateError> {
         let x = self.ctl.stage_input(t, y, yr)?;
         let s = self.ctl.step(t, y, yr)?;
-        let ts = self.ctl.zoh().sample_time();
-        self.terms
-            .push((t, terms_at(self.ctl.design(), self.basis, &x, &s.law, ts)));
         if self.k % self.every == 0 {
+            let ts = self.ctl.zoh().sample_time();
+            self.terms
+                .push((t, terms_at(self.ctl.design(), self.basis, &x, &s.law, ts)));
             self.states.push((t, x));
         }
         self.k += 1;
@@ -130,7 +131,7 @@ pub fn closed_loop(
         Ok(trace) => (trace.e, None),
         Err(err) => (Vec::new(), Some(err.to_string())),
     };
-    let samples = rec.terms.len();
+    let samples = rec.k;
     let half = e.len() / 2;
     let max_abs = |v: &[f64]| v.iter().fold(0.0_f64, |a, e| a.max(e.abs()));
     Ok(ClosedLoop {

@@ -1,18 +1,19 @@
 //! Gain synthesis: every gain of the spec from one number, the loop bandwidth
 //! `ω` (1/s), and a finite search over `ω` judged by the sampled-loop check.
 //!
-//! **The recipe** (for one `ω`). Each κ_i — the total coefficient of `z_i` in
-//! `α_i` — is given the budget `ω_i` (`ω_i = ω` for `i ≥ 2`; `ω_1 = ω b_min /
-//! b_nom`, so that the `z_1` loop's rate `b_m κ_1` is `ω` at the nominal `b_m`)
-//! and each of its terms a fixed share of it *at its largest over the
-//! envelope's states of perfect tracking* ([`super::envelope`]):
+//! **The recipe** (for one `ω` and one profile of [`Shares`]). Each κ_i — the
+//! total coefficient of `z_i` in `α_i` — is given the budget `ω_i` (`ω_i = ω`
+//! for `i ≥ 2`; `ω_1 = ω b_min / b_nom`, so that the `z_1` loop's rate
+//! `b_m κ_1` is `ω` at the nominal `b_m`) and each of its terms a share of it
+//! *at its largest over the envelope's states of perfect tracking*
+//! ([`super::envelope`]):
 //!
 //! | term of κ_i | share | set by |
 //! |---|---|---|
-//! | `g_i` | [`SHARE_G`] | `g_i = SHARE_G ω_i` |
-//! | `h_i/4ε_i1`, `h_i = ‖θ_M‖²‖φ_i‖²` | [`SHARE_H`] | `ε_i1 = max h_i / (4 SHARE_H ω_i)` |
-//! | `(∂α_(i−1)/∂y)²/4ε_i2` (step 1: `1/4ε_12`) | [`SHARE_E`] | `ε_i2 = max (∂α_(i−1)/∂y)² / (4 SHARE_E ω_i)` |
-//! | `‖C_φΓφ_i‖² + ‖(∂α_(i−1)/∂θ̂) C_θi‖²` | [`SHARE_C`] | Γ, C_φ, C_θ below |
+//! | `g_i` | `s_g` | `g_i = s_g ω_i` |
+//! | `h_i/4ε_i1`, `h_i = ‖θ_M‖²‖φ_i‖²` | `s_h` | `ε_i1 = max h_i / (4 s_h ω_i)` |
+//! | `(∂α_(i−1)/∂y)²/4ε_i2` (step 1: `1/4ε_12`) | `s_e` | `ε_i2 = max (∂α_(i−1)/∂y)² / (4 s_e ω_i)` |
+//! | `‖C_φΓφ_i‖² + ‖(∂α_(i−1)/∂θ̂) C_θi‖²` | `s_c` | Γ, C_φ, C_θ below |
 //!
 //! Step `i`'s terms depend on the gains of steps `1 … i−1` only, so the steps
 //! are set in order. Every quantity is a rate (1/s) measured on the plant's
@@ -21,7 +22,7 @@
 //! with it. For each adapted parameter `r` (uncertain, Γ_r > 0 in the spec),
 //! with `P_r = max |φ_i,r|` and `Q_r = max |∂α_(i−1)/∂θ̂_r|` over steps and
 //! envelope, `n_a` adapted parameters, `c = √(ρ(ρ−1)/4)` and the C-budget
-//! `b_C = SHARE_C min_i ω_i`:
+//! `b_C = s_c min_i ω_i`:
 //!
 //! ```text
 //! Γ_r = b_C / (2 n_a c P_r Q_r),   C_θi,r = √(b_C / 2 n_a) / Q_r,   C_φk,r = 1.01 c / C_θi,r
@@ -46,7 +47,11 @@
 //! at most `GRID + 1` screens, `BISECTIONS` refinements and `GRID + 1`
 //! verifications. Among passing gains the largest `ω` is kept: the fastest
 //! loop the sample time supports with the margin, whose price — the bound
-//! (57) from the ε's and `λρ = 2 min g_i` — is printed with it.
+//! (57) from the ε's and `λρ = 2 min g_i` — is printed with it. When no `ω`
+//! of a profile verifies (typically at ρ ≥ 4, where the closed-loop runs leave
+//! the envelope and the signal-dependent terms compound), the search is
+//! repeated with the next of the [`PROFILES`], which leave more of κ_i to
+//! `g_i`: at most `len(PROFILES)` times the bound above, still finite.
 
 use arc_core::stage::StageInput;
 use arc_core::theorem::theorem1_condition;
@@ -58,14 +63,46 @@ use super::linear::LoopModel;
 use super::verdict::{check, initial_state, CheckPlan, EnvelopeStates, Verdict};
 use crate::spec::Spec;
 
-/// Share of κ_i given to `g_i`.
-pub const SHARE_G: f64 = 0.5;
-/// Share of κ_i given to `h_i/4ε_i1` at its largest on the envelope.
-pub const SHARE_H: f64 = 0.25;
-/// Share of κ_i given to `(∂α_(i−1)/∂y)²/4ε_i2` (step 1: `1/4ε_12`).
-pub const SHARE_E: f64 = 0.1;
-/// Share of κ_i given to the adaptation terms `‖C_φΓφ‖² + ‖(∂α/∂θ̂)C_θ‖²`.
-pub const SHARE_C: f64 = 0.15;
+/// How κ_i's budget is shared between its terms (each at its largest over
+/// the envelope): the four shares sum to 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shares {
+    /// `g_i`.
+    pub g: f64,
+    /// `h_i/4ε_i1`.
+    pub h: f64,
+    /// `(∂α_(i−1)/∂y)²/4ε_i2` (step 1: `1/4ε_12`).
+    pub e: f64,
+    /// The adaptation terms `‖C_φΓφ‖² + ‖(∂α/∂θ̂)C_θ‖²`.
+    pub c: f64,
+}
+
+/// The share profiles, tried in order: the first gives the state-dependent
+/// terms the most room (the tightest bound (57) for the bandwidth); the later
+/// ones leave more of κ_i to `g_i`, so that signals larger than the
+/// envelope's (transients, adaptation) raise κ_i less — `h_i` grows with the
+/// square of the signals, so a share `s_h` keeps κ_i within its budget for
+/// signals up to about `√(1/s_h)` times the envelope's.
+pub const PROFILES: [Shares; 3] = [
+    Shares {
+        g: 0.5,
+        h: 0.25,
+        e: 0.1,
+        c: 0.15,
+    },
+    Shares {
+        g: 0.75,
+        h: 0.08,
+        e: 0.04,
+        c: 0.13,
+    },
+    Shares {
+        g: 0.9,
+        h: 0.02,
+        e: 0.01,
+        c: 0.07,
+    },
+];
 /// Grid points below `ω_0 = 1/T_s` (ratio √2: down to about `10⁻³/T_s`).
 pub const GRID: usize = 20;
 /// Bisections in `log ω` refining the first passing grid point.
@@ -76,6 +113,8 @@ pub const BISECTIONS: usize = 3;
 pub struct Screened {
     /// Its bandwidth (1/s).
     pub omega: f64,
+    /// Its share profile (index into [`PROFILES`]).
+    pub profile: usize,
     /// The largest spectral radius at the nominal plant (∞ if not computable).
     pub radius: f64,
     /// The largest radius with the plant's gain × and ÷ the margin.
@@ -89,6 +128,8 @@ pub struct Screened {
 pub struct Synthesis {
     /// The chosen bandwidth (1/s).
     pub omega: f64,
+    /// The chosen share profile (index into [`PROFILES`]).
+    pub profile: usize,
     /// The design with the synthesised gains.
     pub design: Design,
     /// Its steps.
@@ -107,6 +148,7 @@ pub struct Synthesis {
 /// perfect-tracking states `env`.
 pub fn recipe(
     spec: &Spec,
+    shares: &Shares,
     omega: f64,
     env: &[StageInput<f64>],
     b_nom: f64,
@@ -123,7 +165,7 @@ pub fn recipe(
         }
     };
     let placeholder = |i: usize| OwnedStep {
-        g: SHARE_G * budget(i),
+        g: shares.g * budget(i),
         eps1: 1e100,
         eps2: 1e100,
         c_phi: vec![0.0; dim],
@@ -165,15 +207,16 @@ pub fn recipe(
             }
             let w = budget(i);
             let st = &mut steps[i - 1];
-            st.eps1 = finite_or(h, 1.0) / (4.0 * SHARE_H * w);
+            st.eps1 = finite_or(h, 1.0) / (4.0 * shares.h * w);
             st.eps2 = if i == 1 {
-                1.0 / (4.0 * SHARE_E * w)
+                1.0 / (4.0 * shares.e * w)
             } else {
-                finite_or(e, 1.0) / (4.0 * SHARE_E * w)
+                finite_or(e, 1.0) / (4.0 * shares.e * w)
             };
         }
         if pass == 0 {
-            set_adaptation(d0, &mut steps, &mut gamma, &p_max, &q_max, omega, budget(1));
+            let b_c = shares.c * omega.min(budget(1));
+            set_adaptation(d0, &mut steps, &mut gamma, &p_max, &q_max, omega, b_c);
         }
     }
     // Four significant digits: what is written is what is checked.
@@ -211,7 +254,7 @@ fn set_adaptation(
     p_max: &[f64],
     q_max: &[f64],
     omega: f64,
-    omega_1: f64,
+    b_c: f64,
 ) {
     let rho = d0.rho() as f64;
     let c = (rho * (rho - 1.0) / 4.0).sqrt();
@@ -223,7 +266,6 @@ fn set_adaptation(
         .filter(|&r| (p_max[r] * q_max[r]).is_finite())
         .collect();
     let n_a = adapted.len().max(1) as f64;
-    let b_c = SHARE_C * omega.min(omega_1);
     for &r in d0.uncertain() {
         if adapted.contains(&r) {
             gamma[r] = b_c / (2.0 * n_a * c * p_max[r] * q_max[r]);
@@ -279,7 +321,6 @@ pub fn synthesise(
     env: &EnvelopeStates,
     base: &LoopModel,
 ) -> Result<Synthesis, String> {
-    let ts = plan.run.sample_time;
     let d0 = &spec.design;
     let (theta, _) = super::verdict::nominal_theta(spec);
     let b_nom = theta[d0.n()];
@@ -295,13 +336,81 @@ pub fn synthesise(
         .collect();
     states.push(initial_state(spec, plan)?);
     let mut log = Vec::new();
+    let mut fallback: Option<Synthesis> = None;
+    for (profile, shares) in PROFILES.iter().enumerate() {
+        match search(spec, plan, env, base, &states, b_nom, profile, shares, &mut log)? {
+            Found::Pass(mut syn) => {
+                syn.log = log;
+                return Ok(syn);
+            }
+            Found::Fail(syn) => {
+                if fallback.is_none() {
+                    fallback = Some(syn);
+                }
+            }
+            Found::Nothing => {}
+        }
+    }
+    let mut syn = match fallback {
+        Some(s) => s,
+        None => {
+            // Nothing passed a screen: report the candidate with the smallest radius.
+            let pick = log
+                .iter()
+                .filter(|c| c.radius.is_finite())
+                .min_by(|a, b| a.radius.total_cmp(&b.radius))
+                .cloned()
+                .ok_or("no candidate gain set could be evaluated")?;
+            let (design, steps, gamma) =
+                recipe(spec, &PROFILES[pick.profile], pick.omega, &states, b_nom)?;
+            let verdict = check(spec, &base.with_gains(&design), plan, env)?;
+            Synthesis {
+                omega: pick.omega,
+                profile: pick.profile,
+                design,
+                steps,
+                gamma,
+                verdict,
+                log: Vec::new(),
+                passes: false,
+            }
+        }
+    };
+    syn.log = log;
+    Ok(syn)
+}
+
+/// What one profile's search found.
+enum Found {
+    /// A verified gain set.
+    Pass(Synthesis),
+    /// The first candidate that passed a screen but failed its verification.
+    Fail(Synthesis),
+    /// No candidate passed a screen.
+    Nothing,
+}
+
+/// The search of one share profile down the ω grid (module docs).
+fn search(
+    spec: &Spec,
+    plan: &CheckPlan,
+    env: &EnvelopeStates,
+    base: &LoopModel,
+    states: &[StageInput<f64>],
+    b_nom: f64,
+    profile: usize,
+    shares: &Shares,
+    log: &mut Vec<Screened>,
+) -> Result<Found, String> {
+    let ts = plan.run.sample_time;
     let candidate =
         |omega: f64, log: &mut Vec<Screened>| -> Option<(Design, Vec<OwnedStep>, Vec<f64>, bool)> {
-            let (design, steps, gamma) = match recipe(spec, omega, &states, b_nom) {
+            let (design, steps, gamma) = match recipe(spec, shares, omega, states, b_nom) {
                 Ok(v) => v,
                 Err(e) => {
                     log.push(Screened {
                         omega,
+                        profile,
                         radius: f64::INFINITY,
                         radius_margin: f64::INFINITY,
                         outcome: format!("screen: recipe failed: {e}"),
@@ -313,6 +422,7 @@ pub fn synthesise(
             let (radius, radius_margin, passes) = screen(spec, &model, plan, env);
             log.push(Screened {
                 omega,
+                profile,
                 radius,
                 radius_margin,
                 outcome: format!("screen: {}", if passes { "pass" } else { "fail" }),
@@ -322,16 +432,13 @@ pub fn synthesise(
     let grid: Vec<f64> = (0..=GRID)
         .map(|k| 0.5_f64.powf(k as f64 / 2.0) / ts)
         .collect();
-    let mut best: Option<Synthesis> = None;
-    let mut k = 0;
-    while k < grid.len() {
+    let mut first_failure = None;
+    for k in 0..grid.len() {
         let omega = grid[k];
-        let Some(c) = candidate(omega, &mut log) else {
-            k += 1;
+        let Some(c) = candidate(omega, log) else {
             continue;
         };
         if !c.3 {
-            k += 1;
             continue;
         }
         // Refine towards the failing neighbour above (if there is one).
@@ -340,7 +447,7 @@ pub fn synthesise(
             let (mut lo, mut hi) = (omega.ln(), grid[k - 1].ln());
             for _ in 0..BISECTIONS {
                 let mid = 0.5 * (lo + hi);
-                match candidate(mid.exp(), &mut log) {
+                match candidate(mid.exp(), log) {
                     Some(m) if m.3 => {
                         lo = mid;
                         chosen = (mid.exp(), m.0, m.1, m.2);
@@ -356,21 +463,20 @@ pub fn synthesise(
         let passes = verdict.passes() && holds;
         log.push(Screened {
             omega: chosen.0,
+            profile,
             radius: verdict.worst_radius(),
             radius_margin: f64::NAN,
-            outcome: format!(
-                "verify: {}",
-                if passes {
-                    "pass"
-                } else if !holds {
-                    "Theorem 1's condition fails"
-                } else {
-                    "the closed-loop runs fail"
-                }
-            ),
+            outcome: if passes {
+                "verify: pass".to_string()
+            } else if !holds {
+                "verify: Theorem 1's condition fails".to_string()
+            } else {
+                format!("verify: fails: {}", verdict.failing().join("; "))
+            },
         });
         let syn = Synthesis {
             omega: chosen.0,
+            profile,
             design: chosen.1,
             steps: chosen.2,
             gamma: chosen.3,
@@ -379,38 +485,11 @@ pub fn synthesise(
             passes,
         };
         if passes {
-            best = Some(syn);
-            break;
+            return Ok(Found::Pass(syn));
         }
-        if best.is_none() {
-            best = Some(syn);
-        }
-        k += 1;
-    }
-    match best {
-        Some(mut s) => {
-            s.log = log;
-            Ok(s)
-        }
-        None => {
-            // Nothing passed the screen: report the candidate with the smallest radius.
-            let pick = log
-                .iter()
-                .filter(|c| c.radius.is_finite())
-                .min_by(|a, b| a.radius.total_cmp(&b.radius))
-                .map(|c| c.omega)
-                .ok_or("no candidate gain set could be evaluated")?;
-            let (design, steps, gamma) = recipe(spec, pick, &states, b_nom)?;
-            let verdict = check(spec, &base.with_gains(&design), plan, env)?;
-            Ok(Synthesis {
-                omega: pick,
-                design,
-                steps,
-                gamma,
-                verdict,
-                log,
-                passes: false,
-            })
+        if first_failure.is_none() {
+            first_failure = Some(syn);
         }
     }
+    Ok(first_failure.map_or(Found::Nothing, Found::Fail))
 }

@@ -71,7 +71,7 @@ fn scan(s: &mut String, sc: &Scan) {
     if sc.saturated > 0 {
         let _ = write!(
             s,
-            " ({} saturated, skipped: the loop is open there)",
+            " ({} with the law beyond the actuator limit)",
             sc.saturated
         );
     }
@@ -107,7 +107,7 @@ fn scan(s: &mut String, sc: &Scan) {
         sc.max_abs_u,
         alpha.join(", ")
     );
-    match sc.min_digits {
+    match sc.min_digits() {
         Some((d, t)) => {
             let _ = writeln!(
                 s,
@@ -163,7 +163,7 @@ pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
         let limit = u_max.map_or("no limit".to_string(), |m| format!("limit {m}"));
         let _ = writeln!(
             s,
-            "    the input that keeps the nominal plant on this reference: max |u| = {max_u:.4e} ({limit})"
+            "    the input that keeps the model on this reference: max |u| = {max_u:.4e} ({limit})"
         );
         if u_max.is_some_and(|m| *max_u > m) {
             let _ = writeln!(

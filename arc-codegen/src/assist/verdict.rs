@@ -4,8 +4,9 @@
 //! ([`super::envelope`]) and along the nominal closed-loop runs
 //! ([`super::run`]).
 //!
-//! **Verdict.** At every state where the law is not saturated, the one-sample
-//! map `J` of the loop with the nominal plant must have spectral radius
+//! **Verdict.** At every state, the one-sample map `J` of the loop with the
+//! nominal plant (and the law's feedback, see [`super::linear`]) must have
+//! spectral radius
 //! `< 1`: otherwise a small deviation grows from sample to sample and
 //! `arc sim` diverges (or settles into a limit cycle at the actuator limit).
 //! That is the *fail* line, and it is computed before anything is run: the
@@ -22,8 +23,8 @@
 
 use arc_core::stage::StageInput;
 
-use super::condition::digits_at;
-use super::envelope::{ideal_states, EnvelopeSpec};
+use super::condition::{digits, spread_at};
+use super::envelope::{ideal_states, on_tracking_manifold, safe_design, EnvelopeSpec};
 use super::linear::{LoopModel, Spectrum};
 use super::run::{closed_loop, ClosedLoop, RunSettings};
 use crate::spec::Spec;
@@ -38,7 +39,7 @@ pub const ENVELOPE_POINTS: usize = 400;
 /// How a set of states fared.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Level {
-    /// Stable with the gain margin at every unsaturated state.
+    /// Stable with the margins at every state.
     Pass,
     /// Stable at the nominal plant, but not with the margin.
     Marginal,
@@ -53,7 +54,7 @@ pub struct Scan {
     pub what: String,
     /// States examined.
     pub points: usize,
-    /// States where the law was saturated (the loop is open there: skipped).
+    /// States where the law asked for more than the actuator limit.
     pub saturated: usize,
     /// The largest spectral radius at the nominal plant and where (t).
     pub worst: Option<(f64, Spectrum)>,
@@ -64,8 +65,8 @@ pub struct Scan {
     pub max_abs_u: f64,
     /// `max |α_i|` per step.
     pub max_abs_alpha: Vec<f64>,
-    /// The fewest digits of `u` kept under 1-ulp input changes, and where (t).
-    pub min_digits: Option<(f64, f64)>,
+    /// The largest spread of `u` under 1-ulp input changes, and where (t).
+    pub spread: Option<(f64, f64)>,
     /// Why the scan could not be completed, if it could not.
     pub failure: Option<String>,
 }
@@ -80,9 +81,15 @@ impl Scan {
             worst_margin: 0.0,
             max_abs_u: 0.0,
             max_abs_alpha: vec![0.0; rho],
-            min_digits: None,
+            spread: None,
             failure: None,
         }
+    }
+
+    /// The fewest digits of `u` kept under 1-ulp input changes (relative to
+    /// `max |u|` over the scan), and where (t).
+    pub fn min_digits(&self) -> Option<(f64, f64)> {
+        self.spread.map(|(s, t)| (digits(s, self.max_abs_u), t))
     }
 
     /// The level of this scan.
@@ -90,7 +97,7 @@ impl Scan {
         match &self.worst {
             _ if self.failure.is_some() => Level::Fail,
             Some((_, s)) if s.radius >= 1.0 => Level::Fail,
-            None if self.points > self.saturated => Level::Fail,
+            None if self.points > 0 => Level::Fail,
             _ if self.worst_margin >= 1.0 => Level::Marginal,
             _ => Level::Pass,
         }
@@ -126,16 +133,13 @@ impl Scan {
             *m = m.max(a.abs());
         }
         if digits {
-            if let Some(d) = digits_at(model, x) {
-                if self.min_digits.is_none_or(|(m, _)| d < m) {
-                    self.min_digits = Some((d, t));
+            if let Some(d) = spread_at(model, x) {
+                if self.spread.is_none_or(|(m, _)| d > m) {
+                    self.spread = Some((d, t));
                 }
             }
         }
-        if spec.saturated {
-            self.saturated += 1;
-            return;
-        }
+        self.saturated += usize::from(spec.saturated);
         if self
             .worst
             .as_ref()
@@ -214,6 +218,25 @@ impl Verdict {
         level
     }
 
+    /// The scans that do not pass, as `what (level)`.
+    pub fn failing(&self) -> Vec<String> {
+        let mut out: Vec<String> = std::iter::once(&self.initial)
+            .chain(self.envelope.iter().map(|(s, _, _)| s))
+            .chain(self.closed.iter().map(|(s, _)| s))
+            .filter_map(|s| match s.level() {
+                Level::Pass => None,
+                Level::Marginal => Some(format!("{} (marginal)", s.what)),
+                Level::Fail => Some(format!("{} (unstable)", s.what)),
+            })
+            .collect();
+        for (_, c) in &self.closed {
+            if let Some(e) = &c.stopped {
+                out.push(format!("{}: the run diverged {e}", c.name));
+            }
+        }
+        out
+    }
+
     /// Whether the loop passes (with its margin).
     pub fn passes(&self) -> bool {
         self.level() == Level::Pass
@@ -249,24 +272,59 @@ pub fn nominal_theta(spec: &Spec) -> (Vec<f64>, &'static str) {
 /// The perfect-tracking states of every reference of `plan` (gain-independent:
 /// computed once, shared by every candidate the synthesis screens).
 pub struct EnvelopeStates {
-    /// Per reference: name, states (θ̂ = the nominal θ, clamped to its
-    /// bounds: perfect tracking with the model right), `max |u|` ideal, early stop.
+    /// Per reference and estimate (θ̂ = θ_init: the loop as it starts; θ̂ =
+    /// the nominal θ clamped to its bounds: the loop once adapted, when the
+    /// two differ): name, states, `max |u|` of the ideal input, early stop.
     pub runs: Vec<(String, Vec<(f64, StageInput<f64>)>, f64, Option<String>)>,
 }
 
-/// Compute the envelope states of `plan` for `spec`.
-pub fn envelope_states(spec: &Spec, plan: &CheckPlan) -> Result<EnvelopeStates, String> {
+/// Compute the envelope states of `plan` for `spec`; `model` is the traced
+/// law of `spec`'s structure (any gains).
+pub fn envelope_states(
+    spec: &Spec,
+    plan: &CheckPlan,
+    model: &LoopModel,
+) -> Result<EnvelopeStates, String> {
     let d = &spec.design;
     let ts = plan.run.sample_time;
+    let safe = model.with_gains(&safe_design(d, ts)?);
     let (theta, _) = nominal_theta(spec);
+    let adapted: Vec<f64> = (0..d.dim_theta())
+        .map(|j| theta[j].clamp(d.theta_min()[j], d.theta_max()[j]))
+        .collect();
+    let mut estimates = vec![("θ̂ = θ_init", d.theta_init().to_vec())];
+    if adapted != d.theta_init() {
+        estimates.push(("θ̂ = the nominal θ", adapted));
+    }
     let mut runs = Vec::new();
     for run in plan.envelope.runs(d.rho())? {
         let steps = (run.duration / ts).round().max(1.0) as usize;
         let every = (steps / ENVELOPE_POINTS).max(1);
-        let (states, stopped) = ideal_states(spec, &run, ts, &theta, every)?;
-        let max_u = states.iter().fold(0.0_f64, |m, s| m.max(s.u_ideal.abs()));
-        let states = states.into_iter().map(|s| (s.x.t, s.x)).collect();
-        runs.push((run.name, states, max_u, stopped));
+        for (label, estimate) in &estimates {
+            let (states, mut stopped) = ideal_states(spec, &run, ts, estimate, every)?;
+            let mut on = Vec::with_capacity(states.len());
+            let mut max_u: f64 = 0.0;
+            for s in &states {
+                match on_tracking_manifold(&safe, s) {
+                    Ok((x, residual)) if residual <= 1e-6 => {
+                        max_u = max_u.max(safe.jet(&x)?.u.abs());
+                        on.push((x.t, x));
+                    }
+                    Ok((_, residual)) => {
+                        stopped = Some(format!(
+                            "at t = {} s: perfect tracking not reached (|z| = {residual:e})",
+                            s.t
+                        ));
+                        break;
+                    }
+                    Err(e) => {
+                        stopped = Some(format!("at t = {} s: {e}", s.t));
+                        break;
+                    }
+                }
+            }
+            runs.push((format!("{}, {label}", run.name), on, max_u, stopped));
+        }
     }
     Ok(EnvelopeStates { runs })
 }

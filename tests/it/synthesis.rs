@@ -1,0 +1,195 @@
+//! Gain synthesis (`arc check --sample-time TS --suggest OUT.toml`): on the
+//! ρ = 3 servo whose first gains fail, at two scales of its input (b_0 = 2500
+//! and, with the input in units 50× smaller, b_0 = 50), the written spec passes
+//! its own check and runs; the search is finite; the rewritten spec keeps
+//! everything but the gains.
+
+use arc::codegen::assist::spec_out::rewrite;
+use arc::codegen::assist::synth::{BISECTIONS, GRID};
+use arc::codegen::assist::verdict::Level;
+use arc::codegen::assist::{AssistOptions, Assistant};
+use arc::codegen::spec::Spec;
+use arc::core::sim::reference::FadedSine;
+use arc::core::sim::{simulate, ClassPlant, SimConfig, Trace};
+use arc::core::Controller;
+
+use crate::assist::{plan, SERVO3};
+
+const TS: f64 = 2e-4;
+
+fn options() -> AssistOptions {
+    AssistOptions {
+        plan: plan(TS, 1.0),
+        delta_bar: 0.0,
+    }
+}
+
+/// `SERVO3` with its input in units `s` times smaller (`u' = s u`): every
+/// `b` divided by `s`, the same plant.
+fn servo_scaled(s: f64) -> String {
+    SERVO3
+        .replace(
+            "theta_min  = [-120.0, -1000.0, 0.0, 1500.0,",
+            &format!("theta_min  = [-120.0, -1000.0, 0.0, {:e},", 1500.0 / s),
+        )
+        .replace(
+            "theta_max  = [ -30.0,  -200.0, 0.0, 3500.0,",
+            &format!("theta_max  = [ -30.0,  -200.0, 0.0, {:e},", 3500.0 / s),
+        )
+        .replace(
+            "theta_init = [ -60.0,  -500.0, 0.0, 2000.0,",
+            &format!("theta_init = [ -60.0,  -500.0, 0.0, {:e},", 2000.0 / s),
+        )
+        .replace(
+            "theta_true = [-60.0, -500.0, 0.0, 2500.0,",
+            &format!("theta_true = [-60.0, -500.0, 0.0, {:e},", 2500.0 / s),
+        )
+}
+
+/// `duration` s of `amplitude · sin 2πt` (faded in over 0.5 s) at `ts`, no limit.
+fn run(spec: &Spec, duration: f64, ts: f64) -> Result<Trace, String> {
+    let d = &spec.design;
+    let mut ctl = Controller::new(*d, spec.basis.clone(), ts, None).unwrap();
+    let mut plant = ClassPlant::new(d, spec.theta_true.as_ref().unwrap(), spec.basis.clone());
+    let reference = FadedSine::new(0.05, 1.0, 0.5, d.rho()).unwrap();
+    let cfg = SimConfig {
+        duration,
+        sample_time: ts,
+        substeps: 10,
+        quantum: 0.0,
+        rho: d.rho(),
+        record_every: 1,
+    };
+    simulate(&mut ctl, &mut plant, &reference, &cfg).map_err(|e| e.to_string())
+}
+
+fn late_max(tr: &Trace, from: f64, v: &[f64]) -> f64 {
+    tr.t.iter()
+        .zip(v)
+        .filter(|(t, _)| **t >= from)
+        .fold(0.0_f64, |a, (_, x)| a.max(x.abs()))
+}
+
+/// The servo: κ_i·T_s ≈ 0.02 at rest (the old rule of thumb passed),
+/// yet the one-sample map has an unstable oscillation near √(b_0 b̂_0) =
+/// √(2500·2000) ≈ 2236 rad/s — the `ż_1 ∋ b z_2`, `ż_2 ∋ −b̂ z_1` coupling,
+/// damped by rates of only ≈ 100 1/s and lost to the hold's delay — and the
+/// run chatters. The synthesis's spec passes and tracks.
+#[test]
+fn the_servo_fails_where_its_run_chatters_and_the_synthesis_repairs_it() {
+    let spec = Spec::parse(SERVO3).unwrap();
+    let a = Assistant::new(&spec, &options()).unwrap();
+    let check = a.check().unwrap();
+    let v = &check.verdict;
+    assert_eq!(v.initial.level(), Level::Fail, "{}", check.text);
+    let (_, w) = v.initial.worst.as_ref().unwrap();
+    let (re, im) = w.dominant.s;
+    assert!(re > 0.0 && (1500.0..3000.0).contains(&im), "{:?}\n{}", w, check.text);
+    let rest = &v.closed[0].1.kappa;
+    assert!(rest.iter().take(2).all(|k| k.median < 0.05), "{}", check.text);
+    // The run: unbounded chatter (or divergence) within 2 s.
+    let chatters = match run(&spec, 2.0, TS) {
+        Err(_) => true,
+        Ok(tr) => late_max(&tr, 1.0, &tr.u) > 1e3,
+    };
+    assert!(chatters, "the servo's own gains should not run");
+
+    let src = SERVO3;
+    let s = a.suggest(src).unwrap();
+    let toml = s.toml.as_deref().unwrap_or_else(|| panic!("{}", s.text));
+    let out = Spec::parse(toml).unwrap();
+    assert!(s.text.contains("guaranteed: steady state |z_1|"), "{}", s.text);
+    // Its own check (a fresh assistant on the written spec) passes.
+    let again = Assistant::new(&out, &options()).unwrap().check().unwrap();
+    assert_eq!(again.verdict.level(), Level::Pass, "{}", again.text);
+    // 10 s of the 0.05 sine: tracking error under 5 % of the amplitude after 2 s.
+    let tr = run(&out, 10.0, TS).unwrap();
+    let e = late_max(&tr, 2.0, &tr.e);
+    assert!(e < 0.05 * 0.05, "max |e| after 2 s = {e}");
+}
+
+/// The same plant with its input in units 50× smaller (b_0 = 50): the recipe
+/// measures rates on the plant's own signals, so the synthesis picks the same
+/// bandwidth (within one grid step, √2), the loop tracks as well (within 5×),
+/// and `u` is the same signal in the other unit (ratio 50 within a factor 1.5).
+#[test]
+fn the_synthesis_does_not_depend_on_the_input_unit() {
+    let mut results = Vec::new();
+    for s in [1.0, 50.0] {
+        let src = servo_scaled(s);
+        let spec = Spec::parse(&src).unwrap();
+        let a = Assistant::new(&spec, &options()).unwrap();
+        let r = a.suggest(&src).unwrap();
+        let toml = r.toml.unwrap_or_else(|| panic!("scale {s}: {}", r.text));
+        let out = Spec::parse(&toml).unwrap();
+        let tr = run(&out, 4.0, TS).unwrap();
+        results.push((
+            r.synthesis.omega,
+            late_max(&tr, 2.0, &tr.e),
+            late_max(&tr, 2.0, &tr.u),
+        ));
+    }
+    let (w1, e1, u1) = results[0];
+    let (w50, e50, u50) = results[1];
+    assert!(w1 / w50 < 1.42 && w50 / w1 < 1.42, "ω: {w1} vs {w50}");
+    assert!(e1 < 1e-3 && e50 < 1e-3, "max |e|: {e1} vs {e50}");
+    assert!(e1 / e50 < 5.0 && e50 / e1 < 5.0, "max |e|: {e1} vs {e50}");
+    let ratio = u50 / u1;
+    assert!((50.0 / 1.5..50.0 * 1.5).contains(&ratio), "u ratio {ratio}");
+}
+
+/// The search looks at most at GRID + 1 grid points, refines each passing one
+/// at most BISECTIONS times, and moves down the grid between verifications:
+/// it cannot cycle.
+#[test]
+fn the_search_is_finite_and_never_goes_back_up() {
+    let spec = Spec::parse(SERVO3).unwrap();
+    let r = Assistant::new(&spec, &options())
+        .unwrap()
+        .suggest(SERVO3)
+        .unwrap();
+    let log = &r.synthesis.log;
+    let verifies = log.iter().filter(|c| c.outcome.starts_with("verify")).count();
+    assert!(log.len() <= (GRID + 1) * (1 + BISECTIONS + 1), "{}", r.text);
+    assert!(verifies >= 1 && verifies <= GRID + 1);
+    // Grid points (ω T_s = 2^(−k/2)) appear in decreasing order.
+    let grid: Vec<f64> = log
+        .iter()
+        .filter(|c| c.outcome.starts_with("screen"))
+        .map(|c| c.omega * TS)
+        .filter(|w| {
+            let k = -2.0 * w.log2();
+            (k - k.round()).abs() < 1e-9
+        })
+        .collect();
+    assert!(grid.windows(2).all(|p| p[1] < p[0]), "{grid:?}");
+}
+
+/// `rewrite` changes the gains, Γ and the sample time and nothing else: every
+/// other line of the spec (comments included) is kept verbatim, and the
+/// result reads back to exactly the written numbers.
+#[test]
+fn the_written_spec_keeps_every_other_section() {
+    let src = format!("# my servo\n{SERVO3}");
+    let spec = Spec::parse(&src).unwrap();
+    let d = &spec.design;
+    let mut steps = arc::codegen::assist::gains::steps_of(d);
+    for (i, st) in steps.iter_mut().enumerate() {
+        st.g = 1234.5 + i as f64;
+        st.eps1 = 0.125;
+    }
+    let gamma = vec![1.5, 2.5, 0.0, 3.5, 4.5, 5.5, 6.5];
+    let out = rewrite(&src, "# header\n", &gamma, &steps, 1e-4).unwrap();
+    let back = Spec::parse(&out).unwrap();
+    assert_eq!(back.design.gamma(), &gamma[..]);
+    assert_eq!(back.design.step(2).g, 1235.5);
+    assert_eq!(back.sample_time, Some(1e-4));
+    let changed = |l: &str| {
+        ["g =", "eps1", "eps2", "c_phi", "c_theta", "gamma", "sample_time"]
+            .iter()
+            .any(|k| l.trim_start().starts_with(k))
+    };
+    let kept: Vec<&str> = src.lines().filter(|l| !changed(l)).collect();
+    let now: Vec<&str> = out.lines().skip(1).filter(|l| !changed(l)).collect();
+    assert_eq!(kept, now);
+}
