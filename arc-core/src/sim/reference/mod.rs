@@ -72,6 +72,16 @@ pub trait Reference: Send + Sync {
     fn smoothness(&self) -> usize;
 }
 
+/// A shared reference is the reference it points to.
+impl<R: Reference + ?Sized> Reference for std::sync::Arc<R> {
+    fn eval(&self, t: f64, out: &mut [f64]) {
+        (**self).eval(t, out)
+    }
+    fn smoothness(&self) -> usize {
+        (**self).smoothness()
+    }
+}
+
 /// Why a reference's parameters were rejected. Each variant names the
 /// parameter (as spelled in the constructor or spec struct) and what is valid.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
