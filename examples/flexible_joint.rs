@@ -39,7 +39,7 @@ use arc::codegen::assist::{AssistOptions, Assistant};
 use arc::codegen::report::svg::{Figure, Panel, Series};
 use arc::codegen::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
 use arc::codegen::sim_cmd::ReferenceChoice;
-use arc::codegen::spec::Spec;
+use arc::codegen::spec::{ParseOptions, Spec};
 use arc::core::sim::reference::{FadedSine, Reference, SmoothMove};
 use arc::core::sim::{simulate, Metrics, Plant, SimConfig, Trace};
 use arc::core::Controller;
@@ -111,7 +111,9 @@ impl Plant for Joint {
             let k2 = self.field(&add(&x, &k1, dt / 2.0), u);
             let k3 = self.field(&add(&x, &k2, dt / 2.0), u);
             let k4 = self.field(&add(&x, &k3, dt), u);
-            self.x = std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+            self.x = std::array::from_fn(|i| {
+                x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
         }
     }
 }
@@ -120,7 +122,13 @@ fn spec(name: &str) -> Result<Spec, String> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("examples/specs")
         .join(name);
-    Spec::from_path(&path).map_err(|e| e.to_string())
+    // The first guess's law overflows f64 (which `arc check` without
+    // `--suggest` refuses): it is read as `--suggest` reads it.
+    let options = ParseOptions {
+        allow_overflowing_gains: true,
+        ..ParseOptions::default()
+    };
+    Spec::from_path_with(&path, options).map_err(|e| e.to_string())
 }
 
 /// The envelope `arc check` uses by default for a 0.05 rad, 1 Hz sine.
@@ -159,7 +167,8 @@ fn series(label: &str, t: &[f64], v: impl Iterator<Item = f64>) -> Series {
 fn run(spec: &Spec, reference: &dyn Reference, duration: f64) -> Result<Trace, String> {
     let d = &spec.design;
     let ts = spec.sample_time.ok_or("the spec has no sample_time")?;
-    let mut ctl = Controller::new(*d, spec.basis.clone(), ts, spec.u_max).map_err(|e| e.to_string())?;
+    let mut ctl =
+        Controller::new(*d, spec.basis.clone(), ts, spec.u_max).map_err(|e| e.to_string())?;
     let mut joint = Joint::new();
     let cfg = SimConfig {
         duration,
@@ -177,7 +186,9 @@ fn figures(dir: &Path, runs: &[(&str, Trace)], theta: &[f64; 6]) -> std::io::Res
     for (name, tr) in runs {
         let fig = Figure {
             title: format!("Flexible joint, {name}: link angle, tracking error, motor torque"),
-            caption: "ARC with gains from `arc check --suggest`, on the physical two-inertia model.".into(),
+            caption:
+                "ARC with gains from `arc check --suggest`, on the physical two-inertia model."
+                    .into(),
             x_label: "time (s)".into(),
             panels: vec![
                 Panel {
@@ -245,10 +256,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let truth = start.theta_true.clone().ok_or("no theta_true")?;
     for (a, b) in truth.iter().zip(&theta) {
         if (a - b).abs() > 1e-9 * b.abs().max(1.0) {
-            return Err(format!("the spec's theta_true {truth:?} is not the joint's {theta:?}").into());
+            return Err(
+                format!("the spec's theta_true {truth:?} is not the joint's {theta:?}").into(),
+            );
         }
     }
-    let ts = tuned.sample_time.ok_or("the tuned spec has no sample_time")?;
+    let ts = tuned
+        .sample_time
+        .ok_or("the tuned spec has no sample_time")?;
     for (name, s) in [("first guess", &start), ("synthesised", &tuned)] {
         let check = Assistant::new(s, &options(ts))?.check()?;
         let level = check.verdict.level();
@@ -264,9 +279,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let sine = FadedSine::new(0.05, 1.0, 0.5, 4)?;
     let moves = SmoothMove::new(0.0, 0.2, 0.5, 2.0, 1.0, 4)?;
-    let runs = vec![("sine", run(&tuned, &sine, 10.0)?), ("p2p", run(&tuned, &moves, 8.0)?)];
+    let runs = vec![
+        ("sine", run(&tuned, &sine, 10.0)?),
+        ("p2p", run(&tuned, &moves, 8.0)?),
+    ];
     let mut records = Vec::new();
-    println!("{:<6} {:>14} {:>14} {:>12} {:>10}", "run", "max |e| (rad)", "RMS e (rad)", "max |u| (N m)", "saturated");
+    println!(
+        "{:<6} {:>14} {:>14} {:>12} {:>10}",
+        "run", "max |e| (rad)", "RMS e (rad)", "max |u| (N m)", "saturated"
+    );
     for (name, tr) in &runs {
         let m = Metrics::of(tr, 2.0, tr.t.last().copied().unwrap_or(0.0));
         println!(
@@ -287,7 +308,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "B_m": joint.b_m, "B_l": joint.b_l, "tau_d": joint.tau_d, "sample_time_s": ts,
         "u_max": tuned.u_max, "theta_true": theta,
     });
-    write_metrics(&dir.join("metrics.json"), &MetricsFile { plant, runs: records })?;
+    write_metrics(
+        &dir.join("metrics.json"),
+        &MetricsFile {
+            plant,
+            runs: records,
+        },
+    )?;
     for f in figures(&dir, &runs, &theta)? {
         println!("wrote {}", f.display());
     }

@@ -176,6 +176,7 @@ fn load(path: &str) -> Result<Spec, ExitCode> {
 fn load_gated(path: &str, strict: bool) -> Result<Spec, ExitCode> {
     let options = ParseOptions {
         strict_theorem1: strict,
+        ..ParseOptions::default()
     };
     let spec = Spec::from_path_with(Path::new(path), options).map_err(|e| {
         report!("error: {e}");
@@ -250,9 +251,18 @@ fn cmd_check(args: &[String]) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let spec = match load(file) {
+    // --suggest replaces every gain: it may start from gains whose law
+    // overflows f64 (which every other command refuses).
+    let options = ParseOptions {
+        allow_overflowing_gains: suggest.is_some(),
+        ..ParseOptions::default()
+    };
+    let spec = match Spec::from_path_with(Path::new(file), options) {
         Ok(s) => s,
-        Err(code) => return code,
+        Err(e) => {
+            report!("error: {e}");
+            return ExitCode::from(1);
+        }
     };
     let report = check::report(&spec);
     if let Err(code) = emit(&report.text) {

@@ -382,10 +382,12 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     finite_reference(reference.as_ref(), rho, opts.duration)?;
     let mut ctl: Box<dyn SampledController> = match (&opts.excite, spec.governor) {
         (Some(_), Some(_)) => {
-            return Err("--excite adds the excitation after the controller and applies the limit \
+            return Err(
+                "--excite adds the excitation after the controller and applies the limit \
                         there, so the spec's reference governor (controller.governor) cannot see \
                         the saturation: drop one of the two"
-                .to_string())
+                    .to_string(),
+            )
         }
         (Some(e), None) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
         (None, Some(bandwidth)) => {

@@ -541,7 +541,11 @@ impl Design {
             eps1: self.steps[i].eps1,
             eps2: self.steps[i].eps2,
             c_phi: &lists[2 * i][..dim],
-            c_theta: if i == 0 { &[] } else { &lists[2 * i + 1][..dim] },
+            c_theta: if i == 0 {
+                &[]
+            } else {
+                &lists[2 * i + 1][..dim]
+            },
         });
         let (min, max, init, gamma) = (
             cut(self.theta_min()),

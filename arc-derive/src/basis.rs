@@ -16,7 +16,9 @@ use syn::punctuated::Punctuated;
 use syn::spanned::Spanned;
 use syn::{BinOp as RustOp, Expr as RustExpr, Lit, Token, UnOp};
 
-use arc_codegen::expr::{small_integer_exponent, BinOp, Expr, Func, MAX_DEPTH, MAX_REFERENCE_ORDER};
+use arc_codegen::expr::{
+    small_integer_exponent, BinOp, Expr, Func, MAX_DEPTH, MAX_REFERENCE_ORDER,
+};
 
 use crate::errors::range;
 

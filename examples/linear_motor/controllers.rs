@@ -77,7 +77,10 @@ pub fn build(kind: Kind, arc1: &Spec, paper: &Spec, pid: PidGains) -> Box<dyn Sa
         }
         Kind::Arc2 => {
             gamma[first_c..].fill(0.0);
-            arc(d.with_gamma(&gamma).expect("ARC2 rates"), arc1.basis.clone())
+            arc(
+                d.with_gamma(&gamma).expect("ARC2 rates"),
+                arc1.basis.clone(),
+            )
         }
         Kind::Drc => {
             gamma.fill(0.0);
@@ -150,7 +153,12 @@ pub fn sweep_pid(arc1: &Spec, e: MotorExperiment) -> (Vec<SweepPoint>, usize) {
     let best = (0..points.len())
         .filter(|&i| points[i].metrics.is_some())
         .min_by(|&a, &b| {
-            let rms = |i: usize| points[i].metrics.as_ref().map_or(f64::INFINITY, |m| m.rms_error);
+            let rms = |i: usize| {
+                points[i]
+                    .metrics
+                    .as_ref()
+                    .map_or(f64::INFINITY, |m| m.rms_error)
+            };
             rms(a).total_cmp(&rms(b))
         })
         .expect("some PID of the grid is stable");

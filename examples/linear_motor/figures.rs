@@ -25,7 +25,13 @@ fn error_series(o: &Outcome) -> Series {
 }
 
 /// One panel per controller of `kinds`: the tracking error of experiment `e`.
-fn error_figure(out: &[Outcome], e: MotorExperiment, kinds: &[Kind], title: &str, caption: &str) -> Figure {
+fn error_figure(
+    out: &[Outcome],
+    e: MotorExperiment,
+    kinds: &[Kind],
+    title: &str,
+    caption: &str,
+) -> Figure {
     let panels = kinds
         .iter()
         .filter_map(|&k| find(out, e, k))
@@ -50,7 +56,11 @@ fn versus_pid(out: &[Outcome], e: MotorExperiment, pid_label: &str) -> Option<Fi
     let t0 = e.eval_from();
     let after = |o: &Outcome, label: &str| {
         let k0 = o.trace.t.iter().position(|t| *t >= t0).unwrap_or(0);
-        series(label, &o.trace.t[k0..], o.trace.e[k0..].iter().map(|v| v * 1e6))
+        series(
+            label,
+            &o.trace.t[k0..],
+            o.trace.e[k0..].iter().map(|v| v * 1e6),
+        )
     };
     let m = |o: &Outcome| (o.metrics.max_error * 1e6, o.metrics.rms_error * 1e6);
     let ((am, ar), (pm, pr)) = (m(a), m(p));
@@ -82,7 +92,13 @@ fn estimates(o: &Outcome) -> Figure {
         y_label: label.into(),
         series: idx
             .iter()
-            .map(|&j| series(&format!("θ̂ {}", NAMES[j]), &o.trace.t, o.trace.theta_hat.iter().map(|th| th[j])))
+            .map(|&j| {
+                series(
+                    &format!("θ̂ {}", NAMES[j]),
+                    &o.trace.t,
+                    o.trace.theta_hat.iter().map(|th| th[j]),
+                )
+            })
             .collect(),
         hlines: idx
             .iter()
@@ -105,7 +121,11 @@ fn estimates(o: &Outcome) -> Figure {
 }
 
 /// Write every figure to `dir`; `pid_labels[i]` describes the PID of `MotorExperiment::ALL[i]`.
-pub fn write_all(dir: &Path, out: &[Outcome], pid_labels: &[String]) -> std::io::Result<Vec<PathBuf>> {
+pub fn write_all(
+    dir: &Path,
+    out: &[Outcome],
+    pid_labels: &[String],
+) -> std::io::Result<Vec<PathBuf>> {
     use MotorExperiment::*;
     let pair = [Kind::Arc1, Kind::Arc2];
     let mut figs: Vec<(String, Figure)> = vec![
@@ -144,9 +164,14 @@ pub fn write_all(dir: &Path, out: &[Outcome], pid_labels: &[String]) -> std::io:
         "fig3_sine_inputs.svg".into(),
         Figure {
             title: "Fig. 3 — control inputs, sine, no load".into(),
-            caption: "Practical gains stay well inside ±10 V; the printed paper gains saturate (bottom).".into(),
+            caption:
+                "Practical gains stay well inside ±10 V; the printed paper gains saturate (bottom)."
+                    .into(),
             x_label: "time (s)".into(),
-            panels: [Kind::Arc1, Kind::Arc2, Kind::Arc1Paper].iter().filter_map(|&k| u_panel(k)).collect(),
+            panels: [Kind::Arc1, Kind::Arc2, Kind::Arc1Paper]
+                .iter()
+                .filter_map(|&k| u_panel(k))
+                .collect(),
         },
     ));
     if let Some(o) = find(out, P2pFast, Kind::Arc1) {

@@ -44,8 +44,7 @@ use std::time::Instant;
 use arc::codegen::report::{write_trace_csv, RunRecord};
 use arc::codegen::spec::Spec;
 use arc::core::sim::{
-    rest_max_error, run_parallel, Metrics, MotorExperiment, MotorParams, PidGains, SimConfig,
-    Trace,
+    rest_max_error, run_parallel, Metrics, MotorExperiment, MotorParams, PidGains, SimConfig, Trace,
 };
 
 use controllers::{build, cogging_only, pid_gains, run_on, sweep_pid, Kind, NAMES};
@@ -84,12 +83,20 @@ fn run(job: &Job, arc1: &Spec, paper: &Spec) -> Outcome {
         Kind::Pid => Vec::new(),
     };
     let dwells = e.dwells(e.duration());
-    let late: Vec<_> = dwells.iter().copied().filter(|d| d.0 >= e.eval_from()).collect();
+    let late: Vec<_> = dwells
+        .iter()
+        .copied()
+        .filter(|d| d.0 >= e.eval_from())
+        .collect();
     Outcome {
         experiment: e,
         kind: job.kind,
-        rest_max_error: (!dwells.is_empty())
-            .then(|| (rest_max_error(&trace, &dwells), rest_max_error(&trace, &late))),
+        rest_max_error: (!dwells.is_empty()).then(|| {
+            (
+                rest_max_error(&trace, &dwells),
+                rest_max_error(&trace, &late),
+            )
+        }),
         trace,
         metrics,
         theta_true,
@@ -126,7 +133,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // 1. The PID sweep, per experiment.
     let grid = controllers::SWEEP_OMEGA.len() * controllers::SWEEP_RATIO.len();
     println!("PID sweep: {grid} (ω, ω_i) per experiment, best RMS after the transient");
-    let sweeps: Vec<_> = MotorExperiment::ALL.iter().map(|&e| sweep_pid(&arc1, e)).collect();
+    let sweeps: Vec<_> = MotorExperiment::ALL
+        .iter()
+        .map(|&e| sweep_pid(&arc1, e))
+        .collect();
     let mut pid_labels = Vec::new();
     for (e, (points, best)) in MotorExperiment::ALL.iter().zip(&sweeps) {
         let b = &points[*best];
@@ -148,7 +158,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (i, e) in MotorExperiment::ALL.into_iter().enumerate() {
         let (points, best) = &sweeps[i];
         let pid = pid_gains(&arc1, points[*best].omega, points[*best].omega_i);
-        for kind in [Kind::Arc1, Kind::Arc1Cogging, Kind::Arc2, Kind::Drc, Kind::Pid] {
+        for kind in [
+            Kind::Arc1,
+            Kind::Arc1Cogging,
+            Kind::Arc2,
+            Kind::Drc,
+            Kind::Pid,
+        ] {
             jobs.push(Job {
                 experiment: e,
                 kind,
@@ -196,7 +212,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let runs: Vec<RunRecord> = outcomes
         .iter()
         .map(|o| {
-            let mut r = RunRecord::new(o.experiment.name(), o.kind.name(), &o.metrics, &o.theta_true);
+            let mut r = RunRecord::new(
+                o.experiment.name(),
+                o.kind.name(),
+                &o.metrics,
+                &o.theta_true,
+            );
             if let Some((all, late)) = o.rest_max_error {
                 r = r.with_rest_max_error(all, late);
             }
@@ -262,7 +283,13 @@ fn print_table(outcomes: &[Outcome]) {
     println!();
     println!(
         "{:<10} {:<17} {:>12} {:>10} {:>15} {:>10} {:>10}",
-        "experiment", "controller", "max |e| µm", "RMS e µm", "rest max µm", "max |u| V", "saturated"
+        "experiment",
+        "controller",
+        "max |e| µm",
+        "RMS e µm",
+        "rest max µm",
+        "max |u| V",
+        "saturated"
     );
     println!("{:>57}", "(all / late)");
     for o in outcomes {
@@ -300,7 +327,10 @@ fn print_estimates(outcomes: &[Outcome]) {
         if o.experiment == MotorExperiment::Sine {
             let k = o.trace.t.iter().position(|t| *t >= 5.0).unwrap_or(0);
             let b0 = o.trace.theta_hat[k][2];
-            line += &format!("   (b̂0 at 5 s: {:+.1}%)", 100.0 * (b0 / o.theta_true[2] - 1.0));
+            line += &format!(
+                "   (b̂0 at 5 s: {:+.1}%)",
+                100.0 * (b0 / o.theta_true[2] - 1.0)
+            );
         }
         println!("{line}");
     }

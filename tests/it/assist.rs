@@ -99,8 +99,13 @@ fn one_sample(
     let mut plant = ClassPlant::new(d, theta, spec.basis.clone());
     plant.set_state(&x[..n]);
     let mut ctl = Controller::new(*d, spec.basis.clone(), ts, None).unwrap();
-    ctl.set_state(&x[n..2 * n], &x[2 * n..3 * n], &x[3 * n..3 * n + p * n], theta_hat)
-        .unwrap();
+    ctl.set_state(
+        &x[n..2 * n],
+        &x[2 * n..3 * n],
+        &x[3 * n..3 * n + p * n],
+        theta_hat,
+    )
+    .unwrap();
     let y = plant.output(t);
     let s = ctl.step(t, y, yr).unwrap();
     plant.advance(t, ts, s.u, 400);
@@ -158,8 +163,16 @@ fn the_one_sample_jacobian_is_the_sampled_loops_own() {
         // Steps relative to the size of each block (x, η, λ, ψ_j), so that a
         // tiny entry is not perturbed below the rounding of the others.
         let block = |c: usize| {
-            let b = if c < 3 * n { c / n } else { 3 + (c - 3 * n) / n };
-            let r = if b < 3 { b * n..b * n + n } else { 3 * n + (b - 3) * n..3 * n + (b - 2) * n };
+            let b = if c < 3 * n {
+                c / n
+            } else {
+                3 + (c - 3 * n) / n
+            };
+            let r = if b < 3 {
+                b * n..b * n + n
+            } else {
+                3 * n + (b - 3) * n..3 * n + (b - 2) * n
+            };
             x[r].iter().fold(0.0_f64, |a, v| a.max(v.abs()))
         };
         let central = |c: usize, h: f64| -> Vec<f64> {
@@ -192,7 +205,8 @@ fn the_one_sample_jacobian_is_the_sampled_loops_own() {
             for r in 0..big {
                 let got = j[r * big + c];
                 assert!(
-                    err <= 1e-5 * scale + 1e-12 && (got - fd[r]).abs() <= 1e-5 * scale + 4.0 * err + 1e-12,
+                    err <= 1e-5 * scale + 1e-12
+                        && (got - fd[r]).abs() <= 1e-5 * scale + 4.0 * err + 1e-12,
                     "n = {n}: ∂X⁺[{r}]/∂X[{c}]: J = {got:e}, central difference {:e} (± {err:e})",
                     fd[r]
                 );

@@ -149,13 +149,23 @@ fn a_reference_derivative_beyond_the_second_is_refused_with_the_reason_at_its_co
     let e = &err.errors[0];
     assert_eq!(e.field, "plant.basis[2]", "{err}");
     assert!(
-        e.message.contains("`yr12` is the reference's derivative of order 12")
-            && e.message.contains("a basis term in y_r^(j) needs y_r^(j+ρ−2), so j ≤ 2"),
+        e.message
+            .contains("`yr12` is the reference's derivative of order 12")
+            && e.message
+                .contains("a basis term in y_r^(j) needs y_r^(j+ρ−2), so j ≤ 2"),
         "{err}"
     );
     let line = text.lines().nth(e.line - 1).unwrap();
-    let col_byte = line.char_indices().nth(e.column - 1).map(|(b, _)| b).unwrap();
-    assert!(line[col_byte..].starts_with("yr12"), "error at `{}`", &line[col_byte..]);
+    let col_byte = line
+        .char_indices()
+        .nth(e.column - 1)
+        .map(|(b, _)| b)
+        .unwrap();
+    assert!(
+        line[col_byte..].starts_with("yr12"),
+        "error at `{}`",
+        &line[col_byte..]
+    );
     // yr, yr1, yr2 are accepted.
     let ok = MOTOR.replacen("\"cos(6*pi*y/P)\"", "\"tanh(yr1/P) + yr*yr2\"", 1);
     assert!(Spec::parse(&ok).is_ok());
@@ -225,6 +235,7 @@ fn theorem_1_is_an_error_only_under_the_strict_option() {
     assert!(Spec::parse(&text).is_ok(), "the default only warns");
     let strict = ParseOptions {
         strict_theorem1: true,
+        ..ParseOptions::default()
     };
     let err = Spec::parse_with(&text, strict).expect_err("strict accepted a failing condition");
     let e = &err.errors[0];

@@ -77,13 +77,21 @@ fn run(
         }
         Which::Pid(w, wi) => {
             let init = d.theta_init();
-            Box::new(Pid::new(PidGains::with_poles(w, wi, -init[0], init[2]), ts, Some(10.0)))
+            Box::new(Pid::new(
+                PidGains::with_poles(w, wi, -init[0], init[2]),
+                ts,
+                Some(10.0),
+            ))
         }
     };
     let mut motor = LinearMotor::new(plant);
     let reference = e.reference();
     let t1 = duration(e);
-    let cfg = SimConfig { duration: t1, sample_time: ts, ..SimConfig::default() };
+    let cfg = SimConfig {
+        duration: t1,
+        sample_time: ts,
+        ..SimConfig::default()
+    };
     let trace = simulate(ctl.as_mut(), &mut motor, reference.as_ref(), &cfg)
         .map_err(|err| format!("{} {which:?}: {err}", e.name()))?;
     let t0 = e.eval_from();
@@ -122,8 +130,8 @@ fn cogging_only(text: &str) -> String {
             "c_theta",
             "theta_true",
         ]
-            .iter()
-            .any(|k| l.starts_with(k));
+        .iter()
+        .any(|k| l.starts_with(k));
         match (list, line.find('['), line.rfind(']')) {
             (true, Some(a), Some(b)) => {
                 let items: Vec<&str> = line[a + 1..b].split(',').collect();
@@ -176,7 +184,11 @@ fn arc1_beats_arc2_and_the_paper_basis_and_meets_its_targets() {
         runs[i].as_ref().unwrap_or_else(|err| panic!("{err}"))
     };
     for e in MotorExperiment::ALL {
-        let (a1, a2, cog) = (get(e, Which::Arc1), get(e, Which::Arc2), get(e, Which::Cogging));
+        let (a1, a2, cog) = (
+            get(e, Which::Arc1),
+            get(e, Which::Arc2),
+            get(e, Which::Cogging),
+        );
         let um = |r: &Run| (r.metrics.max_error * 1e6, r.metrics.rms_error * 1e6);
         let ((m1, r1), (m2, r2), (mc, rc)) = (um(a1), um(a2), um(cog));
         eprintln!(
@@ -186,10 +198,19 @@ fn arc1_beats_arc2_and_the_paper_basis_and_meets_its_targets() {
         );
         // Margins: ARC2 measured ≥ 5× ARC1, the paper's basis ≥ 2.5×.
         assert!(2.0 * m1 < m2 && 2.0 * r1 < r2, "{}: ARC1 vs ARC2", e.name());
-        assert!(1.5 * m1 < mc && 1.5 * r1 < rc, "{}: ARC1 vs cogging only", e.name());
+        assert!(
+            1.5 * m1 < mc && 1.5 * r1 < rc,
+            "{}: ARC1 vs cogging only",
+            e.name()
+        );
         assert_eq!(a1.metrics.saturated_fraction, 0.0, "{}", e.name());
         if e.moves().is_some() {
-            assert!(a1.rest < 2e-6, "{}: rest error {:.2} µm > 2 µm", e.name(), a1.rest * 1e6);
+            assert!(
+                a1.rest < 2e-6,
+                "{}: rest error {:.2} µm > 2 µm",
+                e.name(),
+                a1.rest * 1e6
+            );
         }
     }
     let sine = get(MotorExperiment::Sine, Which::Arc1);
@@ -201,9 +222,17 @@ fn arc1_rests_closer_than_the_tuned_pid() {
     // The PID's bandwidth ω and integral corner ω_i by a small sweep around
     // the main job's choices (best RMS on that experiment, this run length).
     let spec = arc1();
-    let grid = [(450.0, 360.0), (450.0, 270.0), (600.0, 360.0), (600.0, 480.0), (800.0, 400.0)];
+    let grid = [
+        (450.0, 360.0),
+        (450.0, 270.0),
+        (600.0, 360.0),
+        (600.0, 480.0),
+        (800.0, 400.0),
+    ];
     for e in [MotorExperiment::P2pFast, MotorExperiment::P2pSlow] {
-        let pids = run_parallel(&grid, |&(w, wi)| run(&spec, Which::Pid(w, wi), e, 4e-4, e.plant()).ok());
+        let pids = run_parallel(&grid, |&(w, wi)| {
+            run(&spec, Which::Pid(w, wi), e, 4e-4, e.plant()).ok()
+        });
         let best = pids
             .iter()
             .flatten()
@@ -219,9 +248,16 @@ fn arc1_rests_closer_than_the_tuned_pid() {
             a1.metrics.max_error * 1e6,
             best.metrics.max_error * 1e6
         );
-        assert!(3.0 * a1.rest < best.rest, "{}: rest error not 3× below the PID's", e.name());
+        assert!(
+            3.0 * a1.rest < best.rest,
+            "{}: rest error not 3× below the PID's",
+            e.name()
+        );
         if e == MotorExperiment::P2pSlow {
-            assert!(a1.metrics.max_error < best.metrics.max_error, "p2p_slow max error");
+            assert!(
+                a1.metrics.max_error < best.metrics.max_error,
+                "p2p_slow max error"
+            );
         }
     }
 }
@@ -241,12 +277,29 @@ fn arc1_is_stable_with_margin() {
         (MotorExperiment::Sine, 4e-4, heavy.clone()),
         (MotorExperiment::P2pFast, 4e-4, heavy),
     ];
-    let runs = run_parallel(&cases, |(e, ts, p)| run(&spec, Which::Arc1, *e, *ts, p.clone()));
+    let runs = run_parallel(&cases, |(e, ts, p)| {
+        run(&spec, Which::Arc1, *e, *ts, p.clone())
+    });
     for ((e, ts, p), r) in cases.iter().zip(&runs) {
         let r = r.as_ref().unwrap_or_else(|err| panic!("{err}"));
         let (m, rms) = (r.metrics.max_error * 1e6, r.metrics.rms_error * 1e6);
-        eprintln!("{:<10} T_s {ts:e} b0 {}: max {m:.2} µm RMS {rms:.2} µm", e.name(), p.b0);
-        assert_eq!(r.metrics.saturated_fraction, 0.0, "{} T_s {ts} b0 {}", e.name(), p.b0);
-        assert!(m < 40.0 && rms < 6.0, "{} T_s {ts} b0 {}: {m} / {rms} µm", e.name(), p.b0);
+        eprintln!(
+            "{:<10} T_s {ts:e} b0 {}: max {m:.2} µm RMS {rms:.2} µm",
+            e.name(),
+            p.b0
+        );
+        assert_eq!(
+            r.metrics.saturated_fraction,
+            0.0,
+            "{} T_s {ts} b0 {}",
+            e.name(),
+            p.b0
+        );
+        assert!(
+            m < 40.0 && rms < 6.0,
+            "{} T_s {ts} b0 {}: {m} / {rms} µm",
+            e.name(),
+            p.b0
+        );
     }
 }

@@ -33,13 +33,19 @@ fn spec(path: &str) -> Spec {
 macro_rules! rust_and_c_eval_equal_runtime {
     ($module:ident, $path:literal, $name:literal, $seed:literal) => {{
         let spec = spec($path);
-        assert!(spec.basis.first_reference_use().is_some(), "the case reads y_r");
+        assert!(
+            spec.basis.first_reference_use().is_some(),
+            "the case reads y_r"
+        );
         let layout = arc::codegen::graph::trace::Layout::of(&spec.design);
         assert_eq!($module::IN_LEN, layout.in_len());
-        let model = Model::new($name, &spec.design, &spec.basis, 1e-3, None, "test").expect("model");
+        let model =
+            Model::new($name, &spec.design, &spec.basis, 1e-3, None, "test").expect("model");
         let exe = build(&model);
         let mut rng = Rng($seed);
-        let states: Vec<_> = (0..20).map(|_| random_input(&spec.design, &mut rng)).collect();
+        let states: Vec<_> = (0..20)
+            .map(|_| random_input(&spec.design, &mut rng))
+            .collect();
         let c_out = exe.as_ref().map(|exe| {
             let input: String = states
                 .iter()
@@ -53,11 +59,19 @@ macro_rules! rust_and_c_eval_equal_runtime {
             let mut out = [0.0; $module::OUT_LEN];
             $module::eval(&inp, &mut out);
             for (j, (a, b)) in out.iter().zip(&want).enumerate() {
-                assert!(rel_close(*a, *b, 1e-12, 1e-12), "{} out[{j}]: Rust {a} vs runtime {b}", $name);
+                assert!(
+                    rel_close(*a, *b, 1e-12, 1e-12),
+                    "{} out[{j}]: Rust {a} vs runtime {b}",
+                    $name
+                );
             }
             if let Some(c) = &c_out {
                 for (j, (a, b)) in c[i].iter().zip(&want).enumerate() {
-                    assert!(rel_close(*a, *b, 1e-12, 1e-12), "{} out[{j}]: C {a} vs runtime {b}", $name);
+                    assert!(
+                        rel_close(*a, *b, 1e-12, 1e-12),
+                        "{} out[{j}]: C {a} vs runtime {b}",
+                        $name
+                    );
                 }
             }
         }
@@ -67,7 +81,12 @@ macro_rules! rust_and_c_eval_equal_runtime {
 #[test]
 fn generated_rust_and_c_eval_equal_the_runtime_with_a_reference_basis() {
     // ρ = 2: the flagship's friction and load basis; ρ = 3: yr, yr1, yr2, y and t.
-    rust_and_c_eval_equal_runtime!(friction_gen, "examples/specs/motor-friction.toml", "friction", 41);
+    rust_and_c_eval_equal_runtime!(
+        friction_gen,
+        "examples/specs/motor-friction.toml",
+        "friction",
+        41
+    );
     rust_and_c_eval_equal_runtime!(
         rho3_reference_gen,
         "tests/reference/cases/rho3_reference.toml",
@@ -86,8 +105,15 @@ fn generated_steps_follow_the_runtime_with_a_reference_basis() {
     let ts = friction_gen::SAMPLE_TIME;
     let e = MotorExperiment::P2pFast;
     let reference = e.reference();
-    let model = Model::new("friction_step", &spec.design, &spec.basis, ts, spec.u_max, "test")
-        .expect("model");
+    let model = Model::new(
+        "friction_step",
+        &spec.design,
+        &spec.basis,
+        ts,
+        spec.u_max,
+        "test",
+    )
+    .expect("model");
     let exe = build(&model);
     let mut runtime =
         Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max).expect("ctl");
@@ -119,7 +145,10 @@ fn generated_steps_follow_the_runtime_with_a_reference_basis() {
         g.extend_from_slice(&gen.theta_hat);
         rows.push((g, w));
     }
-    assert!(switched > 500, "the friction basis should be active ({switched} samples)");
+    assert!(
+        switched > 500,
+        "the friction basis should be active ({switched} samples)"
+    );
     let scale: Vec<f64> = (0..rows[0].1.len())
         .map(|j| rows.iter().fold(0.0f64, |m, r| m.max(r.1[j].abs())))
         .collect();

@@ -21,10 +21,10 @@
 //! (`ARC_PROPTEST_SCALE` multiplies them), and the test insists that both
 //! outcomes occur often enough to make the agreement mean something.
 
-use arc::codegen::assist::{self, AssistOptions};
 use arc::codegen::assist::envelope::StepMove;
 use arc::codegen::assist::verdict::Level;
-use arc::codegen::spec::Spec;
+use arc::codegen::assist::{self, AssistOptions};
+use arc::codegen::spec::{ParseOptions, Spec};
 use arc::core::sim::reference::{FadedSine, Reference};
 use arc::core::sim::{simulate, ClassPlant, SimConfig};
 use arc::core::Controller;
@@ -65,7 +65,11 @@ fn list(v: &[f64]) -> String {
 
 /// A random spec of relative degree `rho` (see the module docs).
 fn random_spec(rng: &mut Rng, rho: usize) -> String {
-    let m = if rho < 4 && rng.next_f64() < 0.4 { 1 } else { 0 };
+    let m = if rho < 4 && rng.next_f64() < 0.4 {
+        1
+    } else {
+        0
+    };
     let n = rho + m;
     let l = m + (rng.next_f64() * (n - 1 - m) as f64) as usize;
     let l = l.min(n - 2);
@@ -119,7 +123,11 @@ fn random_spec(rng: &mut Rng, rho: usize) -> String {
     let mut s = format!(
         "[plant]\nn = {n}\nm = {m}\nd = {}\nbasis = [{}]\n[observer]\npoles = {}\n",
         list(&d),
-        basis.iter().map(|b| format!("\"{b}\"")).collect::<Vec<_>>().join(", "),
+        basis
+            .iter()
+            .map(|b| format!("\"{b}\""))
+            .collect::<Vec<_>>()
+            .join(", "),
         list(&poles)
     );
     s += &format!(
@@ -131,7 +139,13 @@ fn random_spec(rng: &mut Rng, rho: usize) -> String {
     );
     for i in 1..=rho {
         let c_phi: Vec<f64> = (0..dim)
-            .map(|j| if uncertain[j] { log_range(rng, 0.01, 1.0) } else { 0.0 })
+            .map(|j| {
+                if uncertain[j] {
+                    log_range(rng, 0.01, 1.0)
+                } else {
+                    0.0
+                }
+            })
             .collect();
         s += &format!(
             "[[step]]\ng = {:e}\neps1 = {:e}\neps2 = {:e}\nc_phi = {}\n",
@@ -142,7 +156,13 @@ fn random_spec(rng: &mut Rng, rho: usize) -> String {
         );
         if i > 1 {
             let c_theta: Vec<f64> = (0..dim)
-                .map(|j| if uncertain[j] { log_range(rng, 0.1, 10.0) } else { 0.0 })
+                .map(|j| {
+                    if uncertain[j] {
+                        log_range(rng, 0.1, 10.0)
+                    } else {
+                        0.0
+                    }
+                })
                 .collect();
             s += &format!("c_theta = {}\n", list(&c_theta));
         }
@@ -189,7 +209,14 @@ fn the_check_fails_exactly_where_long_runs_diverge() {
     for (rho, count) in per_rho {
         for case in 0..count * scale() {
             let src = random_spec(&mut rng, rho);
-            let spec = Spec::parse(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+            // Random gains may overflow f64 at the nominal states (which
+            // the spec reader refuses unless asked): the check must then
+            // say FAIL, and the run diverge.
+            let options = ParseOptions {
+                allow_overflowing_gains: true,
+                ..ParseOptions::default()
+            };
+            let spec = Spec::parse_with(&src, options).unwrap_or_else(|e| panic!("{e}\n{src}"));
             let o = AssistOptions {
                 plan: plan(ts, 2.0),
                 delta_bar: 0.0,

@@ -227,7 +227,14 @@ fn a_move_that_saturates_for_50_ms_then_tracks() {
     // and that loop diverges.)
     let (from, to) = (sat.last().copied().unwrap_or(0.0) + 0.1, 0.5);
     let sine_alone = FadedSine::new(0.01, 1.0, 0.5, 2).expect("sine");
-    let unsaturated = run(&s.design, &s.basis, &sine_alone, Some(10.0), s.governor, 1.0);
+    let unsaturated = run(
+        &s.design,
+        &s.basis,
+        &sine_alone,
+        Some(10.0),
+        s.governor,
+        1.0,
+    );
     assert!(unsaturated.iter().all(|r| !r.saturated));
     let free = max_abs_e(&unsaturated, from, to);
     let got = max_abs_e(&governed, from, to);
@@ -243,7 +250,11 @@ fn a_move_that_saturates_for_50_ms_then_tracks() {
     let to = 2.7;
     let stuck = run(&s.design, &s.basis, &r, Some(10.0), None, to);
     let locked = saturated_fraction(&stuck, to - 1.0);
-    assert!(locked > 0.9, "without the governor: saturated {:.0} %", 100.0 * locked);
+    assert!(
+        locked > 0.9,
+        "without the governor: saturated {:.0} %",
+        100.0 * locked
+    );
     let governed = run(&s.design, &s.basis, &r, Some(10.0), s.governor, to);
     let last = governed
         .iter()
@@ -253,13 +264,19 @@ fn a_move_that_saturates_for_50_ms_then_tracks() {
     let from = last + 0.1;
     assert!(from < to - 0.1, "the last move saturates until {last} s");
     let unsaturated = run(&s.design, &s.basis, &sine_alone, Some(10.0), s.governor, to);
-    let (free, got) = (max_abs_e(&unsaturated, from, to), max_abs_e(&governed, from, to));
+    let (free, got) = (
+        max_abs_e(&unsaturated, from, to),
+        max_abs_e(&governed, from, to),
+    );
     eprintln!("[{from:.3}, {to}] s: unsaturated max|e| {free:e}, governed {got:e}");
     // Measured 2026-12-17: 2.45 µm against 1.03 µm (2.4×) — later moves
     // recover less completely than the first (θ̂ is held on the saturated
     // samples of every move and the governor's deviation decays at ω = 10
     // rad/s); the 2× is the first move's, checked above.
-    assert!(got <= 3.0 * free, "governed {got:e} > 3 × unsaturated {free:e}");
+    assert!(
+        got <= 3.0 * free,
+        "governed {got:e} > 3 × unsaturated {free:e}"
+    );
 }
 
 #[test]

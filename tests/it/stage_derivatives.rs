@@ -191,8 +191,7 @@ fn check_design_with<B: Basis>(d: &Design, basis: &B, seed: u64) {
             });
             assert!(err < 1e-7, "∂α_{i}/∂y: {} vs {fd}", jet.d_y);
             // α̇_ic along the exact trajectory of the calculable dynamics.
-            let (err, dt) =
-                best_difference(jet.dot_c, scale, |s| alpha(i, &flow(d, basis, &x, s)));
+            let (err, dt) = best_difference(jet.dot_c, scale, |s| alpha(i, &flow(d, basis, &x, s)));
             assert!(err < 1e-7, "α̇_{i}c: {} vs {dt}", jet.dot_c);
         }
     }

@@ -84,9 +84,18 @@ fn the_servo_fails_where_its_run_chatters_and_the_synthesis_repairs_it() {
     assert_eq!(v.initial.level(), Level::Fail, "{}", check.text);
     let (_, w) = v.initial.worst.as_ref().unwrap();
     let (re, im) = w.dominant.s;
-    assert!(re > 0.0 && (1500.0..3000.0).contains(&im), "{:?}\n{}", w, check.text);
+    assert!(
+        re > 0.0 && (1500.0..3000.0).contains(&im),
+        "{:?}\n{}",
+        w,
+        check.text
+    );
     let rest = &v.closed[0].1.kappa;
-    assert!(rest.iter().take(2).all(|k| k.median < 0.05), "{}", check.text);
+    assert!(
+        rest.iter().take(2).all(|k| k.median < 0.05),
+        "{}",
+        check.text
+    );
     // The run: unbounded chatter (or divergence) within 2 s.
     let chatters = match run(&spec, 2.0, TS) {
         Err(_) => true,
@@ -98,7 +107,11 @@ fn the_servo_fails_where_its_run_chatters_and_the_synthesis_repairs_it() {
     let s = a.suggest(src).unwrap();
     let toml = s.toml.as_deref().unwrap_or_else(|| panic!("{}", s.text));
     let out = Spec::parse(toml).unwrap();
-    assert!(s.text.contains("guaranteed: steady state |z_1|"), "{}", s.text);
+    assert!(
+        s.text.contains("guaranteed: steady state |z_1|"),
+        "{}",
+        s.text
+    );
     // Its own check (a fresh assistant on the written spec) passes.
     let again = Assistant::new(&out, &options()).unwrap().check().unwrap();
     assert_eq!(again.verdict.level(), Level::Pass, "{}", again.text);
@@ -149,7 +162,10 @@ fn the_search_is_finite_and_never_goes_back_up() {
         .suggest(SERVO3)
         .unwrap();
     let log = &r.synthesis.log;
-    let verifies = log.iter().filter(|c| c.outcome.starts_with("verify")).count();
+    let verifies = log
+        .iter()
+        .filter(|c| c.outcome.starts_with("verify"))
+        .count();
     assert!(log.len() <= (GRID + 1) * (1 + BISECTIONS + 1), "{}", r.text);
     assert!(verifies >= 1 && verifies <= GRID + 1);
     // Grid points (ω T_s = 2^(−k/2)) appear in decreasing order.
@@ -185,9 +201,17 @@ fn the_written_spec_keeps_every_other_section() {
     assert_eq!(back.design.step(2).g, 1235.5);
     assert_eq!(back.sample_time, Some(1e-4));
     let changed = |l: &str| {
-        ["g =", "eps1", "eps2", "c_phi", "c_theta", "gamma", "sample_time"]
-            .iter()
-            .any(|k| l.trim_start().starts_with(k))
+        [
+            "g =",
+            "eps1",
+            "eps2",
+            "c_phi",
+            "c_theta",
+            "gamma",
+            "sample_time",
+        ]
+        .iter()
+        .any(|k| l.trim_start().starts_with(k))
     };
     let kept: Vec<&str> = src.lines().filter(|l| !changed(l)).collect();
     let now: Vec<&str> = out.lines().skip(1).filter(|l| !changed(l)).collect();

@@ -420,10 +420,17 @@ mod tests {
             for i in 0..2 {
                 for j in 0..2 {
                     let w: f64 = want_phi[i][j];
-                    assert!((phi[i][j] - w).abs() <= 1e-12 * w.abs().max(1e-3), "a = {a}: Φ[{i}][{j}]");
+                    assert!(
+                        (phi[i][j] - w).abs() <= 1e-12 * w.abs().max(1e-3),
+                        "a = {a}: Φ[{i}][{j}]"
+                    );
                 }
                 let w: f64 = want_gamma[i];
-                assert!((gamma[i] - w).abs() <= 1e-11 * w.abs(), "a = {a}: Γ[{i}] {} vs {w}", gamma[i]);
+                assert!(
+                    (gamma[i] - w).abs() <= 1e-11 * w.abs(),
+                    "a = {a}: Γ[{i}] {} vs {w}",
+                    gamma[i]
+                );
             }
         }
     }

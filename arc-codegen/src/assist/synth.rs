@@ -338,7 +338,9 @@ pub fn synthesise(
     let mut log = Vec::new();
     let mut fallback: Option<Synthesis> = None;
     for (profile, shares) in PROFILES.iter().enumerate() {
-        match search(spec, plan, env, base, &states, b_nom, profile, shares, &mut log)? {
+        match search(
+            spec, plan, env, base, &states, b_nom, profile, shares, &mut log,
+        )? {
             Found::Pass(mut syn) => {
                 syn.log = log;
                 return Ok(syn);

@@ -108,7 +108,8 @@ mod tests {
     /// as inputs, at pseudo-random states.
     #[test]
     fn on_f64_it_is_program_eval_bit_for_bit() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/specs/motor.toml");
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/specs/motor.toml");
         let spec = Spec::from_path(&path).unwrap();
         let pb = ProgramBasis::trace(&spec.basis).unwrap();
         let traced = trace_law_with(&spec.design, &pb, TuningInputs::Runtime).unwrap();

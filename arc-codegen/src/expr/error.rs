@@ -200,7 +200,11 @@ pub(crate) fn unknown_name_message(name: &str, constants: &BTreeMap<String, f64>
     let alias = match name {
         "log" => Some("ln"),
         "arctan" => Some("atan"),
-        _ if matches!(super::reference_name(name), Some(super::ReferenceName::Malformed)) => {
+        _ if matches!(
+            super::reference_name(name),
+            Some(super::ReferenceName::Malformed)
+        ) =>
+        {
             Some("yr")
         }
         _ => known.find(|k| k.eq_ignore_ascii_case(name)),

@@ -53,7 +53,10 @@ impl Expr {
             Expr::Y => Val::V(v.0),
             Expr::T => Val::V(v.1),
             // The parser makes k ≤ 2 only; a hand-built higher order has no value.
-            Expr::Yr(k) => v.2.get(usize::from(*k)).map_or(Val::C(f64::NAN), |r| Val::V(*r)),
+            Expr::Yr(k) => {
+                v.2.get(usize::from(*k))
+                    .map_or(Val::C(f64::NAN), |r| Val::V(*r))
+            }
             Expr::Neg(e) => match e.eval_val(v) {
                 Val::C(c) => Val::C(-c),
                 Val::V(s) => Val::V(-s),

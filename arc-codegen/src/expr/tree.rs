@@ -234,7 +234,10 @@ mod tests {
         let r = parse("tanh(yr1/w) + yr*yr2 - yr", &consts()).unwrap();
         assert!(!r.depends_on_y() && !r.depends_on_t());
         assert_eq!(r.reference_order(), Some(2));
-        assert_eq!(parse("sin(yr)", &consts()).unwrap().reference_order(), Some(0));
+        assert_eq!(
+            parse("sin(yr)", &consts()).unwrap().reference_order(),
+            Some(0)
+        );
     }
 
     #[test]

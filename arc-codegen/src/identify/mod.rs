@@ -175,7 +175,11 @@ pub fn identify(
             "plant.basis[{j}] reads the reference ({}): the recorded data has no y_r column, \
              so identification cannot evaluate it; identify with a copy of the spec whose basis \
              depends on y and t only, then add the reference terms back",
-            if k == 0 { "yr".to_string() } else { format!("yr{k}") }
+            if k == 0 {
+                "yr".to_string()
+            } else {
+                format!("yr{k}")
+            }
         )));
     }
     let m = o.hold.substeps();

@@ -110,7 +110,9 @@ impl RunRecord {
                 let (truth, last) = (self.theta_true[j], self.theta_hat_final[j]);
                 let range = theta_max.get(j).zip(theta_min.get(j)).map(|(a, b)| a - b);
                 EstimateError {
-                    name: names.get(j).map_or_else(|| format!("theta_{j}"), |s| s.to_string()),
+                    name: names
+                        .get(j)
+                        .map_or_else(|| format!("theta_{j}"), |s| s.to_string()),
                     true_value: truth,
                     final_value: last,
                     error_pct: (truth != 0.0).then(|| 100.0 * (last - truth) / truth.abs()),

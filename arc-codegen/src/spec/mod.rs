@@ -19,7 +19,8 @@ use std::ops::Range;
 use std::path::Path;
 
 use arc_core::{
-    Basis, Complex, BASIS_REFERENCE_LEN, Design, DesignError, DesignSpec, Field, ObserverSpec, Scalar, StepSpec,
+    Basis, Complex, Design, DesignError, DesignSpec, Field, ObserverSpec, Scalar, StepSpec,
+    BASIS_REFERENCE_LEN,
 };
 
 use crate::expr::{self, Expr};
@@ -99,6 +100,11 @@ pub struct ParseOptions {
     /// of the first failing step and parameter) instead of leaving it to the
     /// front end's warning. `arc check/gen/sim --strict` set it.
     pub strict_theorem1: bool,
+    /// Accept gains whose law overflows f64 even at the design's nominal
+    /// states (the rule of [`nominal`], otherwise an error naming the
+    /// field): `arc check --suggest` replaces every gain, so it may start
+    /// from such a spec; every other use refuses it.
+    pub allow_overflowing_gains: bool,
 }
 
 impl Spec {
@@ -317,7 +323,9 @@ impl Spec {
         };
 
         let basis = BasisExprs { exprs };
-        if let Err(e) = nominal::law_at_nominal(&design, &basis) {
+        if options.allow_overflowing_gains {
+            // The caller replaces the gains (see `ParseOptions`).
+        } else if let Err(e) = nominal::law_at_nominal(&design, &basis) {
             let owned = nominal::OwnedDesign::from_spec(&spec);
             let found = nominal::culprits(&owned, &constants, &basis, &basis_src);
             return Err(errs(vec![overflow_error(
@@ -721,6 +729,14 @@ fn overflow_error(
     if found.len() > 1 {
         let others: Vec<String> = found[1..].iter().map(|c| describe(c).0).collect();
         message.push_str(&format!(" (together with {})", others.join(", ")));
+    }
+    if !matches!(
+        found.first(),
+        Some(Culprit::Basis(_) | Culprit::Constant(_))
+    ) {
+        message.push_str(
+            "; `arc check SPEC --sample-time TS --suggest OUT.toml` synthesises gains from this spec",
+        );
     }
     at(src, span, field, message)
 }

@@ -418,7 +418,7 @@ mod tests {
         // one of them, the fields repaired on the way to it are not named.
         let e = first_error(&[("g = 200.0", "g = 1e308"), ("g = 210.0", "g = 1e308")]);
         assert_eq!(e.field, "step[1].g", "{e}");
-        assert!(e.message.ends_with("(together with step[2].g)"), "{e}");
+        assert!(e.message.contains("(together with step[2].g);"), "{e}");
         let e = first_error(&[("g = 210.0", "g = 1e308")]);
         assert_eq!(e.field, "step[2].g", "{e}");
         assert!(!e.message.contains("together"), "{e}");

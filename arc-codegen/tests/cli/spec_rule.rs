@@ -109,7 +109,16 @@ fn every_shipped_spec_passes_the_rule() {
             let path = e.path();
             if path.extension().is_some_and(|x| x == "toml") {
                 let run = arc(&["check", &path.to_string_lossy()]);
-                assert_eq!(run.code, 0, "{}: {}", path.display(), run.stderr);
+                let start = path.to_string_lossy().ends_with("_start.toml");
+                if start {
+                    // A starting point for `--suggest` (the flexible joint's
+                    // first guess): its gains are meant to fail, and the
+                    // refusal must say what to do.
+                    assert_eq!(run.code, 1, "{}: {}", path.display(), run.stderr);
+                    assert!(run.stderr.contains("--suggest"), "{}", run.stderr);
+                } else {
+                    assert_eq!(run.code, 0, "{}: {}", path.display(), run.stderr);
+                }
                 checked += 1;
             }
         }

@@ -128,7 +128,17 @@ impl MotorParams {
     /// moves at the desired velocity faster than both smoothing widths.
     pub fn theta_true_friction_load(&self) -> [f64; 9] {
         let t = self.theta_true();
-        [t[0], t[1], t[2], t[3], t[4], t[5], t[6], -self.b0 * self.coulomb, 0.0]
+        [
+            t[0],
+            t[1],
+            t[2],
+            t[3],
+            t[4],
+            t[5],
+            t[6],
+            -self.b0 * self.coulomb,
+            0.0,
+        ]
     }
 }
 
