@@ -182,7 +182,7 @@ pub fn name_problem(name: &str) -> Option<String> {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
     if name.starts_with('_') {
         return Some(format!(
-            "a name starting with `_` is reserved in C (its header guard would be `{}_H`, the form of the system headers' own guards such as `_MATH_H`); start with a letter",
+            "a name starting with `_` is reserved in C: its header guard `{}_H` would have the form of the system headers' own (glibc's <math.h> is guarded by `_MATH_H`); start with a letter",
             name.to_uppercase()
         ));
     }

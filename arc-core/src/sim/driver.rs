@@ -185,7 +185,8 @@ impl SimConfig {
             return bad("quantum", self.quantum, "must be ≥ 0");
         }
         let samples = (self.duration / self.sample_time).round();
-        if !(samples <= MAX_SAMPLES as f64) {
+        // Finite over positive finite: a number or +∞, never NaN.
+        if samples > MAX_SAMPLES as f64 {
             return Err(SimError::TooManySamples {
                 duration: self.duration,
                 sample_time: self.sample_time,
