@@ -39,7 +39,7 @@ use arc::codegen::assist::{AssistOptions, Assistant};
 use arc::codegen::report::svg::{Figure, Panel, Series};
 use arc::codegen::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
 use arc::codegen::sim_cmd::ReferenceChoice;
-use arc::codegen::spec::{ParseOptions, Spec};
+use arc::codegen::spec::Spec;
 use arc::core::sim::reference::{FadedSine, Reference, SmoothMove};
 use arc::core::sim::{simulate, Metrics, Plant, SimConfig, Trace};
 use arc::core::Controller;
@@ -122,13 +122,7 @@ fn spec(name: &str) -> Result<Spec, String> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("examples/specs")
         .join(name);
-    // The first guess's law overflows f64 (which `arc check` without
-    // `--suggest` refuses): it is read as `--suggest` reads it.
-    let options = ParseOptions {
-        allow_overflowing_gains: true,
-        ..ParseOptions::default()
-    };
-    Spec::from_path_with(&path, options).map_err(|e| e.to_string())
+    Spec::from_path(&path).map_err(|e| e.to_string())
 }
 
 /// The envelope `arc check` uses by default for a 0.05 rad, 1 Hz sine.

@@ -702,7 +702,7 @@ fn overflow_error(
             ),
         }
     };
-    let state = "the design's nominal states (y = ±1e-3, small non-zero filters, θ̂ = θ_init)";
+    let state = "the design's nominal states (y = ±1e-3, small non-zero filters or the filters at rest, θ̂ = θ_init)";
     let Some(first) = found.first() else {
         return at(
             src,

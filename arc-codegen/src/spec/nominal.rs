@@ -14,7 +14,14 @@
 //! # The nominal states
 //!
 //! `θ̂ = θ_init` (where the controller starts), and small, non-zero, generic
-//! values of everything else — two states of opposite sign:
+//! values of everything else — two states of opposite sign — and two *rest
+//! states*, whose filters sit where a constant input leaves them (`η`, `λ`,
+//! `ψ_j` the solution of `A0 x = −e_n y`, `−e_n u`, `−d q_j` for `y = ±1e-3`,
+//! `u = ±0.7e-3`, `q_j = ±0.3 (1 + 0.21 j)`): with a fast observer (gains
+//! `k_n` of 10⁷) the generic filter values are far larger than any the plant
+//! could produce, and the rest states are the scale the filters really have.
+//! A law is refused only when it is non-finite at all four. The generic
+//! states:
 //!
 //! ```text
 //! y = ±1e-3,  t = 0.0137 (0.0211 for the second),
@@ -41,8 +48,10 @@
 //! design valid (gains and ε's 1, `C_φ` 0, `C_θ` 1, Γ 1, a parameter's bounds
 //! `[−1, 1]` around 0 (`[0.5, 2]` around 1 for `b_m`), `D(s) = 1`, observer
 //! poles at −1, a basis function 0, a constant 1) — cumulatively in file order
-//! until the law is finite; then every repair that is not needed is undone
-//! again. The fields left are named, the first at its line and column.
+//! — the numeric fields most extreme first (decades from 1), constants, D(s)
+//! and the basis first of all — until the law is finite; then every repair
+//! that is not needed is undone again. The fields left are named, the most
+//! extreme at its line and column.
 
 use std::collections::BTreeMap;
 
@@ -53,14 +62,23 @@ use arc_core::{Basis, Complex, Design, DesignSpec, ObserverSpec, StateError, Ste
 use super::BasisExprs;
 use crate::expr::{self, Expr};
 
-/// The nominal states of `design` (see the module docs).
-pub fn nominal_states(design: &Design) -> [StageInput<f64>; 2] {
+/// The nominal states of `design` (see the module docs): the two generic
+/// states and the two rest states.
+pub fn nominal_states(design: &Design) -> [StageInput<f64>; 4] {
     let (n, p, rho) = (design.n(), design.p(), design.rho());
     let alt = |i: usize| if i % 2 == 0 { 1.0 } else { -1.0 };
-    [(1.0, 0.0137), (-1.0, 0.0211)].map(|(s, t)| {
+    let base = |s: f64, t: f64| {
         let mut x = StageInput::zeros();
         x.t = t;
         x.y = s * 1e-3;
+        x.theta[..design.dim_theta()].copy_from_slice(design.theta_init());
+        for k in 0..=rho {
+            x.yr[k] = s * 0.5e-3 * (-0.7f64).powi(k as i32);
+        }
+        x
+    };
+    let generic = [(1.0, 0.0137), (-1.0, 0.0211)].map(|(s, t)| {
+        let mut x = base(s, t);
         for i in 0..n {
             x.eta[i] = s * 1e-4 * (1.0 + 0.37 * i as f64) * alt(i);
             x.lambda[i] = s * 0.7e-4 * (1.0 + 0.29 * i as f64) * alt(i);
@@ -68,21 +86,55 @@ pub fn nominal_states(design: &Design) -> [StageInput<f64>; 2] {
         for k in 0..p * n {
             x.psi[k] = s * 0.3e-4 * (1.0 + 0.21 * k as f64) * alt(k);
         }
-        x.theta[..design.dim_theta()].copy_from_slice(design.theta_init());
-        for k in 0..=rho {
-            x.yr[k] = s * 0.5e-3 * (-0.7f64).powi(k as i32);
+        x
+    });
+    let k = design.k();
+    let d = design.d_vector();
+    let rest = [(1.0, 0.0137), (-1.0, 0.0211)].map(|(s, t)| {
+        let mut x = base(s, t);
+        let unit = |v: f64| {
+            let mut b = vec![0.0; n];
+            b[n - 1] = -v;
+            b
+        };
+        x.eta[..n].copy_from_slice(&steady(k, &unit(x.y)));
+        x.lambda[..n].copy_from_slice(&steady(k, &unit(s * 0.7e-3)));
+        for j in 0..p {
+            let q = s * 0.3 * (1.0 + 0.21 * j as f64);
+            let b: Vec<f64> = d.iter().map(|&dv| -dv * q).collect();
+            x.psi[j * n..(j + 1) * n].copy_from_slice(&steady(k, &b));
         }
         x
-    })
+    });
+    [generic[0], generic[1], rest[0], rest[1]]
+}
+
+/// The `x` with `A0 x = b` (`A0 = [−k | I; 0]`): the rest state of a filter
+/// `x' = A0 x − b` (row by row from the last: `x_0 = −b_(n−1)/k_(n−1)`,
+/// `x_(j+1) = b_j + k_j x_0`).
+fn steady(k: &[f64], b: &[f64]) -> Vec<f64> {
+    let n = b.len();
+    let mut x = vec![0.0; n];
+    x[0] = -b[n - 1] / k[n - 1];
+    for j in 0..n - 1 {
+        x[j + 1] = b[j] + k[j] * x[0];
+    }
+    x
 }
 
 /// `Ok` if the law of `design` with `basis` is finite at one of the nominal
 /// states at least; otherwise the error at the first.
 pub fn law_at_nominal<B: Basis>(design: &Design, basis: &B) -> Result<(), StateError> {
-    let [a, b] = nominal_states(design);
-    match evaluate(design, basis, &a) {
-        Ok(_) => Ok(()),
-        Err(e) => evaluate(design, basis, &b).map(|_| ()).map_err(|_| e),
+    let states = nominal_states(design);
+    let first = evaluate(design, basis, &states[0]).map(|_| ());
+    if first.is_ok()
+        || states[1..]
+            .iter()
+            .any(|x| evaluate(design, basis, x).is_ok())
+    {
+        Ok(())
+    } else {
+        first
     }
 }
 
@@ -416,11 +468,18 @@ mod tests {
     fn every_field_needed_is_named_and_the_others_are_not() {
         // Two independent culprits: both named, the first at its line; with
         // one of them, the fields repaired on the way to it are not named.
-        let e = first_error(&[("g = 200.0", "g = 1e308"), ("g = 210.0", "g = 1e308")]);
+        // (Two gains of 1e308 at steps 1 and 2 are not such a pair: with the
+        // filters at rest, step 2's z_2 is small enough that 1e308·z_2 stays
+        // finite once step 1 is repaired.)
+        let cphi = ("c_phi = [1e-5, 0.0, 1e-5,", "c_phi = [1e308, 0.0, 1e-5,");
+        let e = first_error(&[("g = 200.0", "g = 1e308"), cphi]);
         assert_eq!(e.field, "step[1].g", "{e}");
-        assert!(e.message.contains("(together with step[2].g);"), "{e}");
-        let e = first_error(&[("g = 210.0", "g = 1e308")]);
-        assert_eq!(e.field, "step[2].g", "{e}");
+        assert!(
+            e.message.contains("(together with step[1].c_phi[0]);"),
+            "{e}"
+        );
+        let e = first_error(&[cphi]);
+        assert_eq!(e.field, "step[1].c_phi[0]", "{e}");
         assert!(!e.message.contains("together"), "{e}");
     }
 

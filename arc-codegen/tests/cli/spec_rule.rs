@@ -15,11 +15,6 @@ const NEVER_FINITE: &[(&str, &str, &str)] = &[
         "adaptation.theta_min[0] = -1e150",
     ),
     (
-        "poles = [-200.0, -200.0]",
-        "k = [1e300, 1e300]",
-        "observer.k = [1e300, 1e300]",
-    ),
-    (
         "c_phi = [1e-5, 0.0, 1e-5,",
         "c_phi = [1e308, 0.0, 1e-5,",
         "step[1].c_phi[0] = 1e308",
@@ -109,16 +104,7 @@ fn every_shipped_spec_passes_the_rule() {
             let path = e.path();
             if path.extension().is_some_and(|x| x == "toml") {
                 let run = arc(&["check", &path.to_string_lossy()]);
-                let start = path.to_string_lossy().ends_with("_start.toml");
-                if start {
-                    // A starting point for `--suggest` (the flexible joint's
-                    // first guess): its gains are meant to fail, and the
-                    // refusal must say what to do.
-                    assert_eq!(run.code, 1, "{}: {}", path.display(), run.stderr);
-                    assert!(run.stderr.contains("--suggest"), "{}", run.stderr);
-                } else {
-                    assert_eq!(run.code, 0, "{}: {}", path.display(), run.stderr);
-                }
+                assert_eq!(run.code, 0, "{}: {}", path.display(), run.stderr);
                 checked += 1;
             }
         }
