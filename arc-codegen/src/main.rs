@@ -241,7 +241,7 @@ fn cmd_check(args: &[String]) -> ExitCode {
         report!("error: --sample-time: {t} must be > 0");
         return ExitCode::from(2);
     }
-    if !(duration > 0.0) {
+    if duration.is_nan() || duration <= 0.0 {
         report!("error: --duration: {duration} must be > 0 s");
         return ExitCode::from(2);
     }

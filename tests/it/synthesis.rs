@@ -167,7 +167,7 @@ fn the_search_is_finite_and_never_goes_back_up() {
         .filter(|c| c.outcome.starts_with("verify"))
         .count();
     assert!(log.len() <= (GRID + 1) * (1 + BISECTIONS + 1), "{}", r.text);
-    assert!(verifies >= 1 && verifies <= GRID + 1);
+    assert!((1..=GRID + 1).contains(&verifies));
     // Grid points (ω T_s = 2^(−k/2)) appear in decreasing order.
     let grid: Vec<f64> = log
         .iter()

@@ -324,7 +324,7 @@ pub fn synthesise(
     let d0 = &spec.design;
     let (theta, _) = super::verdict::nominal_theta(spec);
     let b_nom = theta[d0.n()];
-    if !(b_nom > 0.0) {
+    if b_nom.is_nan() || b_nom <= 0.0 {
         return Err(format!(
             "the nominal b_m = {b_nom} is not positive: the synthesis needs sgn b_m > 0"
         ));

@@ -275,8 +275,12 @@ pub struct EnvelopeStates {
     /// Per reference and estimate (θ̂ = θ_init: the loop as it starts; θ̂ =
     /// the nominal θ clamped to its bounds: the loop once adapted, when the
     /// two differ): name, states, `max |u|` of the ideal input, early stop.
-    pub runs: Vec<(String, Vec<(f64, StageInput<f64>)>, f64, Option<String>)>,
+    pub runs: Vec<EnvelopeRunStates>,
 }
+
+/// One envelope run's states: its name, the `(t, state)` samples, `max |u|`
+/// of the ideal input, and why it stopped early (if it did).
+pub type EnvelopeRunStates = (String, Vec<(f64, StageInput<f64>)>, f64, Option<String>);
 
 /// Compute the envelope states of `plan` for `spec`; `model` is the traced
 /// law of `spec`'s structure (any gains).

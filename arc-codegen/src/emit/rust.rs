@@ -57,7 +57,7 @@ fn law(model: &Model, sp: &Spelling<'_>, runtime: bool) -> (String, String) {
         ("", "")
     };
     let count = plan.parts.len();
-    let mut body = format!("let mut w = [0.0f64; WORK_LEN];\n");
+    let mut body = "let mut w = [0.0f64; WORK_LEN];\n".to_string();
     let mut parts = format!(
         "/// Length of the work array the parts of the law share.\nconst WORK_LEN: usize = {};\n",
         plan.work_len.max(1)
@@ -699,13 +699,13 @@ struct FormPieces {
     flat_param: &'static str,
 }
 
+/// Prints a table row by row from the flat index of (step, parameter).
+type RowsText<'a> = &'a dyn Fn(&dyn Fn(usize, usize) -> usize) -> String;
+/// Prints a per-parameter list from the flat index of each parameter.
+type ParamsText<'a> = &'a dyn Fn(&dyn Fn(usize) -> usize) -> String;
+
 impl FormPieces {
-    fn new(
-        model: &Model,
-        gl: &GainLayout,
-        rows: &dyn Fn(&dyn Fn(usize, usize) -> usize) -> String,
-        per_param: &dyn Fn(&dyn Fn(usize) -> usize) -> String,
-    ) -> Self {
+    fn new(model: &Model, gl: &GainLayout, rows: RowsText<'_>, per_param: ParamsText<'_>) -> Self {
         match model.robust {
             RobustForm::Canonical => Self {
                 consts: format!(

@@ -117,11 +117,14 @@ fn multiples(b: &mut Builder, s0: f64, r: Operand, max_k: usize) -> Vec<[Operand
     t
 }
 
+/// A trigonometric instruction: (index, |s|, sign of s, is_sin, its operand).
+type Trig = (usize, f64, f64, bool, Operand);
+
 /// For each instruction its place in a group worth rewriting, if any, and the groups.
 fn find(program: &Program) -> (Vec<Option<Member>>, Vec<Group>) {
     let n = program.instrs.len();
     // Trigonometric instructions by base: (index, |s|, sign of s, is_sin).
-    let mut by_base: HashMap<(u8, usize), Vec<(usize, f64, f64, bool, Operand)>> = HashMap::new();
+    let mut by_base: HashMap<(u8, usize), Vec<Trig>> = HashMap::new();
     for (k, ins) in program.instrs.iter().enumerate() {
         let Instr::Unary(op @ (Unary::Sin | Unary::Cos), a) = *ins else {
             continue;
