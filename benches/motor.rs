@@ -12,7 +12,7 @@
 //! | `runtime/step`, `runtime/law` | [`arc::core::Controller`] built from the spec at run time (the generic recursion on dual numbers) |
 //! | `specialised/step`, `specialised/law` | `arc::derive::from_spec!`: the traced law as straight-line Rust |
 //! | `c/step`, `c/law` | the same spec through `arc gen --lang c` (build.rs), compiled with `cc -O3`, called through FFI |
-//! | `closed_form/law` | the hand-derived, hand-optimised law of `paper/MOTOR-RHO2.md` (`tests/it/motor_closed_form.rs`): the flops the law needs |
+//! | `closed_form/law` | the hand-derived, hand-optimised law of `docs/design/motor-closed-form.md` (`tests/it/motor_closed_form.rs`): the flops the law needs |
 //! | `closed_form/step` | that law inside a hand-written sampled loop (this file): the generated loop's checks, saturation, clamp and 2×2 ZOH advance written out with the library's Φ, Γ_en, Γ_d |
 //!
 //! The C rows need a C compiler at build time; without one (or with

@@ -1,4 +1,4 @@
-//! `arc eval`: the JSON state format and the JSON output (DESIGN.md §3).
+//! `arc eval`: the JSON state format and the JSON output (docs/guide/spec.md).
 //!
 //! Input: one JSON object, or JSON Lines (one object per line):
 //! `{"t", "y", "eta": [n], "lambda": [n], "psi": [[n] × p], "theta_hat": [dim θ],

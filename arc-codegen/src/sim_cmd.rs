@@ -93,7 +93,7 @@ pub const PROGRESS_FROM: usize = 100_000;
 pub enum PlantChoice {
     /// The plant of the class in observer form with θ_true (exactly the design model).
     Class,
-    /// The realistic linear motor of DESIGN.md §5 ([`LinearMotor`] with its
+    /// The realistic linear motor of docs/design/paper-notes.md ([`LinearMotor`] with its
     /// defaults: Coulomb friction, an unmodelled 5th cogging harmonic); needs a
     /// spec of the motor's shape (n = 2, m = 0, p = 4). θ_true is then the motor's.
     Motor,

@@ -1,4 +1,4 @@
-//! The runtime controller: the sampled loop of DESIGN.md §4.
+//! The runtime controller: the sampled loop of docs/design/sampled-loop.md.
 //!
 //! Per sample `k`, given `y_k` and `y_r..y_r^(ρ)` at `t_k`:
 //! 1. compute `u_k` from the filter states and θ̂ ([`crate::law::evaluate`]);

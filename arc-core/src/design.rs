@@ -23,7 +23,7 @@ pub enum ObserverSpec<'a> {
     Gains(&'a [f64]),
 }
 
-/// The gains of one backstepping step `i` (DESIGN.md §1, canonical stages).
+/// The gains of one backstepping step `i` (docs/design/conventions.md, canonical stages).
 #[derive(Clone, Copy, Debug)]
 pub struct StepSpec<'a> {
     /// `g_i > 0`: the nominal feedback gain (1/s); Theorem 1's rate is `λρ = 2 min g_i`.

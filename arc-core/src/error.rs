@@ -6,7 +6,7 @@
 
 use core::fmt;
 
-/// A field of a design, named as in the spec file (DESIGN.md §3).
+/// A field of a design, named as in the spec file (docs/guide/spec.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Field {

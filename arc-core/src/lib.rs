@@ -25,7 +25,7 @@
 //! - [`theorem`]: Theorem 1's gain condition;
 //! - `sim` (feature `std`): plants, references, the closed-loop driver, metrics.
 //!
-//! Conventions (θ layout, filters, stages) are those of DESIGN.md §1.
+//! Conventions (θ layout, filters, stages) are those of docs/design/conventions.md.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 

@@ -1,5 +1,5 @@
 //! Theorem 1's gain condition: `c_φk,r² ≥ (ρ/4) Σ_(j=2..ρ) 1/c_θj,r²` for every
-//! step `k` and every adapted parameter `r` (ERRATA.md item 3). It makes the
+//! step `k` and every adapted parameter `r` (docs/design/paper-notes.md). It makes the
 //! terms `−(∂α_(j−1)/∂θ̂) θ̂'` of the Lyapunov derivative dominated by the
 //! `‖C_φ Γ φ‖²` and `‖(∂α/∂θ̂) C_θ‖²` parts of the gains `k_is`. Known and
 //! non-adapted (Γ = 0) parameters have `θ̂' = 0` and need no condition.

@@ -1,6 +1,6 @@
 //! The parameter vector θ and the discontinuous projection.
 //!
-//! Layout (DESIGN.md §1): `θ = [−a_(n−1), …, −a_0, b_m, …, b_0, c_1, …, c_p]`,
+//! Layout (docs/design/conventions.md): `θ = [−a_(n−1), …, −a_0, b_m, …, b_0, c_1, …, c_p]`,
 //! `dim θ = n + m + 1 + p`, with `b_m` at 0-based index `n`.
 //!
 //! A parameter with `θ_min,j = θ_max,j` is *known*: it is fixed, never adapted,
@@ -55,7 +55,7 @@ impl core::fmt::Display for ParamName {
     }
 }
 
-/// `Proj(Γτ)` for one component (DESIGN.md §1).
+/// `Proj(Γτ)` for one component (docs/design/conventions.md).
 #[inline]
 pub fn project(theta_hat: f64, min: f64, max: f64, known: bool, gamma_tau: f64) -> f64 {
     if known || (theta_hat >= max && gamma_tau > 0.0) || (theta_hat <= min && gamma_tau < 0.0) {

@@ -22,7 +22,7 @@
 //!
 //! - [`plant!`]: a plant declared in Rust source, basis functions written as
 //!   Rust expressions in `y` and `t`;
-//! - [`from_spec!`]: a spec file (DESIGN.md §3), read at compile time.
+//! - [`from_spec!`]: a spec file (docs/guide/spec.md), read at compile time.
 //!
 //! # `plant!`
 //!

@@ -135,7 +135,7 @@ fn exact_zoh_equals_fine_rk4() {
 
 #[test]
 fn motor_zoh_matches_the_closed_form_of_motor_rho2() {
-    // MOTOR-RHO2.md: e^(A0 t) = e^(−200 t)(I + (A0 + 200 I) t), Γ_d = A0⁻¹(Φ − I) e2
+    // docs/design/motor-closed-form.md: e^(A0 t) = e^(−200 t)(I + (A0 + 200 I) t), Γ_d = A0⁻¹(Φ − I) e2
     // at T_s = 4e-4 — computed here from that closed form, not from the library.
     let spec = crate::motor_law::motor_spec();
     let zoh = Zoh::new(&spec.design, 4e-4).expect("positive h");
@@ -159,7 +159,7 @@ fn motor_zoh_matches_the_closed_form_of_motor_rho2() {
             gamma[i]
         );
     }
-    // And the printed values of MOTOR-RHO2.md (9 digits).
+    // And the printed values of docs/design/motor-closed-form.md (9 digits).
     assert!(rel_close(zoh.phi_row(0)[0], 0.849267039, 1e-9, 0.0));
     assert!(rel_close(zoh.gamma_en()[1], 3.99589998e-4, 1e-8, 0.0));
 }

@@ -1,5 +1,5 @@
 //! Hand-derived, closed-form ARC law for the flagship linear motor
-//! (n = 2, m = 0, l = 0, p = 4, ρ = 2; `paper/MOTOR-RHO2.md`, DESIGN.md §1).
+//! (n = 2, m = 0, l = 0, p = 4, ρ = 2; `docs/design/motor-closed-form.md`, docs/design/conventions.md).
 //!
 //! This is the independent baseline the library's generic (dual-number)
 //! recursion is tested and benchmarked against: plain `f64`, every partial
@@ -99,7 +99,7 @@ pub struct MotorGains {
 }
 
 impl MotorGains {
-    /// The "practical" gain set of `paper/ERRATA.md` (satisfies Theorem 1, runs at 2.5 kHz).
+    /// The "practical" gain set of `docs/design/paper-notes.md` (satisfies Theorem 1, runs at 2.5 kHz).
     pub fn practical() -> Self {
         let adapted = |v: f64| [v, 0.0, v, v, v, v, v];
         Self {

@@ -1,6 +1,6 @@
 //! Checks of the hand derivation against numbers only: central differences
 //! of α1, RK4 integration of the calculable dynamics, and a literal
-//! re-implementation of DESIGN.md §1 with numerically differentiated α1.
+//! re-implementation of docs/design/conventions.md with numerically differentiated α1.
 
 use crate::motor_closed_form::*;
 
@@ -299,7 +299,7 @@ fn closed_loop_error_dynamics_are_the_designed_ones() {
     }
 }
 
-/// Step 1 written literally from DESIGN.md §1 with generic loops (A0
+/// Step 1 written literally from docs/design/conventions.md with generic loops (A0
 /// applied as a matrix, the known set read from θ_min = θ_max): (α1, φ1, k1s).
 fn step1_literal(g: &MotorGains, s: &MotorState) -> (f64, [f64; 7], f64) {
     let [k1, k2] = g.k;
@@ -329,7 +329,7 @@ fn step1_literal(g: &MotorGains, s: &MotorState) -> (f64, [f64; 7], f64) {
     (alpha1, phi1, k1s)
 }
 
-/// The whole law literally from DESIGN.md §1, with ∂α1/∂y, ∂α1/∂θ̂ from
+/// The whole law literally from docs/design/conventions.md, with ∂α1/∂y, ∂α1/∂θ̂ from
 /// central differences of `step1_literal` and α̇1c from RK4.
 fn law_literal(g: &MotorGains, s: &MotorState) -> MotorLaw {
     let unc = |r: usize| g.theta_min[r] < g.theta_max[r];

@@ -1,5 +1,5 @@
 //! The generic recursion on the flagship motor against the hand-derived closed
-//! form of MOTOR-RHO2.md (`motor_closed_form.rs`, no dual numbers): every
+//! form of docs/design/motor-closed-form.md (`motor_closed_form.rs`, no dual numbers): every
 //! output of the law to ≤ 1e-12 relative at random states, and the shipped
 //! spec gives the same design as the hand-written gains.
 

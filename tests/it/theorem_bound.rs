@@ -302,7 +302,7 @@ pub(crate) fn reference(a: f64, w: f64, rho: usize) -> FadedSine {
 /// The largest loop gain `κ_i` at `x`: the total coefficient of `z_i` in the
 /// `ż_i` the law produces — `b_max/b_min · (k_1s + h_1/(4ε_11) + 1/(4ε_12))`
 /// for step 1 and `k_is + h_i/(4ε_i1) + (∂α_(i−1)/∂y)²/(4ε_i2)` for `i ≥ 2`
-/// (DESIGN.md §4). A sampled loop follows the continuous one only while
+/// (docs/design/sampled-loop.md). A sampled loop follows the continuous one only while
 /// `κ T_s ≪ 1`.
 fn loop_gain(d: &Design, basis: &Pick, x: &StageInput<f64>, law: &LawOutput) -> f64 {
     let mut worst = 0.0f64;

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent SymPy reference for the ARC algebraic control law.
 
-Implements DESIGN.md §1 ("Mathematical conventions" and "Canonical stages")
+Implements docs/design/conventions.md ("Mathematical conventions" and "Canonical stages")
 from scratch with SymPy: every stage is built as a symbolic expression of the
 controller state and the derivatives the recursion needs (∂α/∂y, ∂α/∂θ̂,
 α̇c) are taken symbolically with sympy.diff.  No dual numbers, no code shared
@@ -9,7 +9,7 @@ with the Rust crates.
 
 For each case below the script
 
-  1. writes the spec file cases/NAME.toml (DESIGN.md §3 format),
+  1. writes the spec file cases/NAME.toml (docs/guide/spec.md format),
   2. reads it back with tomllib and builds the law from the parsed spec (so
      the spec and the golden data come from one source),
   3. evaluates the law at 5 seeded random states with mpmath at 40 digits and
@@ -173,7 +173,7 @@ def parse_basis(src, y, t, constants, yr=()):
 
 
 # --------------------------------------------------------------------------
-# TOML writer (DESIGN.md §3 format).  Floats are written with repr, which
+# TOML writer (docs/guide/spec.md format).  Floats are written with repr, which
 # round-trips to the same f64.
 # --------------------------------------------------------------------------
 def _f(x):

@@ -6,8 +6,8 @@
 //! ```
 //!
 //! where δ̄ bounds the lumped uncertainty `Δ̄_1 = a_(n−1) d_y + ḋ_y + ε_u2`
-//! entering `ż_1` (eq. 21; units of `ẏ`, the decaying `ε_2` excluded, ERRATA
-//! item 14). Since `½ z_1² ≤ V_ρ`, the tracking error obeys
+//! entering `ż_1` (eq. 21; units of `ẏ`, the decaying `ε_2` excluded, docs/design/paper-notes.md
+//!). Since `½ z_1² ≤ V_ρ`, the tracking error obeys
 //! `|z_1(t)| ≤ √(2 V_ρ(t))`, and in steady state `|z_1| ≤ √(2 V_∞)` with
 //! `V_∞ = (ε̄ρ1 + ε̄ρ2 δ̄²)/λρ`. `V_ρ` converges with time constant `1/λρ`, so
 //! the envelope of `|z_1|` converges with `2/λρ`.

@@ -1,6 +1,6 @@
 //! `arc identify SPEC DATA.csv`: θ̂(0) and bounds from a recorded run.
 //!
-//! The K-filter parametrisation in first components (DESIGN.md §1 filters,
+//! The K-filter parametrisation in first components (docs/design/conventions.md filters,
 //! [`arc_core::stage::output_regressor`]):
 //!
 //! ```text

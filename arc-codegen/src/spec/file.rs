@@ -1,4 +1,4 @@
-//! The spec file's TOML schema (DESIGN.md §3), deserialised with spans so that
+//! The spec file's TOML schema (docs/guide/spec.md), deserialised with spans so that
 //! every later error can point at its line and column.
 
 use std::collections::BTreeMap;

@@ -1,4 +1,4 @@
-//! Spec files (DESIGN.md §3): read, validate, and turn into a [`Design`] and a
+//! Spec files (docs/guide/spec.md): read, validate, and turn into a [`Design`] and a
 //! basis.
 //!
 //! Every rule is checked once, by [`arc_core::Design::new`] (plant class,

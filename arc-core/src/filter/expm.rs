@@ -95,7 +95,7 @@ mod tests {
 
     #[test]
     fn double_eigenvalue_closed_form() {
-        // MOTOR-RHO2.md: A0 = [[−400, 1], [−4e4, 0]] has the double eigenvalue −200, so
+        // docs/design/motor-closed-form.md: A0 = [[−400, 1], [−4e4, 0]] has the double eigenvalue −200, so
         // e^(A0 t) = e^(−200 t)(I + (A0 + 200 I) t).
         let mut m = [[0.0; MAX_AUG]; MAX_AUG];
         m[0][0] = -400.0;

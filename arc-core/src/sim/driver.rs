@@ -292,7 +292,7 @@ impl Recorder for TraceRecorder {
     }
 }
 
-/// Run `ctl` against `plant` following `reference` (DESIGN.md §4) and keep
+/// Run `ctl` against `plant` following `reference` (docs/design/sampled-loop.md) and keep
 /// every `cfg.record_every`-th sample in memory. For long runs use
 /// [`simulate_into`] with a recorder of bounded memory.
 pub fn simulate(

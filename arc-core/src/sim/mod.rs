@@ -2,7 +2,7 @@
 //! motor, references with ρ derivatives, a sensor, baselines, the sampled-loop
 //! driver, metrics, and parallel sweeps.
 //!
-//! The loop ([`simulate`]) is the one of DESIGN.md §4: at `t_k = k T_s` the
+//! The loop ([`simulate`]) is the one of docs/design/sampled-loop.md: at `t_k = k T_s` the
 //! sensor reads the plant's output (quantised), the reference gives
 //! `y_r … y_r^(ρ)`, the controller computes (and saturates) `u_k`, and the plant
 //! is integrated over `[t_k, t_k+1]` by RK4 sub-steps with `u_k` held.

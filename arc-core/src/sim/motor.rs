@@ -1,4 +1,4 @@
-//! The iron-core linear motor of the paper's §5, in volt units (DESIGN.md §5):
+//! The iron-core linear motor of the paper's §5, in volt units (docs/design/paper-notes.md):
 //!
 //! ```text
 //! M ÿ = u − B ẏ − A_f tanh(ẏ / v_s) + F_cog(y) + d(t),   M = 1/b0, B = a1/b0,

@@ -1,6 +1,6 @@
 //! The backstepping stage recursion α_1 … α_ρ, written once over [`Scalar`].
 //!
-//! Notation (DESIGN.md §1; the paper's eqs. 22–55). The *stage input* `x` is
+//! Notation (docs/design/conventions.md; the paper's eqs. 22–55). The *stage input* `x` is
 //! everything a virtual control may depend on: `t`, `y`, the filter states η, λ,
 //! ψ, the estimate θ̂ and the reference derivatives `y_r, ẏ_r, …, y_r^(ρ)`.
 //!

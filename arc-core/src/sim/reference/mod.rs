@@ -1,10 +1,10 @@
 //! Reference trajectories `y_r(t)` for the closed-loop simulator.
 //!
 //! At every sample the controller needs `y_r` and its first `ρ` derivatives
-//! (DESIGN.md §4, step 2), and the backstepping design assumes `y_r^(ρ)`
+//! (docs/design/sampled-loop.md, step 2), and the backstepping design assumes `y_r^(ρ)`
 //! bounded and piecewise continuous: a reference for a plant of relative
 //! degree `ρ` must be `C^(ρ−1)` ([`Reference::smoothness`] `≥ ρ − 1`). The
-//! paper's four experiments (DESIGN.md §5) use:
+//! paper's four experiments (docs/design/paper-notes.md) use:
 //!
 //! | type | `y_r(t)` | continuous up to |
 //! |---|---|---|

@@ -11,7 +11,7 @@
 //!
 //! where `w^(i) = 0` for `i > 2N + 1`, so at most `2N + 2` terms are summed.
 //! For `t ≥ T` the window is exactly `[1, 0, 0, …]` and `y_r^(k)` is exactly
-//! `g^(k)`. The paper's experiments 1–2 (DESIGN.md §5) use `0.05 sin 2πt`.
+//! `g^(k)`. The paper's experiments 1–2 (docs/design/paper-notes.md) use `0.05 sin 2πt`.
 
 use super::window::MAX_NONZERO;
 use super::{finite, non_negative, order_in, positive, powu, Reference, ReferenceError};
