@@ -103,30 +103,45 @@ fn run(job: &Job, arc1: &Spec, paper: &Spec) -> Outcome {
     }
 }
 
-fn parse_args() -> Result<Option<PathBuf>, String> {
+/// The command line: the output directory and ARC1's spec.
+struct Args {
+    out_dir: PathBuf,
+    arc1: PathBuf,
+}
+
+fn parse_args() -> Result<Option<Args>, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut out_dir = root.join("target/linear_motor");
+    let mut args = Args {
+        out_dir: root.join("target/linear_motor"),
+        arc1: root.join("examples/specs/motor-friction.toml"),
+    };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         match a.as_str() {
-            "--out" => out_dir = PathBuf::from(it.next().ok_or("--out needs a directory")?),
+            "--out" => args.out_dir = PathBuf::from(it.next().ok_or("--out needs a directory")?),
+            "--spec" => args.arc1 = PathBuf::from(it.next().ok_or("--spec needs a spec file")?),
             "--help" | "-h" => {
-                println!("usage: linear_motor [--out DIR]   (default target/linear_motor)");
+                println!(
+                    "usage: linear_motor [--out DIR] [--spec ARC1.toml]\n  \
+                     --out DIR    where to write (default target/linear_motor)\n  \
+                     --spec FILE  ARC1's spec (default examples/specs/motor-friction.toml): \
+                     n = 2, m = 0, the four cogging functions first, then friction and load"
+                );
                 return Ok(None);
             }
             other => return Err(format!("unknown argument {other}; try --help")),
         }
     }
-    Ok(Some(out_dir))
+    Ok(Some(args))
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let Some(out_dir) = parse_args()? else {
+    let Some(Args { out_dir, arc1 }) = parse_args()? else {
         return Ok(());
     };
     std::fs::create_dir_all(&out_dir)?;
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let arc1 = Spec::from_path(&root.join("examples/specs/motor-friction.toml"))?;
+    let arc1 = Spec::from_path(&arc1)?;
     let paper = Spec::from_path(&root.join("examples/specs/motor-paper.toml"))?;
     let started = Instant::now();
 

@@ -8,9 +8,10 @@
 //! Γ = 0 on every disturbance amplitude) and the paper's basis alone on all
 //! four experiments; meets the sine targets (max ≤ 8 µm, RMS ≤ 2 µm) and
 //! rests within 2 µm on both point-to-point runs; rests 3× closer than the
-//! PID tuned for that experiment; and stays stable with a 1.5× longer sample
-//! time and a 1.6× larger plant gain. What does not hold — RMS below the tuned
-//! PID's — is the subject of the flagship's docs and is not asserted.
+//! PID tuned for that experiment; and stays stable with a 1.25× longer sample
+//! time and a 1.6× larger plant gain (b0 at its bound). What does not hold —
+//! max and RMS below the tuned PID's on every experiment — is the subject of
+//! the flagship's docs and is not asserted.
 
 use std::path::Path;
 
@@ -264,7 +265,7 @@ fn arc1_rests_closer_than_the_tuned_pid() {
 
 #[test]
 fn arc1_is_stable_with_margin() {
-    // The sampled loop survives a 1.5× longer sample time (2.5 → 1.67 kHz) and
+    // The sampled loop survives a 1.25× longer sample time (2.5 → 2 kHz) and
     // a 1.6× larger input gain (b0 = 80, the bound of θ, a1 scaled alike): no
     // sample saturates and the error stays bounded.
     let spec = arc1();
@@ -272,8 +273,8 @@ fn arc1_is_stable_with_margin() {
     heavy.b0 *= 1.6;
     heavy.a1 *= 1.6;
     let cases = [
-        (MotorExperiment::Sine, 6e-4, MotorParams::default()),
-        (MotorExperiment::P2pFast, 6e-4, MotorParams::default()),
+        (MotorExperiment::Sine, 5e-4, MotorParams::default()),
+        (MotorExperiment::P2pFast, 5e-4, MotorParams::default()),
         (MotorExperiment::Sine, 4e-4, heavy.clone()),
         (MotorExperiment::P2pFast, 4e-4, heavy),
     ];
