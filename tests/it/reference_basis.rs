@@ -165,10 +165,14 @@ fn generated_steps_follow_the_runtime_with_a_reference_basis() {
     assert_eq!(got.len(), rows.len());
     for (k, (c, (_, w))) in got.iter().zip(&rows).enumerate() {
         assert_eq!(c[0], 0.0, "sample {k}: the C step refused it");
-        // C prints rc, u, η, λ, ψ, θ̂, t_last: compare u … θ̂.
+        // C prints rc, u, η, λ, ψ, θ̂, t_last: compare u … θ̂. The C calls
+        // the C library's tanh, sin, cos (the runtime and the Rust module
+        // call the `libm` crate's), whose last bits differ; the C's own u
+        // then feeds its λ filter and θ̂ for 3000 samples (measured: 1.3e-12
+        // of u's scale at sample 1046), hence 1e-11 here.
         for (j, (a, b)) in c[1..].iter().zip(w).enumerate() {
             assert!(
-                rel_close(*a, *b, 1e-12, scale[j]),
+                rel_close(*a, *b, 1e-11, scale[j]),
                 "sample {k}, field {j}: C {a} vs runtime {b}"
             );
         }
