@@ -8,8 +8,7 @@
 //! bench profile's LLVM work, no LTO) and the generated `NAME_eval`'s median
 //! time, with the rewrites and without (`--no-passes` variant compiled
 //! alongside). The number of uncertain parameters is the most the runtime
-//! accepts at that depth (ρ ≤ 3: all 5; ρ = 4: 6; ρ = 5: 2; ρ = 6: 1); ρ = 5
-//! and 6 use the bounded robust terms (the canonical law overflows f64 there).
+//! accepts at that depth (ρ ≤ 3: all 5; ρ = 4: 6; ρ = 5: 2; ρ = 6: 1).
 //!
 //! Compile times are CPU seconds of the compiler (user + system, from
 //! `/proc/self/stat`'s waited-for children; wall seconds elsewhere), so that
@@ -25,9 +24,7 @@ use std::time::Instant;
 
 use arc::codegen::emit::opt::Passes;
 use arc::codegen::emit::{c, rust, Model};
-use arc::core::{
-    Basis, Complex, Design, DesignSpec, ObserverSpec, RobustForm, RobustSpec, Scalar, StepSpec,
-};
+use arc::core::{Basis, Complex, Design, DesignSpec, ObserverSpec, Scalar, StepSpec};
 
 /// q = [sin(y)·cos(2t), atan(y) + t/2].
 struct TimeBasis;
@@ -68,7 +65,7 @@ fn design(rho: usize, uncertain: usize) -> Design {
             c_theta: if i == 1 { &[] } else { &c_theta },
         })
         .collect();
-    let canonical = Design::new(&DesignSpec {
+    Design::new(&DesignSpec {
         n,
         m: 0,
         d: &[1.0],
@@ -80,19 +77,7 @@ fn design(rho: usize, uncertain: usize) -> Design {
         gamma: &gamma,
         steps: &steps,
     })
-    .expect("valid design");
-    if rho < 5 {
-        return canonical;
-    }
-    // ρ ≥ 5: the bounded robust terms (as `benches/specs/rho5.toml`,
-    // `rho6.toml`): the canonical law overflows f64 at every state but rest.
-    canonical
-        .with_robust(&RobustSpec {
-            form: RobustForm::Bounded,
-            delta_bar: 0.0,
-            rate_max: &vec![1.0; dim],
-        })
-        .expect("valid bounded terms")
+    .expect("valid design")
 }
 
 const TIMER: &str = r#"
