@@ -75,4 +75,6 @@ for i,(name,f,a,b,filters,extra) in enumerate(M):
             failed+=[x+' (unit)' for x in re.findall(r'^(\S+) --- FAILED', r2.stdout, re.M)]
     finally:
         open(p,'w').write(s)
+        # proptest saves the failing seeds of a broken tree: not ours to keep.
+        subprocess.run(['git','clean','-fdq','--','tests/proptest-regressions','arc-core/proptest-regressions'],cwd=ROOT)
     print(f'[{i}] {name}: caught by {len(failed)}: {failed}  ({time.time()-t0:.0f} s)', flush=True)
