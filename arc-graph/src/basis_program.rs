@@ -86,29 +86,42 @@ impl Basis for ProgramBasis {
     }
 
     fn eval<S: Scalar>(&self, y: S, t: S, yr: &[S; BASIS_REFERENCE_LEN], out: &mut [S]) {
-        let mut temps: Vec<S> = Vec::with_capacity(self.program.instrs.len());
-        let get = |temps: &Vec<S>, o: Operand| match o {
-            Operand::Input(0) => Val::V(t),
-            Operand::Input(1) => Val::V(y),
-            Operand::Input(k) => Val::V(yr[(k - 2).min(BASIS_REFERENCE_LEN - 1)]),
-            Operand::Const(c) => Val::C(c),
-            Operand::Temp(k) => Val::V(temps[k]),
+        let mut input = [t; 2 + BASIS_REFERENCE_LEN];
+        input[1] = y;
+        input[2..].copy_from_slice(yr);
+        eval_program(&self.program, &input, out);
+    }
+}
+
+/// `program` evaluated on scalar `S` at `input` (its `program.inputs`
+/// entries), the outputs written into `out` (as many as both have). An
+/// operation with a constant operand uses [`Scalar::scale`] /
+/// [`Scalar::add_f64`], so on `f64` the result is bit-for-bit
+/// [`Program::eval`]'s; on dual numbers it carries their tangents.
+///
+/// # Panics
+/// If `input` is shorter than `program.inputs`.
+pub fn eval_program<S: Scalar>(program: &Program, input: &[S], out: &mut [S]) {
+    let mut temps: Vec<S> = Vec::with_capacity(program.instrs.len());
+    let get = |temps: &Vec<S>, o: Operand| match o {
+        Operand::Input(k) => Val::V(input[k]),
+        Operand::Const(c) => Val::C(c),
+        Operand::Temp(k) => Val::V(temps[k]),
+    };
+    for ins in &program.instrs {
+        let v = match *ins {
+            Instr::Unary(op, a) => match get(&temps, a) {
+                Val::C(c) => S::from_f64(op.apply(c)),
+                Val::V(a) => apply_unary(op, a),
+            },
+            Instr::Binary(op, a, b) => apply_binary(op, get(&temps, a), get(&temps, b)),
         };
-        for ins in &self.program.instrs {
-            let v = match *ins {
-                Instr::Unary(op, a) => match get(&temps, a) {
-                    Val::C(c) => S::from_f64(op.apply(c)),
-                    Val::V(a) => apply_unary(op, a),
-                },
-                Instr::Binary(op, a, b) => apply_binary(op, get(&temps, a), get(&temps, b)),
-            };
-            temps.push(v);
-        }
-        for (o, &r) in out.iter_mut().zip(&self.program.outputs) {
-            *o = match get(&temps, r) {
-                Val::C(c) => S::from_f64(c),
-                Val::V(v) => v,
-            };
-        }
+        temps.push(v);
+    }
+    for (o, &r) in out.iter_mut().zip(&program.outputs) {
+        *o = match get(&temps, r) {
+            Val::C(c) => S::from_f64(c),
+            Val::V(v) => v,
+        };
     }
 }

@@ -41,7 +41,7 @@ pub mod trace;
 use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
 
-pub use basis_program::ProgramBasis;
+pub use basis_program::{eval_program, ProgramBasis};
 pub use node::{Binary, Id, Node, Unary};
 pub use program::{Instr, Operand, Program};
 pub use sym::Sym;
