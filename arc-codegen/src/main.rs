@@ -366,6 +366,10 @@ fn cmd_check(args: &[String]) -> ExitCode {
                             report!("error: {out}: {e}");
                             return ExitCode::from(1);
                         }
+                        if !r.synthesis.passes {
+                            report!("error: no synthesised gain set passes the check at T_s = {sample_time} s; the closest was written to {out} with a warning at its top (a starting point, not a working controller)");
+                            return ExitCode::from(1);
+                        }
                         report!("wrote {out}");
                     }
                     None => {

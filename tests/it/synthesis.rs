@@ -105,6 +105,7 @@ fn the_servo_fails_where_its_run_chatters_and_the_synthesis_repairs_it() {
 
     let src = SERVO3;
     let s = a.suggest(src).unwrap();
+    assert!(s.synthesis.passes, "{}", s.text);
     let toml = s.toml.as_deref().unwrap_or_else(|| panic!("{}", s.text));
     let out = Spec::parse(toml).unwrap();
     assert!(
@@ -133,6 +134,7 @@ fn the_synthesis_does_not_depend_on_the_input_unit() {
         let spec = Spec::parse(&src).unwrap();
         let a = Assistant::new(&spec, &options()).unwrap();
         let r = a.suggest(&src).unwrap();
+        assert!(r.synthesis.passes, "scale {s}: {}", r.text);
         let toml = r.toml.unwrap_or_else(|| panic!("scale {s}: {}", r.text));
         let out = Spec::parse(&toml).unwrap();
         let tr = run(&out, 4.0, TS).unwrap();
@@ -154,6 +156,52 @@ fn the_synthesis_does_not_depend_on_the_input_unit() {
 /// The search looks at most at GRID + 1 grid points, refines each passing one
 /// at most BISECTIONS times, and moves down the grid between verifications:
 /// it cannot cycle.
+/// The servo with observer poles ten times faster (−1000): the filter states
+/// then scale as 10⁻³ⁱ and the law's derivatives as 10³ⁱ, so the one-sample
+/// map's entries spread over about 26 decades. Before the map was balanced,
+/// its eigenvalue solver reported radii of 1.9–427 for every candidate, and a
+/// new user's servo like this one got no gains at all, although the check's
+/// own closed-loop runs tracked to 10⁻⁶. Now the synthesis's spec passes its
+/// own check, and 10 s of the sine (an independent run of the runtime
+/// controller and the class plant, RK4) track within 5 % of the amplitude.
+#[test]
+fn a_fast_observer_does_not_fool_the_check() {
+    let src = SERVO3.replace(
+        "poles = [-100.0, -100.0, -100.0]",
+        "poles = [-1000.0, -1000.0, -1000.0]",
+    );
+    assert_ne!(src, SERVO3, "the servo's observer line moved");
+    let spec = Spec::parse(&src).unwrap();
+    let a = Assistant::new(&spec, &options()).unwrap();
+    let r = a.suggest(&src).unwrap();
+    assert!(r.synthesis.passes, "{}", r.text);
+    let out = Spec::parse(r.toml.as_deref().unwrap()).unwrap();
+    let again = Assistant::new(&out, &options()).unwrap().check().unwrap();
+    assert_eq!(again.verdict.level(), Level::Pass, "{}", again.text);
+    let tr = run(&out, 10.0, TS).unwrap();
+    let e = late_max(&tr, 2.0, &tr.e);
+    assert!(e < 0.05 * 0.05, "max |e| after 2 s = {e}");
+}
+
+/// The reference envelope needs more input than the actuator has (u_max far
+/// below the ideal input of the step, which no gains change): the synthesis
+/// says so at once, naming the limit and the reference, instead of scanning.
+#[test]
+fn an_envelope_beyond_the_actuator_limit_is_refused_up_front() {
+    let src = SERVO3.replace("[controller]\n", "[controller]\nu_max = 0.01\n");
+    assert_ne!(src, SERVO3, "the servo's [controller] line moved");
+    let spec = Spec::parse(&src).unwrap();
+    let a = Assistant::new(&spec, &options()).unwrap();
+    let e = match a.suggest(&src) {
+        Ok(r) => panic!("a synthesis was attempted:\n{}", r.text),
+        Err(e) => e,
+    };
+    assert!(
+        e.contains("cannot be tracked within u_max = 1e-2") && e.contains("needs |u| up to"),
+        "{e}"
+    );
+}
+
 #[test]
 fn the_search_is_finite_and_never_goes_back_up() {
     let spec = Spec::parse(SERVO3).unwrap();

@@ -329,7 +329,9 @@ pub fn spectrum_of(j: &[f64], big: usize, ts: f64) -> Result<Spectrum, String> {
     if j.iter().any(|v| !v.is_finite()) {
         return Err("the one-sample map is not finite".into());
     }
-    let m = Mat::<f64>::from_fn(big, big, |r, c| j[r * big + c]);
+    let mut balanced = j.to_vec();
+    balance(&mut balanced, big);
+    let m = Mat::<f64>::from_fn(big, big, |r, c| balanced[r * big + c]);
     let ev = m
         .eigenvalues()
         .map_err(|e| format!("eigenvalues of the one-sample map: {e:?}"))?;
@@ -359,6 +361,64 @@ pub fn spectrum_of(j: &[f64], big: usize, ts: f64) -> Result<Spectrum, String> {
         weakest,
         saturated: false,
     })
+}
+
+/// Balance the `n × n` row-major matrix `a` in place by a diagonal
+/// similarity `D⁻¹ a D` with powers of two (Parlett & Reinsch's sweep, as
+/// LAPACK's `gebal` without permutations): row and column `i` are scaled
+/// until their off-diagonal 1-norms are within a factor 2 of each other.
+///
+/// The eigenvalues are unchanged (and no rounding is introduced: the scale
+/// factors are powers of two), but their computed values are no longer
+/// swamped by the spread of the loop's entries. That spread is large: with
+/// observer poles at `−ω` the filter states scale as `ω^(−i)` and the law's
+/// derivatives with respect to them as `ω^i`, so at `ω = 1000` and `n = 3`
+/// the one-sample map has entries from 1e-13 to 1e13, and an unbalanced
+/// eigenvalue solver reports radii of order 4 for a loop that is stable.
+pub fn balance(a: &mut [f64], n: usize) {
+    const RADIX: f64 = 2.0;
+    // Each sweep changes every scale by at least a factor 2 or stops; the
+    // cap only guards against a pathological input cycling.
+    for _sweep in 0..200 {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0_f64, 0.0_f64);
+            for k in 0..n {
+                if k != i {
+                    c += a[k * n + i].abs();
+                    r += a[i * n + k].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c + r).is_finite() {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut cc = c;
+            let mut rr = r;
+            while cc < rr / RADIX && f < 1e300 {
+                f *= RADIX;
+                cc *= RADIX;
+                rr /= RADIX;
+            }
+            while cc > rr * RADIX && f > 1e-300 {
+                f /= RADIX;
+                cc /= RADIX;
+                rr *= RADIX;
+            }
+            if cc + rr < 0.95 * s {
+                converged = false;
+                // Column i × f, row i ÷ f: D⁻¹ a D with D_ii = f.
+                for k in 0..n {
+                    a[k * n + i] *= f;
+                    a[i * n + k] /= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
 }
 
 /// Exact ZOH of `ẋ = A x + b u`, `A` the companion matrix with first column
@@ -432,6 +492,50 @@ mod tests {
                     gamma[i]
                 );
             }
+        }
+    }
+
+    /// A stable matrix hidden behind a diagonal similarity with a spread of
+    /// 10¹³ (the spread of a loop with observer poles at −1000): the radius
+    /// must be the hidden matrix's, computed independently as the roots of
+    /// its characteristic polynomial (a 3 × 3 companion with known roots).
+    #[test]
+    fn a_badly_scaled_stable_map_is_judged_by_its_true_radius() {
+        // Roots 0.9, −0.95 and 0.5: (μ − 0.9)(μ + 0.95)(μ − 0.5).
+        let (r1, r2, r3) = (0.9_f64, -0.95_f64, 0.5_f64);
+        let c2 = -(r1 + r2 + r3);
+        let c1 = r1 * r2 + r1 * r3 + r2 * r3;
+        let c0 = -r1 * r2 * r3;
+        // Companion (last row −c0, −c1, −c2), plus a weak coupling block.
+        let a = [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-c0, -c1, -c2]];
+        let scale = [1.0, 1e-7, 1e-13];
+        let mut j = vec![0.0; 9];
+        for r in 0..3 {
+            for c in 0..3 {
+                // D A D⁻¹: entry (r, c) × d_r / d_c.
+                j[r * 3 + c] = a[r][c] * scale[r] / scale[c];
+            }
+        }
+        let s = spectrum_of(&j, 3, 1e-4).unwrap();
+        assert!(
+            (s.radius - 0.95).abs() < 1e-9,
+            "radius {} (want 0.95)",
+            s.radius
+        );
+    }
+
+    #[test]
+    fn balancing_equalises_row_and_column_norms_and_keeps_the_trace() {
+        let n = 3;
+        let mut a = vec![1.0, 1e8, 0.0, 1e-8, 2.0, 1e6, 3.0, 1e-6, -4.0];
+        let trace: f64 = (0..n).map(|i| a[i * n + i]).sum();
+        balance(&mut a, n);
+        let trace_after: f64 = (0..n).map(|i| a[i * n + i]).sum();
+        assert_eq!(trace, trace_after);
+        for i in 0..n {
+            let c: f64 = (0..n).filter(|&k| k != i).map(|k| a[k * n + i].abs()).sum();
+            let r: f64 = (0..n).filter(|&k| k != i).map(|k| a[i * n + k].abs()).sum();
+            assert!(c / r < 4.0 && r / c < 4.0, "row {i}: c = {c}, r = {r}");
         }
     }
 

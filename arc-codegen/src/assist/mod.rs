@@ -53,7 +53,8 @@ pub struct SuggestReport {
     pub text: String,
     /// The synthesis.
     pub synthesis: Synthesis,
-    /// The whole spec with the synthesised gains (when they pass).
+    /// The whole spec with the synthesised gains: when they do not pass, the
+    /// closest set, with a warning comment at its top.
     pub toml: Option<String>,
 }
 
@@ -160,6 +161,9 @@ impl<'a> Assistant<'a> {
     pub fn suggest(&self, src: &str) -> Result<SuggestReport, String> {
         let plan = &self.options.plan;
         let ts = plan.run.sample_time;
+        if let Some(why) = infeasible(&self.env, self.spec.u_max) {
+            return Err(why);
+        }
         let syn = synthesise(self.spec, plan, &self.env, &self.model)?;
         let mut s = String::new();
         let _ = writeln!(
@@ -169,16 +173,16 @@ impl<'a> Assistant<'a> {
         for c in &syn.log {
             let _ = writeln!(
                 s,
-                "  shares {}: ω = {:.4e} 1/s (ω·T_s = {:.4}): {} — radius {:.6}{}",
+                "  shares {}: ω = {:.4e} 1/s (ω·T_s = {:.4}): {} — radius {}{}",
                 c.profile + 1,
                 c.omega,
                 c.omega * ts,
                 c.outcome,
-                c.radius,
+                text::radius(c.radius),
                 if c.radius_margin.is_nan() {
                     String::new()
                 } else {
-                    format!(", with margin {:.6}", c.radius_margin)
+                    format!(", with margin {}", text::radius(c.radius_margin))
                 }
             );
         }
@@ -209,7 +213,7 @@ impl<'a> Assistant<'a> {
         } else {
             let _ = writeln!(
                 s,
-                "No gain set of the recipe passes at T_s = {}: nothing written. The loop's fastest coupling is the z_1–z_2 oscillation near √(b_m b̂_m) = {:.4e} rad/s; damping it needs rates of that order, which T_s must allow (ω·T_s ≲ 0.3): sample faster, or narrow the envelope (smaller --step, slower reference).",
+                "No gain set of the recipe passes at T_s = {}; the closest one is written with a warning at its top. The loop's fastest coupling is the z_1–z_2 oscillation near √(b_m b̂_m) = {:.4e} rad/s; damping it needs rates of that order, which T_s must allow (ω·T_s ≲ 0.3): sample faster, or narrow the envelope (smaller --step, slower reference).",
                 bounds::si(ts, "s"),
                 {
                     let (theta, _) = nominal_theta(self.spec);
@@ -217,7 +221,12 @@ impl<'a> Assistant<'a> {
                     (theta[n] * self.spec.design.theta_init()[n]).sqrt()
                 }
             );
-            None
+            let header = format!(
+                "# WARNING: these gains do NOT pass `arc check --sample-time {ts:e}` (largest spectral radius {}):\n# the closest the synthesis found (loop bandwidth ω = {:.4e} 1/s), a starting point only.\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n",
+                text::radius(syn.verdict.worst_radius()),
+                syn.omega
+            );
+            Some(spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts)?)
         };
         Ok(SuggestReport {
             text: s,
@@ -225,6 +234,39 @@ impl<'a> Assistant<'a> {
             toml,
         })
     }
+}
+
+/// Why no gain set can track the envelope within the actuator limit, if so:
+/// perfect tracking of some reference needs more than `u_max` with every
+/// estimate the envelope tries (θ_init and the nominal θ). The ideal input
+/// does not depend on the gains, so no synthesis can change it; saying so
+/// up front spares a scan that could only fail for a reason it would not name.
+pub fn infeasible(env: &EnvelopeStates, u_max: Option<f64>) -> Option<String> {
+    let limit = u_max?;
+    // Per reference (the run name before ", θ̂ = …"): the smallest ideal max |u|.
+    let mut need: Vec<(&str, f64)> = Vec::new();
+    for (name, states, max_u, _) in &env.runs {
+        if states.is_empty() {
+            continue;
+        }
+        let reference = name.split_once(", θ̂").map_or(name.as_str(), |(r, _)| r);
+        match need.iter_mut().find(|(r, _)| *r == reference) {
+            Some(e) => e.1 = e.1.min(*max_u),
+            None => need.push((reference, *max_u)),
+        }
+    }
+    let over: Vec<String> = need
+        .iter()
+        .filter(|(_, u)| *u > limit)
+        .map(|(r, u)| format!("{r} needs |u| up to {u:.4e}"))
+        .collect();
+    if over.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "the reference envelope cannot be tracked within u_max = {limit:e}: perfect tracking of the plant with its nominal θ ({}) — no gains change the input a reference needs. Lower the reference (--amplitude, --frequency; --step H for a smaller step, --step 0 for none) or raise [controller] u_max",
+        over.join("; ")
+    ))
 }
 
 /// Check `spec`'s gains (a one-shot [`Assistant`]).

@@ -55,7 +55,23 @@ pub fn mode(m: &Mode) -> String {
             im / (2.0 * std::f64::consts::PI)
         )
     };
-    format!("|μ| = {:.6}, {what}, rate {:.4e} 1/s", m.modulus, -re)
+    let rate = if re > 0.0 {
+        format!("grows at {:.4e} 1/s", re)
+    } else {
+        format!("decays at {:.4e} 1/s", -re)
+    };
+    format!("|μ| = {}, {what}, {rate}", radius(m.modulus))
+}
+
+/// A spectral radius for reading: six decimals near the unit circle (where
+/// the digits decide pass or fail), four significant digits in exponent form
+/// far from it (a diverging design's radius can have hundreds of digits).
+pub fn radius(r: f64) -> String {
+    if r.is_finite() && r < 1e3 {
+        format!("{r:.6}")
+    } else {
+        format!("{r:.4e}")
+    }
 }
 
 fn level(l: &Level) -> &'static str {
@@ -83,8 +99,8 @@ fn scan(s: &mut String, sc: &Scan) {
     if let Some((t, w)) = &sc.worst {
         let _ = writeln!(
             s,
-            "    spectral radius max {:.6} at t = {t:.4} s: {}",
-            w.radius,
+            "    spectral radius max {} at t = {t:.4} s: {}",
+            radius(w.radius),
             mode(&w.dominant)
         );
         if let Some(weak) = &w.weakest {
@@ -92,8 +108,8 @@ fn scan(s: &mut String, sc: &Scan) {
         }
         let _ = writeln!(
             s,
-            "    margin (plant gain b × {GAIN_MARGIN} and ÷ {GAIN_MARGIN}, sampled at {SAMPLE_MARGIN} T_s): max radius {:.6}",
-            sc.worst_margin
+            "    margin (plant gain b × {GAIN_MARGIN} and ÷ {GAIN_MARGIN}, sampled at {SAMPLE_MARGIN} T_s): max radius {}",
+            radius(sc.worst_margin)
         );
     }
     let alpha: Vec<String> = sc
@@ -195,12 +211,12 @@ pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
     }
     let _ = writeln!(
         s,
-        "Sampled-loop check: {} (largest spectral radius {:.6})",
+        "Sampled-loop check: {} (largest spectral radius {})",
         match v.level() {
             Level::Pass => "pass",
             Level::Marginal => "MARGINAL: stable at the nominal plant, without the gain margin",
             Level::Fail => "FAIL: the sampled loop is unstable",
         },
-        v.worst_radius()
+        radius(v.worst_radius())
     );
 }
