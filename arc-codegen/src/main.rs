@@ -685,6 +685,9 @@ fn cmd_sim(args: &[String]) -> ExitCode {
             for f in &report.files {
                 text.push_str(&format!("wrote {}\n", f.display()));
             }
+            for w in &report.warnings {
+                text.push_str(&format!("warning: {w}\n"));
+            }
             match emit(&text) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(code) => code,

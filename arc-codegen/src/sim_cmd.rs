@@ -134,6 +134,9 @@ pub struct SimReport {
     pub metrics: Metrics,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// What the run's result should be read with (e.g. a true θ outside the
+    /// adaptation bounds, where Theorem 1 does not apply).
+    pub warnings: Vec<String>,
 }
 
 /// The reference `choice` for a plant of relative degree `rho` (ρ derivatives).
@@ -344,6 +347,18 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
             theta.len()
         ));
     }
+    let mut warnings = Vec::new();
+    let (lo, hi) = (d.theta_min(), d.theta_max());
+    let outside: Vec<String> = (0..theta.len())
+        .filter(|&i| !(lo[i] <= theta[i] && theta[i] <= hi[i]))
+        .map(|i| format!("θ[{i}] = {} not in [{}, {}]", theta[i], lo[i], hi[i]))
+        .collect();
+    if !outside.is_empty() {
+        warnings.push(format!(
+            "the true θ is outside the adaptation bounds ({}): Theorem 1 does not apply to this run",
+            outside.join(", ")
+        ));
+    }
     let ts = opts
         .sample_time
         .or(spec.sample_time)
@@ -435,6 +450,7 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         samples,
         metrics,
         files,
+        warnings,
     })
 }
 

@@ -396,6 +396,22 @@ impl Spec {
                         format!("{field}[{i}]: must be finite"),
                     )]));
                 }
+                // Theorem 1 assumes the true θ inside Ω_θ: outside, the
+                // projection can never reach it and no guarantee holds. (A
+                // robustness study outside the bounds is `arc sim
+                // --theta-true`, which warns instead.)
+                let (lo, hi) = (design.theta_min(), design.theta_max());
+                if let Some(i) = (0..v.len()).find(|&i| !(lo[i] <= v[i] && v[i] <= hi[i])) {
+                    return Err(errs(vec![at(
+                        src,
+                        list.span(),
+                        field,
+                        format!(
+                            "{field}[{i}] = {} is outside adaptation.theta_min[{i}] … theta_max[{i}] = [{}, {}]: Theorem 1 assumes the true θ inside its bounds (widen the bounds, or use `arc sim --theta-true` to study a plant outside them)",
+                            v[i], lo[i], hi[i]
+                        ),
+                    )]));
+                }
                 Some(v.clone())
             }
         };

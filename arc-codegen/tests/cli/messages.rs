@@ -247,3 +247,59 @@ fn empty_and_infinite_results_are_errors() {
     arc(&["identify", &m, &csv, "--out", ""]).refused(&["--out", "empty path"]);
     assert!(!std::path::Path::new("").exists());
 }
+
+/// A true θ outside the adaptation bounds: refused in the spec (Theorem 1
+/// assumes θ inside them), run with a warning from `--theta-true` (a
+/// robustness study is a deliberate choice). motor.toml bounds b_0 by
+/// [10, 80]; 500 is outside.
+#[test]
+fn a_true_theta_outside_the_bounds_is_refused_or_warned() {
+    let dir = scratch("theta-true-bounds");
+    let bad = motor_with(
+        &dir,
+        "outside.toml",
+        &[(
+            "u_max = 10.0",
+            "u_max = 10.0\n\n[simulation]\ntheta_true = [-12.5, 0.0, 500.0, 1.0, 1.0, 0.0, 0.0]",
+        )],
+    );
+    arc(&["check", &bad]).refused(&[
+        "simulation.theta_true[2] = 500 is outside",
+        "[10, 80]",
+        "--theta-true",
+    ]);
+    let o = dir.join("sim").to_string_lossy().into_owned();
+    let m = motor();
+    let run = arc(&[
+        "sim",
+        &m,
+        "--theta-true=-12.5,0,500,1,1.5,0.25,0.5",
+        "--duration",
+        "0.2",
+        "--eval-from",
+        "0",
+        "--out",
+        &o,
+    ]);
+    assert_eq!(run.code, 0, "{run:?}");
+    assert!(
+        run.stdout.contains(
+            "warning: the true θ is outside the adaptation bounds (θ[2] = 500 not in [10, 80])"
+        ),
+        "{run:?}"
+    );
+    // Inside the bounds: no warning.
+    let run = arc(&[
+        "sim",
+        &m,
+        THETA_TRUE,
+        "--duration",
+        "0.2",
+        "--eval-from",
+        "0",
+        "--out",
+        &o,
+    ]);
+    assert_eq!(run.code, 0, "{run:?}");
+    assert!(!run.stdout.contains("warning"), "{run:?}");
+}
