@@ -226,7 +226,13 @@ impl<'a> Assistant<'a> {
                 text::radius(syn.verdict.worst_radius()),
                 syn.omega
             );
-            Some(spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts)?)
+            match spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts) {
+                Ok(t) => Some(t),
+                Err(e) => {
+                    let _ = writeln!(s, "The closest set is not written either: {e}");
+                    None
+                }
+            }
         };
         Ok(SuggestReport {
             text: s,
@@ -237,21 +243,26 @@ impl<'a> Assistant<'a> {
 }
 
 /// Why no gain set can track the envelope within the actuator limit, if so:
-/// perfect tracking of some reference needs more than `u_max` with every
-/// estimate the envelope tries (θ_init and the nominal θ). The ideal input
+/// perfect tracking of some reference by the plant with its nominal θ
+/// needs more than `u_max`. The ideal input
 /// does not depend on the gains, so no synthesis can change it; saying so
 /// up front spares a scan that could only fail for a reason it would not name.
 pub fn infeasible(env: &EnvelopeStates, u_max: Option<f64>) -> Option<String> {
     let limit = u_max?;
-    // Per reference (the run name before ", θ̂ = …"): the smallest ideal max |u|.
+    // Per reference (the run name before ", θ̂ = …"): the ideal input of the
+    // plant itself — the run with θ̂ = the nominal θ, or θ_init when the two
+    // coincide (then it is the only run). A run that stopped early gives a
+    // lower bound of what the reference needs, which is enough to refuse.
     let mut need: Vec<(&str, f64)> = Vec::new();
     for (name, states, max_u, _) in &env.runs {
         if states.is_empty() {
             continue;
         }
-        let reference = name.split_once(", θ̂").map_or(name.as_str(), |(r, _)| r);
+        let (reference, estimate) = name.split_once(", θ̂").unwrap_or((name.as_str(), ""));
+        let nominal = estimate.contains("nominal");
         match need.iter_mut().find(|(r, _)| *r == reference) {
-            Some(e) => e.1 = e.1.min(*max_u),
+            Some(e) if nominal => e.1 = *max_u,
+            Some(_) => {}
             None => need.push((reference, *max_u)),
         }
     }
