@@ -291,7 +291,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             m.max_abs_u,
             100.0 * m.saturated_fraction
         );
-        records.push(RunRecord::new(name, "ARC (synthesised gains)", &m, &theta));
+        records.push(RunRecord::new(
+            name,
+            "ARC (synthesised gains)",
+            &m,
+            &theta,
+            "rad",
+        ));
         write_trace_csv(&dir.join(format!("{name}_trace.csv")), tr)?;
     }
     if let Err(e) = run(&start, &sine, 2.0) {

@@ -666,8 +666,9 @@ fn cmd_sim(args: &[String]) -> ExitCode {
     match sim_cmd::run(&spec, &o) {
         Ok(report) => {
             let m = &report.metrics;
+            let unit = spec.output_unit();
             let mut text = format!(
-                "max |e| = {:.6e}, RMS e = {:.6e} over [{}, {}] s; max |u| = {:.4}; saturated {:.1}%\nfinal θ̂ = {:?}\n",
+                "max |e| = {:.6e} {unit}, RMS e = {:.6e} {unit} over [{}, {}] s; max |u| = {:.4}; saturated {:.1}%\nfinal θ̂ = {:?}\n",
                 m.max_error,
                 m.rms_error,
                 m.eval_window.0,

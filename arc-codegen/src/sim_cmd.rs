@@ -470,10 +470,11 @@ fn write_report(
     let dir: &Path = &opts.out;
     let plant = serde_json::json!({
         "n": d.n(), "m": d.m(), "d": d.d_vector(), "basis": spec.basis_src, "theta_true": theta,
+        "output_unit": spec.output_unit(),
         "sample_time_s": sample_time, "rk4_substeps": opts.substeps,
         "quantum": opts.quantum, "u_max": spec.u_max,
     });
-    let run = RunRecord::new("sim", "ARC", m, theta);
+    let run = RunRecord::new("sim", "ARC", m, theta, spec.output_unit());
     let metrics = dir.join("metrics.json");
     write_metrics(
         &metrics,
@@ -499,7 +500,7 @@ fn write_report(
         x_label: "time (s)".into(),
         panels: vec![
             Panel {
-                y_label: "e = y − y_r".into(),
+                y_label: format!("e = y − y_r ({})", spec.output_unit()),
                 series: vec![line("e", trace.e.clone())],
                 hlines: vec![],
             },

@@ -232,6 +232,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 o.kind.name(),
                 &o.metrics,
                 &o.theta_true,
+                "m",
             );
             if let Some((all, late)) = o.rest_max_error {
                 r = r.with_rest_max_error(all, late);

@@ -149,7 +149,7 @@ impl<'a> Assistant<'a> {
         let d = &self.spec.design;
         let mut s = String::new();
         let _ = writeln!(s, "Theorem 1 (A) guarantees (eq. 57):");
-        text::bounds(&mut s, d, self.options.delta_bar);
+        text::bounds(&mut s, d, self.options.delta_bar, self.spec.output_unit());
         let _ = writeln!(s);
         self.heading(&mut s);
         let verdict = check(self.spec, &self.model, &self.options.plan, &self.env)?;
@@ -201,7 +201,12 @@ impl<'a> Assistant<'a> {
             if holds { "holds" } else { "FAILS" }
         );
         let _ = writeln!(s, "Theorem 1 (A) guarantees for the synthesised gains — the price of the bandwidth (eq. 57):");
-        text::bounds(&mut s, &syn.design, self.options.delta_bar);
+        text::bounds(
+            &mut s,
+            &syn.design,
+            self.options.delta_bar,
+            self.spec.output_unit(),
+        );
         self.heading(&mut s);
         text::verdict(&mut s, &syn.verdict, self.spec.u_max);
         let toml = if syn.passes {

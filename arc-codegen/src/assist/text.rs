@@ -17,7 +17,7 @@ pub fn out_unit(v: f64) -> String {
 }
 
 /// Theorem 1's bounds (57) of `d` for `|Δ̄_1| ≤ delta_bar`.
-pub fn bounds(s: &mut String, d: &Design, delta_bar: f64) {
+pub fn bounds(s: &mut String, d: &Design, delta_bar: f64, unit: &str) {
     let b = Theorem1Bounds::of(d, delta_bar);
     let _ = writeln!(s, "  λρ = 2 min g_i = {:.6e} 1/s", b.lambda);
     let _ = writeln!(
@@ -32,7 +32,7 @@ pub fn bounds(s: &mut String, d: &Design, delta_bar: f64) {
     );
     let _ = writeln!(
         s,
-        "  guaranteed: steady state |z_1| ≤ √(2 V_∞) = {} (output units); transient: V_ρ with τ = 1/λρ = {}, |z_1| envelope with 2/λρ = {}",
+        "  guaranteed: steady state |z_1| ≤ √(2 V_∞) = {} ({unit}); transient: V_ρ with τ = 1/λρ = {}, |z_1| envelope with 2/λρ = {}",
         out_unit(b.z1_inf),
         si(b.tau_v, "s"),
         si(b.tau_z, "s")

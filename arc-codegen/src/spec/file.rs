@@ -39,6 +39,9 @@ pub(crate) struct PlantTable {
     pub d: Spanned<Vec<f64>>,
     #[serde(default)]
     pub basis: Option<Spanned<Vec<Spanned<String>>>>,
+    /// The unit of the output `y` (free text, e.g. `"m"`, `"rad"`).
+    #[serde(default)]
+    pub output_unit: Option<Spanned<String>>,
 }
 
 /// One observer pole: a real number or `[re, im]`.

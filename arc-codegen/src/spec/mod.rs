@@ -88,6 +88,19 @@ pub struct Spec {
     pub governor: Option<f64>,
     /// `[simulation] theta_true`, if given (checked: dim θ finite entries).
     pub theta_true: Option<Vec<f64>>,
+    /// `[plant] output_unit`, if given: the unit of `y` (and of `y_r`, `e`)
+    /// the reports name; checked: 1 to [`MAX_UNIT_CHARS`] printable characters.
+    pub output_unit: Option<String>,
+}
+
+/// The longest `[plant] output_unit` accepted (characters).
+pub const MAX_UNIT_CHARS: usize = 16;
+
+impl Spec {
+    /// The output's unit for reports: `[plant] output_unit`, else `"output units"`.
+    pub fn output_unit(&self) -> &str {
+        self.output_unit.as_deref().unwrap_or("output units")
+    }
 }
 
 /// The largest spec file [`Spec::from_path`] reads (bytes); specs are a few kB.
@@ -201,6 +214,24 @@ impl Spec {
 
         // Basis expressions, each error at its exact column in the file.
         let plant = file.plant.get_ref();
+        let output_unit = match &plant.output_unit {
+            None => None,
+            Some(u) => {
+                let text = u.get_ref();
+                let chars = text.chars().count();
+                if chars == 0 || chars > MAX_UNIT_CHARS || text.chars().any(|c| c.is_control()) {
+                    return Err(errs(vec![at(
+                        src,
+                        u.span(),
+                        "plant.output_unit",
+                        format!(
+                            "plant.output_unit: {chars} characters; a unit name is 1 to {MAX_UNIT_CHARS} printable characters (e.g. \"m\", \"rad\", \"mm\")"
+                        ),
+                    )]));
+                }
+                Some(text.clone())
+            }
+        };
         let mut exprs = Vec::new();
         let mut basis_src = Vec::new();
         if let Some(list) = &plant.basis {
@@ -417,6 +448,7 @@ impl Spec {
         };
         Ok(Spec {
             theta_true,
+            output_unit,
             design,
             basis,
             basis_src,

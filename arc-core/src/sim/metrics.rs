@@ -5,9 +5,9 @@ use super::{Recorder, SampleRecord, Trace};
 /// Summary of a [`Trace`] over an evaluation window.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Metrics {
-    /// max |e| over the window (m).
+    /// max |e| over the window (the output's unit).
     pub max_error: f64,
-    /// RMS of e over the window (m).
+    /// RMS of e over the window (the output's unit).
     pub rms_error: f64,
     /// The window `[t0, t1]` (s).
     pub eval_window: (f64, f64),
