@@ -103,7 +103,13 @@ fn the_servo_fails_where_its_run_chatters_and_the_synthesis_repairs_it() {
     };
     assert!(chatters, "the servo's own gains should not run");
 
-    let src = SERVO3;
+    suggest_check_and_track(&a, SERVO3);
+}
+
+/// `a`'s synthesis for the spec text `src`: it passes and prints its bound,
+/// the written spec passes its own check (a fresh assistant), and 10 s of the
+/// 0.05 sine track within 5 % of the amplitude after 2 s.
+fn suggest_check_and_track(a: &Assistant, src: &str) {
     let s = a.suggest(src).unwrap();
     assert!(s.synthesis.passes, "{}", s.text);
     let toml = s.toml.as_deref().unwrap_or_else(|| panic!("{}", s.text));
@@ -113,10 +119,8 @@ fn the_servo_fails_where_its_run_chatters_and_the_synthesis_repairs_it() {
         "{}",
         s.text
     );
-    // Its own check (a fresh assistant on the written spec) passes.
     let again = Assistant::new(&out, &options()).unwrap().check().unwrap();
     assert_eq!(again.verdict.level(), Level::Pass, "{}", again.text);
-    // 10 s of the 0.05 sine: tracking error under 5 % of the amplitude after 2 s.
     let tr = run(&out, 10.0, TS).unwrap();
     let e = late_max(&tr, 2.0, &tr.e);
     assert!(e < 0.05 * 0.05, "max |e| after 2 s = {e}");
@@ -173,14 +177,7 @@ fn a_fast_observer_does_not_fool_the_check() {
     assert_ne!(src, SERVO3, "the servo's observer line moved");
     let spec = Spec::parse(&src).unwrap();
     let a = Assistant::new(&spec, &options()).unwrap();
-    let r = a.suggest(&src).unwrap();
-    assert!(r.synthesis.passes, "{}", r.text);
-    let out = Spec::parse(r.toml.as_deref().unwrap()).unwrap();
-    let again = Assistant::new(&out, &options()).unwrap().check().unwrap();
-    assert_eq!(again.verdict.level(), Level::Pass, "{}", again.text);
-    let tr = run(&out, 10.0, TS).unwrap();
-    let e = late_max(&tr, 2.0, &tr.e);
-    assert!(e < 0.05 * 0.05, "max |e| after 2 s = {e}");
+    suggest_check_and_track(&a, &src);
 }
 
 /// The reference envelope needs more input than the actuator has (u_max far
