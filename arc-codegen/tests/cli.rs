@@ -148,7 +148,63 @@ fn bad_inputs_exit_non_zero_with_a_located_message() {
 
     let (code, _, stderr) = arc(&["frobnicate"], None);
     assert_eq!(code, 2);
-    assert!(stderr.contains("unknown command"), "{stderr}");
+    assert!(
+        stderr.contains("unrecognized subcommand 'frobnicate'"),
+        "{stderr}"
+    );
+}
+
+/// The command line tells what it takes: `--help` (and every command's),
+/// `--version`, the spec first and flags anywhere after it, and a bad
+/// command line is status 2 naming the flag and the reason.
+#[test]
+fn the_command_line_explains_itself() {
+    let (code, stdout, _) = arc(&["--help"], None);
+    assert_eq!(code, 0);
+    for cmd in ["check", "eval", "sim", "identify", "gen"] {
+        assert!(stdout.contains(cmd), "`{cmd}` not in --help:\n{stdout}");
+    }
+    let (code, stdout, _) = arc(&["--version"], None);
+    assert_eq!(code, 0);
+    assert_eq!(stdout.trim(), format!("arc {}", env!("CARGO_PKG_VERSION")));
+    let (code, stdout, _) = arc(&["check", "--help"], None);
+    assert_eq!(code, 0);
+    for flag in [
+        "<SPEC>",
+        "--sample-time <TS>",
+        "--suggest <OUT.toml>",
+        "--amplitude <A>",
+        "[default: 0.05]",
+    ] {
+        assert!(
+            stdout.contains(flag),
+            "`{flag}` not in check --help:\n{stdout}"
+        );
+    }
+    // --suggest without --sample-time, a non-finite number, a bad choice.
+    let m = "examples/specs/motor.toml";
+    let (code, _, stderr) = arc(&["check", m, "--suggest", "out.toml"], None);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--sample-time <TS>"), "{stderr}");
+    let (code, _, stderr) = arc(&["check", m, "--sample-time", "nan"], None);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--sample-time") && stderr.contains("`nan` is not a finite number"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = arc(&["gen", m, "--lang", "fortran", "--out", "x"], None);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("fortran") && stderr.contains("rust") && stderr.contains("c"),
+        "{stderr}"
+    );
+    // Flags before the spec are fine; two specs are not.
+    let (code, stdout, stderr) = arc(&["check", "--strict", m], None);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("Theorem 1"), "{stdout}");
+    let (code, _, stderr) = arc(&["eval", m, "-", "extra"], None);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("extra"), "{stderr}");
 }
 
 #[test]

@@ -1,0 +1,165 @@
+//! `arc check SPEC [--sample-time TS [--suggest OUT.toml]]`: the spec's
+//! report, Theorem 1's bounds and the sampled-loop check, and the gain
+//! synthesis.
+
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+use arc_codegen::assist::envelope::{EnvelopeSpec, StepMove};
+use arc_codegen::assist::run::RunSettings;
+use arc_codegen::assist::verdict::CheckPlan;
+use arc_codegen::assist::{self, AssistOptions};
+use arc_codegen::check;
+use arc_codegen::sim_cmd::ReferenceChoice;
+use arc_codegen::spec::{ParseOptions, Spec};
+
+use crate::args::CheckArgs;
+use crate::{emit, report};
+
+/// Run `arc check`.
+pub fn run(a: &CheckArgs) -> ExitCode {
+    let file = a.spec.as_str();
+    let strict = a.strict;
+    let (ts, delta_bar, duration, quantum) = (a.sample_time, a.delta_bar, a.duration, a.quantum);
+    let (step, step_time, suggest) = (a.step, a.step_time, a.suggest.clone());
+    let refs = &a.reference;
+    // --suggest replaces every gain: it may start from gains whose law
+    // overflows f64 (which every other command refuses).
+    let options = ParseOptions {
+        allow_overflowing_gains: suggest.is_some(),
+        ..ParseOptions::default()
+    };
+    let spec = match Spec::from_path_with(Path::new(file), options) {
+        Ok(s) => s,
+        Err(e) => {
+            report!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let report = check::report(&spec);
+    if let Err(code) = emit(&report.text) {
+        return code;
+    }
+    if !report.theorem1_holds {
+        if strict {
+            let why = spec
+                .design
+                .require_theorem1()
+                .err()
+                .map_or(String::new(), |e| format!(": {e}"));
+            report!("error: Theorem 1's gain condition fails (--strict){why}");
+            return ExitCode::from(1);
+        }
+        report!(
+            "warning: Theorem 1's gain condition fails: the guarantees of Theorem 1 do not apply"
+        );
+    }
+    let Some(sample_time) = ts else {
+        return ExitCode::SUCCESS;
+    };
+    let reference = refs.choice();
+    // Default: with a sine, a step of its amplitude rising in a quarter
+    // period (as steep as the sine); the moves of p2p are steps already.
+    let (step_size, default_rise) = match reference {
+        ReferenceChoice::Sine {
+            amplitude,
+            frequency,
+            ..
+        } => (
+            step.unwrap_or(amplitude),
+            if frequency > 0.0 {
+                0.25 / frequency
+            } else {
+                0.25
+            },
+        ),
+        ReferenceChoice::PointToPoint { .. } => (step.unwrap_or(0.0), 0.05),
+    };
+    let step_time = step_time.unwrap_or(default_rise);
+    let o = AssistOptions {
+        plan: CheckPlan {
+            envelope: EnvelopeSpec {
+                reference,
+                duration,
+                step: (step_size != 0.0).then_some(StepMove {
+                    size: step_size,
+                    rise: step_time,
+                }),
+            },
+            run: RunSettings {
+                sample_time,
+                quantum,
+                substeps: 10,
+                every: 10,
+            },
+            closed_loop: true,
+            screen: false,
+        },
+        delta_bar,
+    };
+    let assistant = match assist::Assistant::new(&spec, &o) {
+        Ok(a) => a,
+        Err(e) => {
+            report!("error: {file}: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let passes = match assistant.check() {
+        Ok(a) => {
+            if let Err(code) = emit(&format!("\n{}", a.text)) {
+                return code;
+            }
+            a.verdict.passes()
+        }
+        Err(e) => {
+            report!("error: {file}: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if !passes {
+        report!("warning: the sampled-loop check does not pass at T_s = {sample_time} s (see the scans marked FAIL or MARGINAL)");
+    }
+    if let Some(out) = &suggest {
+        let src = match std::fs::read_to_string(file) {
+            Ok(s) => s,
+            Err(e) => {
+                report!("error: {file}: {e}");
+                return ExitCode::from(1);
+            }
+        };
+        match assistant.suggest(&src) {
+            Ok(r) => {
+                if let Err(code) = emit(&format!("\n{}", r.text)) {
+                    return code;
+                }
+                match &r.toml {
+                    Some(text) => {
+                        if let Err(e) = std::fs::write(out, text) {
+                            report!("error: {out}: {e}");
+                            return ExitCode::from(1);
+                        }
+                        if !r.synthesis.passes {
+                            report!("error: no synthesised gain set passes the check at T_s = {sample_time} s; the closest was written to {out} with a warning at its top (a starting point, not a working controller)");
+                            return ExitCode::from(1);
+                        }
+                        report!("wrote {out}");
+                    }
+                    None => {
+                        report!("error: no synthesised gain set passes the check at T_s = {sample_time} s; {out} not written");
+                        return ExitCode::from(1);
+                    }
+                }
+            }
+            Err(e) => {
+                // The sample time here is the flag's, not the spec's.
+                let e = e.replacen("controller.sample_time", "--sample-time", 1);
+                report!("error: {file}: gain synthesis: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    } else if !passes && strict {
+        return ExitCode::from(1);
+    }
+    ExitCode::SUCCESS
+}
