@@ -324,6 +324,39 @@ fn tuning_rules_are_enforced_and_a_refused_tuning_leaves_the_controller() {
     ];
     let mut ctl = Controller::new();
     ctl.theta_hat[2] = 70.0;
+    // The messages name fields as the spec file does: the first step is
+    // `step[1]` (the spec's messages, e.g. tests/it/bad_specs.rs), a
+    // parameter by its 0-based θ index.
+    let text = |e: TuningError| e.to_string();
+    assert_eq!(
+        text(TuningError::NotPositive {
+            field: "g",
+            index: 1
+        }),
+        "step[2].g must be > 0"
+    );
+    assert_eq!(
+        text(TuningError::Overflow {
+            field: "eps1",
+            index: 0
+        }),
+        "step[1].eps1: 1/(4ε) overflows f64"
+    );
+    assert_eq!(
+        text(TuningError::Negative {
+            field: "gamma",
+            index: 2
+        }),
+        "gamma[2] must be ≥ 0"
+    );
+    assert_eq!(
+        text(TuningError::OutOfBounds {
+            field: "theta_init",
+            index: 2
+        }),
+        "theta_init[2] is outside [theta_min[2], theta_max[2]]"
+    );
+    let _: &dyn std::error::Error = &TuningError::Bounds { index: 0 };
     for (k, (breaks, want)) in cases.iter().enumerate() {
         let mut t = ok;
         breaks(&mut t);

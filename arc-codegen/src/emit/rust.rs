@@ -489,6 +489,36 @@ pub enum TuningError {{
     Overflow {{ /** The field. */ field: &'static str, /** The step (0 for θ_max). */ index: usize }},
 }}
 
+impl core::fmt::Display for TuningError {{
+    /// The rule in the spec file's words: a step's field as `step[k].g` with
+    /// `k` counted from 1 (the spec's `[[step]]` order), a parameter's as
+    /// `gamma[j]` with `j` its 0-based θ index.
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {{
+        let per_step = |field: &str| matches!(field, "g" | "eps1" | "eps2");
+        let at = |f: &mut core::fmt::Formatter<'_>, field: &str, index: usize| {{
+            if per_step(field) {{
+                write!(f, "step[{{}}].{{field}}", index + 1)
+            }} else if matches!(field, "c_phi" | "c_theta") {{
+                write!(f, "{{field}} of parameter {{index}} (some step)")
+            }} else {{
+                write!(f, "{{field}}[{{index}}]")
+            }}
+        }};
+        match *self {{
+            TuningError::NotFinite {{ field, index }} => {{ at(f, field, index)?; f.write_str(" is not finite") }}
+            TuningError::NotPositive {{ field, index }} => {{ at(f, field, index)?; f.write_str(" must be > 0") }}
+            TuningError::Negative {{ field, index }} => {{ at(f, field, index)?; f.write_str(" must be ≥ 0") }}
+            TuningError::Bounds {{ index }} => write!(f, "theta_min[{{index}}] > theta_max[{{index}}]"),
+            TuningError::Structure {{ index }} => write!(f, "parameter {{index}}: a tuning cannot change whether it is known (theta_min = theta_max) or uncertain; that is fixed when the code is generated"),
+            TuningError::OutOfBounds {{ field, index }} => write!(f, "{{field}}[{{index}}] is outside [theta_min[{{index}}], theta_max[{{index}}]]"),
+            TuningError::Overflow {{ field: "theta_max", .. }} => f.write_str("theta_max: the squared width of the bounds ‖θ_M‖² overflows f64"),
+            TuningError::Overflow {{ field, index }} => {{ at(f, field, index)?; f.write_str(": 1/(4ε) overflows f64") }}
+        }}
+    }}
+}}
+
+impl core::error::Error for TuningError {{}}
+
 impl Tuning {{
     /// The spec's tuning.
     pub const SPEC: Tuning = Tuning {{
