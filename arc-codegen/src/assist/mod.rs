@@ -216,15 +216,16 @@ impl<'a> Assistant<'a> {
             );
             Some(spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts)?)
         } else {
+            let coupling = {
+                let (theta, _) = nominal_theta(self.spec);
+                let n = self.spec.design.n();
+                (theta[n] * self.spec.design.theta_init()[n]).abs().sqrt()
+            };
             let _ = writeln!(
                 s,
-                "No gain set of the recipe passes at T_s = {}; the closest one is written with a warning at its top. The loop's fastest coupling is the z_1–z_2 oscillation near √(b_m b̂_m) = {:.4e} rad/s; damping it needs rates of that order, which T_s must allow (ω·T_s ≲ 0.3): sample faster, or narrow the envelope (smaller --step, slower reference).",
+                "No gain set of the recipe passes at T_s = {}; the closest one is written with a warning at its top. {}",
                 bounds::si(ts, "s"),
-                {
-                    let (theta, _) = nominal_theta(self.spec);
-                    let n = self.spec.design.n();
-                    (theta[n] * self.spec.design.theta_init()[n]).sqrt()
-                }
+                why_nothing_passes(&syn.log, coupling, ts)
             );
             let header = format!(
                 "# WARNING: these gains do NOT pass `arc check --sample-time {ts:e}` (largest spectral radius {}):\n# the closest the synthesis found (loop bandwidth ω = {:.4e} 1/s), a starting point only.\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n",
@@ -244,6 +245,38 @@ impl<'a> Assistant<'a> {
             synthesis: syn,
             toml,
         })
+    }
+}
+
+/// What the search's log says about why no candidate passed: the `z_1`–`z_2`
+/// coupling beyond the sample rate (then the input unit that would bring it
+/// within), candidates that pass the screen and then diverge in their runs
+/// (the signal-dependent terms compounding), or nothing passing a screen.
+fn why_nothing_passes(log: &[synth::Screened], coupling: f64, ts: f64) -> String {
+    if coupling * ts > 0.3 {
+        let k = (coupling * ts / 0.1).ceil();
+        return format!(
+            "The loop's fastest coupling is the z_1–z_2 oscillation near √(b_m b̂_m) = {coupling:.4e} rad/s (√(b_m b̂_m)·T_s = {:.2}): damping it needs rates of that order, which T_s cannot carry. Its frequency is the number b_m in your input's unit: express u in a unit {k} times smaller (u' = {k}·u: divide every b entry of theta_min, theta_max, theta_init and theta_true by {k}, multiply u_max by {k}, and divide the controller's output by {k} before applying it), or sample faster.",
+            coupling * ts
+        );
+    }
+    let screened = log.iter().filter(|c| c.outcome == "screen: pass").count();
+    let verified = log
+        .iter()
+        .filter(|c| c.outcome.starts_with("verify"))
+        .count();
+    let diverged = log
+        .iter()
+        .filter(|c| c.outcome.starts_with("verify") && c.outcome.contains("diverged"))
+        .count();
+    if verified > 0 && diverged == verified {
+        format!(
+            "{screened} candidates passed the screen (rest and perfect tracking), and every one of the {verified} verified diverged in its closed-loop runs: the signals of a real start (filters at rest, θ̂ ≠ θ, the reference fading in) are larger than the envelope's, and the robust and adaptation terms, which grow with their square, compound step by step (typical at ρ ≥ 4; the κ_i lines of the closest set show which step grows). Try a slower reference or a smaller --step, slower observer poles, or robust = \"bounded\"; see the tuning guide's Limits."
+        )
+    } else if screened == 0 {
+        "No candidate passed even the screen at rest and along perfect tracking: the scans of the closest set name the unstable mode; a mode alternating sample to sample means a rate beyond the sample rate (sample faster), an oscillation near √(b_m b̂_m) the z_1–z_2 coupling.".to_string()
+    } else {
+        "The candidates that passed the screen failed their closed-loop runs; the closest set's scans say where.".to_string()
     }
 }
 
