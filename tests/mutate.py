@@ -52,6 +52,9 @@ M=[
  ("bounded robust term: κ doubled", "arc-core/src/stage/robust.rs",
   "pub const BOUNDED_KAPPA: f64 = 0.300_283_106_000_777_6;",
   "pub const BOUNDED_KAPPA: f64 = 0.600_566_212_001_555_2;", ["robust_bounded","theorem_bound_bounded"], ["-p","arc-core","--lib","robust"]),
+ ("sampled-loop check: the one-sample map not balanced before its eigenvalues", "arc-codegen/src/assist/linear.rs",
+  "    balance(&mut balanced, big);",
+  "    let _ = &mut balanced;", ["synthesis::a_fast_observer","sampled_check"], ["-p","arc-codegen","--lib","linear"]),
 ]
 only = sys.argv[1:] 
 out=[]
