@@ -1,7 +1,8 @@
 //! The runtime controller: the sampled loop of docs/design/sampled-loop.md.
 //!
 //! Per sample `k`, given `y_k` and `y_r..y_r^(ρ)` at `t_k`:
-//! 1. compute `u_k` from the filter states and θ̂ ([`crate::law::evaluate`]);
+//! 1. compute `u_k` from the filter states and θ̂ (the design's [`Law`],
+//!    traced and lowered to a tape at construction);
 //! 2. saturate it to `±u_max` if a limit is set;
 //! 3. `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`;
 //! 4. advance η (input `y_k`), λ (input the *applied* `u_k`) and ψ_j (input
@@ -9,7 +10,7 @@
 //!    the reference) exactly over `[t_k, t_k + T_s]` ([`Zoh`]).
 //!
 //! The caller applies the returned `u` through a zero-order hold. Nothing is
-//! allocated after construction.
+//! allocated after construction (which traces the law: feature `alloc`).
 //!
 //! # Refused samples
 //!
@@ -33,11 +34,11 @@
 
 use crate::error::{DesignError, Field, StateError};
 use crate::filter::Zoh;
-use crate::law::{check_finite, check_theta_bounds, evaluate, LawOutput};
+use crate::law::{check_finite, check_theta_bounds, project_and_check, Law, LawOutput};
 use crate::limits::{MAX_N, MAX_P, MAX_PSI, MAX_THETA};
 use crate::stage::StageInput;
 use crate::theta::advance_clamped;
-use crate::{basis_reference, Basis, Design};
+use crate::{Basis, Design};
 
 /// One control sample.
 #[derive(Clone, Copy, Debug)]
@@ -65,12 +66,21 @@ pub struct Controller<B> {
     theta_hat: [f64; MAX_THETA],
     /// Time of the last accepted sample (`None` before the first).
     last_t: Option<f64>,
+    /// The law, traced and lowered once.
+    law: Law,
 }
 
 impl<B: Basis> Controller<B> {
     /// A controller for `design` with basis `basis` (`basis.len()` must equal
     /// the design's `p`), sample time `sample_time` (s) and optional actuator
-    /// limit `|u| ≤ u_max`. Filters start at zero, θ̂ at `θ_init`.
+    /// limit `|u| ≤ u_max`. Filters start at zero, θ̂ at `θ_init`. Traces
+    /// and lowers the law ([`Law::new`]): milliseconds for the motor, under a
+    /// second for the largest designs of the README's scaling table.
+    ///
+    /// # Errors
+    /// [`DesignError::ListLength`] for a basis without `p` functions,
+    /// [`DesignError::SampleTime`], [`DesignError::UMax`], and
+    /// [`DesignError::LawTooLarge`] from [`Law::new`].
     pub fn new(
         design: Design,
         basis: B,
@@ -95,8 +105,11 @@ impl<B: Basis> Controller<B> {
         }
         let mut theta_hat = [0.0; MAX_THETA];
         theta_hat[..design.dim_theta()].copy_from_slice(design.theta_init());
+        let zoh = Zoh::new(&design, sample_time)?;
+        let law = Law::new(&design, &basis)?;
         Ok(Self {
-            zoh: Zoh::new(&design, sample_time)?,
+            zoh,
+            law,
             design,
             basis,
             u_max,
@@ -115,6 +128,11 @@ impl<B: Basis> Controller<B> {
     /// The basis.
     pub fn basis(&self) -> &B {
         &self.basis
+    }
+    /// The law (its tape, its trace statistics; [`Law::jet`] for the
+    /// derivatives of the virtual controls).
+    pub fn compiled_law(&self) -> &Law {
+        &self.law
     }
     /// The exact filter discretisation in use.
     pub fn zoh(&self) -> &Zoh {
@@ -207,7 +225,7 @@ impl<B: Basis> Controller<B> {
 
     /// The law at `(t, y, yr)` without advancing anything.
     pub fn law(&self, t: f64, y: f64, yr: &[f64]) -> Result<LawOutput, StateError> {
-        evaluate(&self.design, &self.basis, &self.stage_input(t, y, yr)?)
+        self.law.evaluate(&self.stage_input(t, y, yr)?)
     }
 
     /// One sample of the loop (see the module docs). On error nothing changes;
@@ -231,22 +249,57 @@ impl<B: Basis> Controller<B> {
                 return Err(StateError::TimeNotIncreasing { t, previous });
             }
         }
-        let law = self.law(t, y, yr)?;
+        let d = &self.design;
+        let (n, p, dim, rho) = (d.n(), d.p(), d.dim_theta(), d.rho());
+        if yr.len() != rho + 1 {
+            return Err(StateError::Length {
+                field: "yr",
+                expected: rho + 1,
+                found: yr.len(),
+            });
+        }
+        // The state's own checks (`law::check_state`'s order).
+        check_finite("eta", &self.eta[..n])?;
+        check_finite("lambda", &self.lambda[..n])?;
+        check_finite("psi", &self.psi[..n * p])?;
+        check_finite("theta_hat", &self.theta_hat[..dim])?;
+        check_theta_bounds(d, &self.theta_hat[..dim])?;
+        // The sample is built in place: a `LawOutput` is a kilobyte, and
+        // each move of it would be a copy.
+        let mut sample = Sample {
+            u: 0.0,
+            u_law: 0.0,
+            saturated: false,
+            law: LawOutput::zeros(),
+        };
+        let mut q = [0.0; MAX_P];
+        let (eta, lambda, psi, theta) = (&self.eta, &self.lambda, &self.psi, &self.theta_hat);
+        self.law.run(
+            |l, r| {
+                r[0] = t;
+                r[1] = y;
+                r[l.eta()..l.eta() + n].copy_from_slice(&eta[..n]);
+                r[l.lambda()..l.lambda() + n].copy_from_slice(&lambda[..n]);
+                r[l.psi()..l.psi() + p * n].copy_from_slice(&psi[..p * n]);
+                r[l.theta()..l.theta() + dim].copy_from_slice(&theta[..dim]);
+                r[l.yr()..=l.yr() + rho].copy_from_slice(yr);
+            },
+            |s, r| s.read_law(r, &mut sample.law, &mut q),
+        );
+        let law = &mut sample.law;
+        project_and_check(d, &self.theta_hat, law)?;
         let (u, saturated) = match self.u_max {
             Some(max) if law.u > max => (max, true),
             Some(max) if law.u < -max => (-max, true),
             _ => (law.u, false),
         };
-        let d = &self.design;
-        let (n, p, h) = (d.n(), d.p(), self.zoh.sample_time());
-        let mut q = [0.0; MAX_P];
-        self.basis.eval(y, t, &basis_reference(yr), &mut q[..p]);
+        let h = self.zoh.sample_time();
         if q[..p].iter().any(|v| !v.is_finite()) {
             return Err(StateError::NonFiniteLaw {
                 what: "basis q(y, t)",
             });
         }
-        for j in 0..d.dim_theta() {
+        for j in 0..dim {
             self.theta_hat[j] = advance_clamped(
                 self.theta_hat[j],
                 law.theta_hat_dot[j],
@@ -261,11 +314,8 @@ impl<B: Basis> Controller<B> {
             self.zoh.advance_d(&mut self.psi[j * n..(j + 1) * n], q[j]);
         }
         self.last_t = Some(t);
-        Ok(Sample {
-            u,
-            u_law: law.u,
-            saturated,
-            law,
-        })
+        sample.u_law = sample.law.u;
+        (sample.u, sample.saturated) = (u, saturated);
+        Ok(sample)
     }
 }

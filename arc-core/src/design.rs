@@ -7,9 +7,8 @@
 //! `g_i, ε_i1, ε_i2 > 0`, `C_φ ≥ 0` and `C_θ > 0` on uncertain parameters.
 
 use crate::error::{DesignError, Field};
-use crate::limits::{MAX_N, MAX_P, MAX_PSI, MAX_RHO, MAX_THETA};
+use crate::limits::{MAX_N, MAX_P, MAX_RHO, MAX_THETA};
 use crate::poly::{is_hurwitz, monic_from_roots, Complex};
-use crate::stage::dispatch::{max_uncertain_for, DirectionCount};
 use crate::stage::robust::{RobustForm, BOUNDED_KAPPA};
 use crate::theta::ParamKind;
 use crate::tuning::{Gains, Tuning};
@@ -128,7 +127,6 @@ pub struct Design {
     /// `‖θ_M‖² = Σ_uncertain (θ_max − θ_min)²`.
     pub(crate) theta_m_sq: f64,
     pub(crate) steps: [StepGains; MAX_RHO],
-    pub(crate) directions: DirectionCount,
     /// Which robust terms the stages use (structure).
     pub(crate) robust: RobustForm,
     /// `δ̄ ≥ 0`, the stated bound of `|Δ̄_1|` (read by the bounded terms).
@@ -193,6 +191,14 @@ impl Design {
         if m + 2 > n {
             return Err(DesignError::NumeratorDegree { n, m });
         }
+        if n - m > MAX_RHO {
+            return Err(DesignError::Capacity {
+                field: Field::M,
+                what: "the relative degree ρ = n − m",
+                value: n - m,
+                max: MAX_RHO,
+            });
+        }
         if spec.d.is_empty() {
             return Err(DesignError::ListLength {
                 field: Field::D,
@@ -217,12 +223,12 @@ impl Design {
                 max: MAX_P,
             });
         }
-        if p * n > MAX_PSI {
+        if n + m + 1 + p > MAX_THETA {
             return Err(DesignError::Capacity {
                 field: Field::Basis,
-                what: "p · n (ψ-filter entries)",
-                value: p * n,
-                max: MAX_PSI,
+                what: "dim θ = n + m + 1 + p",
+                value: n + m + 1 + p,
+                max: MAX_THETA,
             });
         }
         let mut d = [0.0; MAX_N];
@@ -258,7 +264,6 @@ impl Design {
                 c_phi: [0.0; MAX_THETA],
                 c_theta: [0.0; MAX_THETA],
             }; MAX_RHO],
-            directions: DirectionCount::default(),
             robust: RobustForm::Canonical,
             delta_bar: 0.0,
             rate_max: [0.0; MAX_THETA],
@@ -371,13 +376,6 @@ impl Design {
                 }
             }
         }
-        design.directions =
-            DirectionCount::for_design(rho, design.n_uncertain).ok_or(DesignError::TooDeep {
-                rho,
-                uncertain: design.n_uncertain,
-                directions: design.n_uncertain + 2,
-                max_uncertain: max_uncertain_for(rho),
-            })?;
         design.tuning = Tuning::from_gains(&design, &design.gains());
         Ok(design)
     }

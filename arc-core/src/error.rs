@@ -123,7 +123,7 @@ pub enum DesignError {
     )]
     LeadingDisturbanceCoefficient,
     /// A dimension is beyond the runtime controller's fixed capacity.
-    #[error("{field}: {what} = {value} exceeds this build's capacity of {max}")]
+    #[error("{field}: {what} = {value} exceeds this build's capacity of {max} (capacities: {})", crate::limits::CAPACITIES)]
     Capacity {
         /// Which field.
         field: Field,
@@ -264,18 +264,16 @@ pub enum DesignError {
         /// The given value.
         value: f64,
     },
-    /// The nested dual numbers for this relative degree and number of uncertain
-    /// parameters exceed the runtime controller's stack budget.
-    #[error("ρ = {rho} with {uncertain} uncertain parameters needs {directions} derivative directions nested {} deep, beyond the runtime controller's limit of {max_uncertain} uncertain at this ρ; make some parameters known (θ_min = θ_max)", rho - 1)]
-    TooDeep {
+    /// The law's expression graph would exceed [`crate::limits::MAX_GRAPH_NODES`]
+    /// (building a runtime law or generating code for this design).
+    #[error("ρ = {rho} with {uncertain} uncertain parameters: the law needs more than {max_nodes} graph nodes, beyond this build's capacity; make some parameters known (θ_min = θ_max)")]
+    LawTooLarge {
         /// Relative degree.
         rho: usize,
         /// Uncertain parameters.
         uncertain: usize,
-        /// Directions needed (2 + uncertain).
-        directions: usize,
-        /// The most uncertain parameters supported at this ρ.
-        max_uncertain: usize,
+        /// The node capacity.
+        max_nodes: usize,
     },
     /// A value so extreme that a derived quantity (1/(4ε), ‖θ_M‖²) overflows.
     #[error("{field} = {value:e}: so extreme that the law's gains overflow f64")]
@@ -384,7 +382,7 @@ impl DesignError {
             HighFrequencyGainBound { index, .. } => (Field::ThetaMin, Some(index)),
             NegativeGamma { index, .. } => (Field::Gamma, Some(index)),
             StepCount { .. } => (Field::Steps, None),
-            TooDeep { .. } => (Field::ThetaMin, None),
+            LawTooLarge { .. } => (Field::ThetaMin, None),
             Overflow { field, .. } => (field, None),
             StepOneCTheta => (Field::CTheta(1), None),
             Theorem1 { step, index, .. } => (Field::CPhi(step), Some(index)),
@@ -445,6 +443,13 @@ pub enum StateError {
         t: f64,
         /// The last accepted sample's time.
         previous: f64,
+    },
+    /// The law could not be built for this design (only from
+    /// [`crate::law::evaluate`], which builds it on every call).
+    #[error("building the law: {source}")]
+    Law {
+        /// Why.
+        source: DesignError,
     },
     /// The law evaluated to a non-finite value (for example an overflowing basis function).
     #[error("the control law evaluated to a non-finite {what}")]

@@ -10,17 +10,23 @@
 //! with `n ≥ 2`, `0 ≤ m ≤ l ≤ n − 2` (relative degree `ρ = n − m ≥ 2`),
 //! `Δ = q(y, t)ᵀc + Δ̃`. The pieces, in the paper's vocabulary:
 //!
-//! - [`Scalar`] and [`Dual`]: one scalar trait, implemented by `f64` and by
-//!   nestable forward-mode dual numbers;
+//! - [`Scalar`] and [`Dual`]: one scalar trait, implemented by `f64`, by
+//!   nestable forward-mode dual numbers and (feature `alloc`) by the symbolic
+//!   [`graph::Sym`];
 //! - [`Basis`]: the disturbance basis `q(y, t)`, which may read the reference
 //!   `y_r, ẏ_r, ÿ_r` ([`basis`] says why no higher derivative);
 //! - [`Design`]: plant structure, observer, θ layout ([`theta`]) and gains,
 //!   validated once ([`DesignError`] says which rule failed);
 //! - [`filter`]: the K-filters η, λ, ψ and their exact ZOH discretisation;
-//! - [`stage`]: the backstepping recursion α_1 … α_ρ, written once over
-//!   [`Scalar`]; stage i evaluates stage i − 1 on dual numbers;
-//! - [`law`]: the algebraic law at one instant (u, z, α, φ, τ, Proj(Γτ));
-//! - [`Controller`]: the sampled loop (saturation, projection, filter advance);
+//! - [`stage`]: the backstepping recursion α_1 … α_ρ, its algebra written once
+//!   over [`Scalar`]; stage i takes the derivatives of α_(i−1) from
+//!   forward-mode tangents on the recorded graph (feature `alloc`);
+//! - [`graph`] (feature `alloc`): the hash-consed expression graph, its
+//!   tangents, the scheduled [`graph::Program`] and the runtime [`graph::Tape`];
+//! - [`law`]: the algebraic law at one instant (u, z, α, φ, τ, Proj(Γτ)); with
+//!   `alloc`, [`law::Law`] traces it once and evaluates its tape;
+//! - [`Controller`] (feature `alloc`): the sampled loop (saturation,
+//!   projection, filter advance) on the law's tape;
 //! - [`governor`]: saturation recovery (a reference governor around the loop);
 //! - [`theorem`]: Theorem 1's gain condition;
 //! - `sim` (feature `std`): plants, references, the closed-loop driver, metrics.
@@ -29,13 +35,20 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
+#[cfg(feature = "alloc")]
+extern crate alloc;
+
 pub mod basis;
+#[cfg(feature = "alloc")]
 mod controller;
 mod design;
 pub mod dual;
 mod error;
 pub mod filter;
+#[cfg(feature = "alloc")]
 pub mod governor;
+#[cfg(feature = "alloc")]
+pub mod graph;
 pub mod law;
 pub mod limits;
 mod poly;
@@ -48,6 +61,7 @@ pub mod theta;
 mod tuning;
 
 pub use basis::{basis_reference, Basis, NoBasis, BASIS_REFERENCE_LEN};
+#[cfg(feature = "alloc")]
 pub use controller::{Controller, Sample};
 pub use design::{Design, DesignSpec, ObserverSpec, RobustSpec, StepGains, StepSpec};
 pub use dual::Dual;

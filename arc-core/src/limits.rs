@@ -1,17 +1,54 @@
-//! Fixed capacities of the runtime controller.
+//! Fixed capacities of the controller's state.
 //!
-//! `arc-core` never allocates: the plant's dimensions are read at run time from a
-//! spec, so every buffer has a fixed capacity and a runtime length. The limits
-//! below bound the plant class the runtime controller accepts; a spec beyond them
-//! is rejected with [`crate::DesignError::Capacity`].
+//! The plant's dimensions are read at run time from a spec, so the stage
+//! input, the gains and the law's outputs are fixed-capacity arrays with a
+//! runtime length (no allocation in the control step). The limits below bound
+//! the plant class every path accepts — [`crate::Design::new`] rejects a spec
+//! beyond them with [`crate::DesignError::Capacity`], whose message lists
+//! them ([`CAPACITIES`]):
+//!
+//! | quantity | limit |
+//! |---|---|
+//! | plant order `n` | 8 |
+//! | relative degree `ρ = n − m` | 6 |
+//! | basis functions `p` | 8 |
+//! | `dim θ = n + m + 1 + p` | 16 |
+//!
+//! Within them every parameter may be uncertain: the derivatives the stages
+//! need are obtained one level at a time on the law's graph, with no limit
+//! from a nesting depth. The graph itself is bounded by [`MAX_GRAPH_NODES`]
+//! (its size grows about geometrically with ρ, by a factor near
+//! `3 + 0.6 · #uncertain` per step; see the README's scaling table).
 
 /// Largest plant order `n`.
-pub const MAX_N: usize = 6;
+pub const MAX_N: usize = 8;
 /// Largest number of disturbance basis functions `p`.
 pub const MAX_P: usize = 8;
-/// Largest `dim θ = n + m + 1 + p` (with `m ≤ n − 2`).
-pub const MAX_THETA: usize = MAX_N + (MAX_N - 2) + 1 + MAX_P;
+/// Largest `dim θ = n + m + 1 + p`.
+pub const MAX_THETA: usize = 16;
 /// Largest relative degree `ρ = n − m`.
-pub const MAX_RHO: usize = MAX_N;
+pub const MAX_RHO: usize = 6;
 /// Largest number of ψ-filter entries `p · n` (the ψ_j are stored row by row).
-pub const MAX_PSI: usize = 24;
+pub const MAX_PSI: usize = MAX_P * MAX_N;
+/// The most nodes the law's graph may hold while it is recorded (beyond,
+/// building the law fails with [`crate::DesignError::LawTooLarge`] instead
+/// of exhausting memory: at the limit the trace holds about 1 GB).
+pub const MAX_GRAPH_NODES: usize = 1 << 24;
+
+/// The capacities in words, as the capacity error prints them.
+pub const CAPACITIES: &str = "n ≤ 8, ρ = n − m ≤ 6, p ≤ 8, dim θ = n + m + 1 + p ≤ 16";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    extern crate std;
+    use std::format;
+
+    #[test]
+    fn the_words_say_the_constants() {
+        let want = format!(
+            "n ≤ {MAX_N}, ρ = n − m ≤ {MAX_RHO}, p ≤ {MAX_P}, dim θ = n + m + 1 + p ≤ {MAX_THETA}"
+        );
+        assert_eq!(CAPACITIES, want);
+    }
+}

@@ -1,20 +1,19 @@
 //! Step 1: the virtual control α_1 for `v_m,2` (paper eqs. 22–33).
 
 use super::robust::robust_feedback;
-use super::{Level, Regressor, StageInput, StageOut};
-use crate::{Basis, Design, Scalar, Tuning};
+use super::{Regressor, StageInput, StageOut};
+use crate::{Design, Scalar, Tuning};
 
 /// Stage 1 of the recursion (no derivatives needed).
 #[derive(Clone, Copy, Debug)]
 pub struct First;
 
-impl Level for First {
-    const INDEX: usize = 1;
-
-    fn eval<S: Scalar, B: Basis>(
+impl First {
+    /// `α_1`, `z_1`, `k_1s` and `φ_1` at `x` with `tuning` (the formulas of
+    /// the [module docs](super)), on any scalar.
+    pub fn eval<S: Scalar>(
         design: &Design,
         tuning: &Tuning<S::Real>,
-        _basis: &B,
         x: &StageInput<S>,
     ) -> StageOut<S> {
         let reg = Regressor::new(design, x);

@@ -19,29 +19,45 @@
 //! `α_i = α_ia − (k_is + h_i/(4ε_i1) + (∂α_(i−1)/∂y)²/(4ε_i2)) z_i`.
 //! Sums and norms run over uncertain parameters only.
 //!
-//! **How the derivatives are obtained.** Stage `i` on a scalar `S` lifts `x` to
-//! dual numbers `Dual<S, K>` seeded along `K = 2 + #uncertain` directions —
-//! `∂/∂y`, one `∂/∂θ̂_r` per uncertain `r`, and the calculable vector field `f(x)`
-//! itself — and evaluates stage `i − 1` on them. The derivative parts of the
-//! result are `∂α_(i−1)/∂y`, `∂α_(i−1)/∂θ̂` and `α̇_(i−1)c = ∇α_(i−1)·f(x)`. Stage
-//! `ρ` therefore nests `ρ − 1` dual levels; the cost grows like `(2K + 1)^(ρ−1)`,
-//! which bounds the runtime controller (see [`crate::DesignError::TooDeep`]). The nesting depth is a
-//! type ([`Next`] over [`First`]), chosen at run time from the design.
+//! **How the derivatives are obtained.** Stage `i` needs `∂α_(i−1)/∂y`,
+//! `∂α_(i−1)/∂θ̂_r` (uncertain `r`) and `α̇_(i−1)c = ∇α_(i−1)·f(x)`, `f` the
+//! calculable vector field ([`calculable_field`]). The algebra of each stage
+//! ([`First::eval`], [`Next::eval`]) is written once over [`Scalar`] and
+//! takes those derivatives as an argument ([`Derivatives`]); where they come
+//! from is a separate concern. With feature `alloc`, [`record`] records the
+//! recursion on the symbolic scalar and obtains them by forward-mode dual
+//! numbers of run-time width `2 + #uncertain` pushed through the recorded
+//! nodes ([`crate::graph::Tangents`]), one level at a time: no nesting of
+//! types, no depth limit but the plant's capacities ([`crate::limits`]). The
+//! recorded law runs on `f64` (and any other scalar) as a lowered tape
+//! ([`crate::law::Law`]). Any other provider that evaluates stage `i − 1` on
+//! `Dual<S, 2 + #uncertain>` seeded by `f(x)` (the nesting the recursion
+//! used before; the integration tests keep it as an independent check)
+//! gives the same numbers to rounding.
 
-pub(crate) mod dispatch;
+mod field;
 mod first;
 mod input;
+#[cfg(feature = "alloc")]
+mod jet;
 mod next;
+#[cfg(feature = "alloc")]
+mod record;
 mod regressor;
 pub mod robust;
 
-pub use dispatch::{eval_stage, eval_stage_with, stage_jet, Jet};
+pub use field::calculable_field;
+pub use first::First;
 pub use input::StageInput;
+#[cfg(feature = "alloc")]
+pub use jet::{eval_stage, stage_jet};
+pub use next::{Derivatives, Next};
+#[cfg(feature = "alloc")]
+pub use record::{record, Recorded};
 pub use regressor::{output_regressor, Regressor};
 pub use robust::RobustForm;
 
 use crate::limits::MAX_THETA;
-use crate::{Basis, Design, Scalar, Tuning};
 
 /// What stage `i` produces.
 #[derive(Clone, Copy, Debug)]
@@ -56,18 +72,15 @@ pub struct StageOut<S> {
     pub phi: [S; MAX_THETA],
 }
 
-/// One level of the recursion: stage [`Level::INDEX`] evaluated on any scalar.
-pub trait Level {
-    /// The (1-based) stage this level computes.
-    const INDEX: usize;
-    /// Evaluate stage `INDEX` at `x`.
-    fn eval<S: Scalar, B: Basis>(
-        design: &Design,
-        tuning: &Tuning<S::Real>,
-        basis: &B,
-        x: &StageInput<S>,
-    ) -> StageOut<S>;
+/// `α_i` and its derivatives at a point: what stage `i + 1` uses.
+#[derive(Clone, Copy, Debug)]
+pub struct Jet {
+    /// `α_i`.
+    pub alpha: f64,
+    /// `∂α_i/∂y`.
+    pub d_y: f64,
+    /// `∂α_i/∂θ̂_r` (zero on known parameters).
+    pub d_theta: [f64; MAX_THETA],
+    /// `α̇_ic`: the derivative along the calculable dynamics, θ̂ frozen.
+    pub dot_c: f64,
 }
-
-pub use first::First;
-pub use next::Next;

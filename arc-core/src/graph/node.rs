@@ -1,7 +1,7 @@
 //! The nodes of the expression graph: inputs, constants and the operations of
-//! [`arc_core::Scalar`].
+//! [`crate::Scalar`].
 
-/// A node's index in its [`crate::Graph`] (creation order, hence topological:
+/// A node's index in its [`super::Graph`] (creation order, hence topological:
 /// a node's operands always have smaller indices).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Id(pub u32);
@@ -31,9 +31,9 @@ pub enum Unary {
 
 impl Unary {
     /// The operation on `f64`, exactly as the runtime controller computes it
-    /// (through [`arc_core::Scalar`], i.e. `libm`).
+    /// (through [`crate::Scalar`], i.e. `libm`).
     pub fn apply(self, x: f64) -> f64 {
-        use arc_core::Scalar;
+        use crate::Scalar;
         match self {
             Unary::Neg => -x,
             Unary::Sin => Scalar::sin(x),

@@ -1,22 +1,12 @@
-//! Tracing the law: the runtime's generic recursion run on [`Sym`].
-//!
-//! [`trace_law`] builds a [`StageInput`] whose entries are graph inputs in the
-//! flat order of [`Layout`] and runs [`arc_core::law::algebraic`] on it — the
-//! same code the runtime controller runs on `f64` — then schedules `u`, `z`,
-//! `α` and `τ`. The basis `q(y, t)` (needed by the ψ filters of the sampled
-//! loop) is traced on its own. The projection and the filter advance are not
-//! traced: they compare and loop over fixed matrices, and the emitters write
-//! them out directly (the same formulas as `arc_core::theta` and
-//! `arc_core::filter::Zoh`).
+//! The flat layouts of a traced law: its state inputs and outputs
+//! ([`Layout`]) and its runtime gains ([`GainLayout`]).
 
-use std::time::Instant;
+use alloc::vec;
+use alloc::vec::Vec;
 
-use arc_core::law::algebraic_with;
-use arc_core::limits::{MAX_RHO, MAX_THETA};
-use arc_core::stage::StageInput;
-use arc_core::{Basis, Design, Gains, Tuning};
-
-use crate::{Graph, Program, ProgramBasis, Sym};
+use super::Sym;
+use crate::limits::{MAX_RHO, MAX_THETA};
+use crate::{Design, Gains};
 
 /// Dimensions and the flat layouts of the generated `eval`:
 ///
@@ -81,7 +71,7 @@ impl Layout {
         self.theta_dot() + self.dim
     }
     /// Index of `q_1` among the traced program's outputs (which stop after τ
-    /// and continue with `q`, not θ̂': see [`TracedLaw::law`]).
+    /// and continue with `q`, not θ̂': see [`super::trace::TracedLaw::law`]).
     pub fn q_out(&self) -> usize {
         self.theta_dot()
     }
@@ -187,7 +177,7 @@ impl GainLayout {
         f(self.delta_bar(), &|g| g.delta_bar);
     }
     /// Gains whose every used slot is `slot(offset)`.
-    fn symbolic<'g>(&self, slot: impl Fn(usize) -> Sym<'g>) -> Gains<Sym<'g>> {
+    pub(crate) fn symbolic<'g>(&self, slot: impl Fn(usize) -> Sym<'g>) -> Gains<Sym<'g>> {
         let mut g = Gains::filled(Sym::Const(0.0));
         debug_assert!(self.rho <= MAX_RHO && self.dim <= MAX_THETA);
         for i in 1..=self.rho {
@@ -210,131 +200,3 @@ impl GainLayout {
     }
 }
 
-/// Sizes and timings of one trace (the scaling report's columns).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TraceStats {
-    /// Operations the recursion asked for (a tree without sharing or folding
-    /// would have had this many nodes, up to folded constants).
-    pub requested: usize,
-    /// Nodes after hash-consing and folding.
-    pub interned: usize,
-    /// Instructions after dropping dead nodes.
-    pub live: usize,
-    /// Wall time of trace + schedule (s).
-    pub seconds: f64,
-}
-
-/// The traced law and basis of one design.
-#[derive(Clone, Debug)]
-pub struct TracedLaw {
-    /// Dimensions and layouts.
-    pub layout: Layout,
-    /// `in (++ gains) → [u, z (ρ), α (ρ), τ (dim θ), q (p)]`: θ̂' is the
-    /// projection of Γτ, emitted separately; `q(y, t)` (from output
-    /// [`Layout::q_out`] on) is the ψ filters' input, shared with the law
-    /// (it reads the same `y_r` inputs as the law).
-    pub law: Program,
-    /// The layout of the gains after `in`, when they are runtime inputs.
-    pub gains: Option<GainLayout>,
-    /// `[t, y, y_r, ẏ_r, ÿ_r] → q (p)` (the basis as traced by [`ProgramBasis::trace`]).
-    pub basis: Program,
-    /// Sizes and timing.
-    pub stats: TraceStats,
-}
-
-/// Stack for the trace thread: nested duals of symbols are twice the size of
-/// nested duals of `f64` (see `arc_core::stage`'s stack table).
-const TRACE_STACK: usize = 64 << 20;
-
-/// Trace `design`'s law with `basis`, its tuning baked in (see [`trace_law_with`]).
-pub fn trace_law(design: &Design, basis: &ProgramBasis) -> Result<TracedLaw, String> {
-    trace_law_with(design, basis, TuningInputs::Baked)
-}
-
-/// Trace `design`'s law with `basis` and the tuning as `tuning` says (run on a
-/// thread with a large stack). Errors if the basis has not `p` functions or
-/// the law contains a non-finite constant.
-pub fn trace_law_with(
-    design: &Design,
-    basis: &ProgramBasis,
-    tuning: TuningInputs,
-) -> Result<TracedLaw, String> {
-    if basis.len() != design.p() {
-        return Err(format!(
-            "the basis has {} functions, the design's p is {}",
-            basis.len(),
-            design.p()
-        ));
-    }
-    std::thread::scope(|s| {
-        std::thread::Builder::new()
-            .stack_size(TRACE_STACK)
-            .spawn_scoped(s, || trace_on_this_thread(design, basis, tuning))
-            .map_err(|e| format!("cannot start the trace thread: {e}"))?
-            .join()
-            .map_err(|_| "the trace thread panicked".to_string())?
-    })
-}
-
-fn trace_on_this_thread(
-    design: &Design,
-    basis: &ProgramBasis,
-    mode: TuningInputs,
-) -> Result<TracedLaw, String> {
-    let start = Instant::now();
-    let layout = Layout::of(design);
-    let (n, p, dim, rho) = (layout.n, layout.p, layout.dim, layout.rho);
-    let g = Graph::new();
-    let mut x = StageInput::<Sym<'_>>::zeros();
-    x.t = g.input(0);
-    x.y = g.input(1);
-    for i in 0..n {
-        x.eta[i] = g.input(layout.eta() + i);
-        x.lambda[i] = g.input(layout.lambda() + i);
-    }
-    for i in 0..p * n {
-        x.psi[i] = g.input(layout.psi() + i);
-    }
-    for j in 0..dim {
-        x.theta[j] = g.input(layout.theta() + j);
-    }
-    for k in 0..=rho {
-        x.yr[k] = g.input(layout.yr() + k);
-    }
-    let gain_layout = GainLayout { rho, dim };
-    let (gains, inputs) = match mode {
-        TuningInputs::Baked => (design.gains().map(Sym::Const), layout.in_len()),
-        TuningInputs::Runtime => (
-            gain_layout.symbolic(|k| g.input(layout.in_len() + k)),
-            layout.in_len() + gain_layout.len(),
-        ),
-    };
-    let tuning = Tuning::from_gains(design, &gains);
-    let a = algebraic_with(design, &tuning, basis, &x);
-    let mut outputs = vec![a.u];
-    outputs.extend_from_slice(&a.z[..rho]);
-    outputs.extend_from_slice(&a.alpha[..rho]);
-    outputs.extend_from_slice(&a.tau[..dim]);
-    // q(y, t) once more: hash-consing returns the law's own nodes, so the
-    // sampled loop's ψ input costs nothing beyond the law.
-    let mut q = [Sym::Const(0.0); arc_core::limits::MAX_P];
-    basis.eval(x.y, x.t, &arc_core::basis_reference(&x.yr), &mut q[..p]);
-    outputs.extend_from_slice(&q[..p]);
-    let law = g.schedule(inputs, &outputs)?;
-
-    let basis_program = basis.program().clone();
-
-    let stats = TraceStats {
-        requested: g.requested(),
-        interned: g.len(),
-        live: law.len(),
-        seconds: start.elapsed().as_secs_f64(),
-    };
-    Ok(TracedLaw {
-        layout,
-        law,
-        gains: (mode == TuningInputs::Runtime).then_some(gain_layout),
-        basis: basis_program,
-        stats,
-    })
-}

@@ -2,16 +2,19 @@
 //! `[t, y, y_r, ẏ_r, ÿ_r]`, then evaluated on any scalar by interpreting that
 //! code.
 //!
-//! This is how a user's basis (any [`Basis`]) reaches the law tracer as one
-//! concrete type: [`ProgramBasis::trace`] runs the basis on symbols (cheap:
-//! one instantiation) and [`trace`](crate::trace) evaluates the recording on
-//! the nested dual numbers of symbols the recursion needs. The interpreter
-//! uses [`Scalar::scale`] / [`Scalar::add_f64`] for an operation with a
-//! constant, as the basis-expression evaluator of `arc-codegen` does.
+//! A recorded basis is one concrete type for any user basis (the emitters
+//! keep its program to print `q(y, t)` on its own). The interpreter
+//! [`eval_program`] uses [`Scalar::scale`] / [`Scalar::add_f64`] for an
+//! operation with a constant, as the basis-expression evaluator of
+//! `arc-codegen` does.
 
-use arc_core::{Basis, Scalar, BASIS_REFERENCE_LEN};
+use alloc::string::String;
+use alloc::vec;
+use alloc::vec::Vec;
 
-use crate::{Binary, Graph, Instr, Operand, Program, Sym, Unary};
+use super::program::unary_on;
+use super::{Binary, Graph, Instr, Operand, Program, Sym};
+use crate::{Basis, Scalar, BASIS_REFERENCE_LEN};
 
 /// A basis as a recorded program `[t, y, y_r, ẏ_r, ÿ_r] → q`.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,20 +37,6 @@ impl ProgramBasis {
     /// The recorded program (inputs `[t, y, y_r, ẏ_r, ÿ_r]`, outputs `q_1 … q_p`).
     pub fn program(&self) -> &Program {
         &self.program
-    }
-}
-
-fn apply_unary<S: Scalar>(op: Unary, a: S) -> S {
-    match op {
-        Unary::Neg => -a,
-        Unary::Sin => a.sin(),
-        Unary::Cos => a.cos(),
-        Unary::Tan => a.tan(),
-        Unary::Exp => a.exp(),
-        Unary::Ln => a.ln(),
-        Unary::Sqrt => a.sqrt(),
-        Unary::Tanh => a.tanh(),
-        Unary::Atan => a.atan(),
     }
 }
 
@@ -112,7 +101,7 @@ pub fn eval_program<S: Scalar>(program: &Program, input: &[S], out: &mut [S]) {
         let v = match *ins {
             Instr::Unary(op, a) => match get(&temps, a) {
                 Val::C(c) => S::from_f64(op.apply(c)),
-                Val::V(a) => apply_unary(op, a),
+                Val::V(a) => unary_on(op, a),
             },
             Instr::Binary(op, a, b) => apply_binary(op, get(&temps, a), get(&temps, b)),
         };

@@ -4,15 +4,22 @@
 //!
 //! `u = α_ρ − v_m,ρ+1`, with `v_m,n+1 := 0` (for `m = 0`, `u = α_ρ`).
 
+#[cfg(feature = "alloc")]
+mod compiled;
+
+#[cfg(feature = "alloc")]
+pub use compiled::{evaluate, Law};
+
 use crate::error::StateError;
 use crate::limits::{MAX_RHO, MAX_THETA};
-use crate::stage::{eval_stage_with, Regressor, StageInput};
+use crate::stage::{Regressor, StageInput, StageOut};
 use crate::theta::{limit_rate, project};
-use crate::{Basis, Design, RobustForm, Scalar, Tuning};
+use crate::{Design, RobustForm, Scalar};
 
 /// The branch-free part of the law on any scalar: everything but the
-/// projection (which compares, so it is applied on `f64` only). Running it on
-/// a symbolic scalar records the whole law as an expression graph.
+/// projection (which compares, so it is applied on `f64` only). Assembled
+/// from the stages' outputs by [`assemble`]; recorded on the symbolic scalar
+/// it is the whole law as an expression graph.
 #[derive(Clone, Copy, Debug)]
 pub struct Algebraic<S> {
     /// The control `u = α_ρ − v_m,ρ+1`.
@@ -29,23 +36,13 @@ pub struct Algebraic<S> {
     pub tau: [S; MAX_THETA],
 }
 
-/// The branch-free part of the law at `x` with the design's own tuning (no
-/// checks: see [`evaluate`]).
-pub fn algebraic<S: Scalar<Real = f64>, B: Basis>(
+/// The law's branch-free outputs from the stages' outputs `stages` (`ρ`
+/// entries, stage 1 first) at `x`: `τ = Σ φ_i z_i` summed in stage order,
+/// `u = α_ρ − v_m,ρ+1`.
+pub fn assemble<S: Scalar>(
     design: &Design,
-    basis: &B,
     x: &StageInput<S>,
-) -> Algebraic<S> {
-    algebraic_with(design, design.tuning(), basis, x)
-}
-
-/// The branch-free part of the law of `design`'s structure with `tuning` at
-/// `x`, on any scalar (the symbolic trace passes symbolic gains).
-pub fn algebraic_with<S: Scalar, B: Basis>(
-    design: &Design,
-    tuning: &Tuning<S::Real>,
-    basis: &B,
-    x: &StageInput<S>,
+    stages: &[StageOut<S>],
 ) -> Algebraic<S> {
     let rho = design.rho();
     let dim = design.dim_theta();
@@ -59,7 +56,7 @@ pub fn algebraic_with<S: Scalar, B: Basis>(
         tau: [zero; MAX_THETA],
     };
     for i in 1..=rho {
-        let s = eval_stage_with::<S, B>(design, tuning, basis, i, x);
+        let s = &stages[i - 1];
         out.z[i - 1] = s.z;
         out.alpha[i - 1] = s.alpha;
         out.k_s[i - 1] = s.k_s;
@@ -94,6 +91,21 @@ pub struct LawOutput {
     /// `θ̂' = Proj(Γτ)`; with the bounded robust terms limited to
     /// `|θ̂'_j| ≤ θ̇_M,j` ([`crate::theta::limit_rate`]).
     pub theta_hat_dot: [f64; MAX_THETA],
+}
+
+impl LawOutput {
+    /// All zeros.
+    pub fn zeros() -> Self {
+        Self {
+            u: 0.0,
+            z: [0.0; MAX_RHO],
+            alpha: [0.0; MAX_RHO],
+            phi: [[0.0; MAX_THETA]; MAX_RHO],
+            k_s: [0.0; MAX_RHO],
+            tau: [0.0; MAX_THETA],
+            theta_hat_dot: [0.0; MAX_THETA],
+        }
+    }
 }
 
 /// `Err(NonFinite)` at the first non-finite entry of `values`.
@@ -133,28 +145,19 @@ pub fn check_state(design: &Design, x: &StageInput<f64>) -> Result<(), StateErro
     check_theta_bounds(design, &x.theta[..design.dim_theta()])
 }
 
-/// Evaluate the law at `x` (checked with [`check_state`] first). Errors if any
-/// output is non-finite.
-pub fn evaluate<B: Basis>(
+/// `θ̂' = Proj(Γτ)` into `out` (with the bounded robust terms limited to
+/// `|θ̂'_j| ≤ θ̇_M,j`) from `out.tau` at `theta`, then `Err` if `u` or `θ̂'`
+/// is not finite.
+#[cfg(feature = "alloc")]
+pub(crate) fn project_and_check(
     design: &Design,
-    basis: &B,
-    x: &StageInput<f64>,
-) -> Result<LawOutput, StateError> {
-    check_state(design, x)?;
+    theta: &[f64],
+    out: &mut LawOutput,
+) -> Result<(), StateError> {
     let dim = design.dim_theta();
-    let a = algebraic(design, basis, x);
-    let mut out = LawOutput {
-        u: a.u,
-        z: a.z,
-        alpha: a.alpha,
-        phi: a.phi,
-        k_s: a.k_s,
-        tau: a.tau,
-        theta_hat_dot: [0.0; MAX_THETA],
-    };
     for j in 0..dim {
         let rate = project(
-            x.theta[j],
+            theta[j],
             design.theta_min[j],
             design.theta_max[j],
             design.known[j],
@@ -174,5 +177,5 @@ pub fn evaluate<B: Basis>(
             what: "theta_hat_dot",
         });
     }
-    Ok(out)
+    Ok(())
 }

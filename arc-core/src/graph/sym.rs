@@ -5,9 +5,8 @@
 use core::fmt;
 use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
-use arc_core::{powi_by_squaring, Scalar};
-
-use crate::{Binary, Graph, Id, Node, Unary};
+use super::{Binary, Graph, Id, Node, Unary};
+use crate::{powi_by_squaring, Scalar};
 
 /// A symbolic scalar recording into a [`Graph`].
 #[derive(Clone, Copy)]
@@ -43,10 +42,6 @@ impl<'g> Sym<'g> {
         }
     }
 
-    // Never inlined: the recursion is instantiated for every nesting depth and
-    // direction count, and inlining the interning into each dual operation
-    // makes the optimiser's work explode (minutes of compile time).
-    #[inline(never)]
     fn unary(self, op: Unary) -> Self {
         match self {
             Sym::Const(v) => Sym::Const(op.apply(v)),
@@ -64,7 +59,6 @@ impl<'g> Sym<'g> {
 
     // The guards spell out `c == 0.0` (true for ±0) instead of float patterns.
     #[allow(clippy::redundant_guards)]
-    #[inline(never)]
     fn binary(op: Binary, a: Self, b: Self) -> Self {
         let g = match (a, b) {
             (Sym::Const(x), Sym::Const(y)) => return Sym::Const(op.apply(x, y)),

@@ -1,0 +1,292 @@
+//! [`Tape`]: a [`Program`] lowered to register code for the runtime.
+//!
+//! One flat register file holds, in order, the program's inputs, its
+//! constants (preloaded once per register file, never overwritten) and the
+//! temporaries. Every operation reads two registers and writes one, so the
+//! interpreter never branches on operand kinds; temporaries share registers
+//! by liveness (a register is reused as soon as its value's last reader has
+//! run, the most recently freed first), so the register file stays small and
+//! hot.
+//!
+//! **Runs.** The operations are reordered (respecting every dependency) into
+//! *runs* of one operation code — all the products that are ready, then all
+//! the sums, … — and the interpreter dispatches once per run, then loops
+//! over the run's operand triples with no data-dependent branch. Dispatching
+//! per operation mispredicts about every other one; the law's graph is wide
+//! (every tangent component is independent of its siblings), so the runs are
+//! long. A tape with at most 256 registers stores its operands as bytes and
+//! indexes a fixed 256-entry register file, which needs no bounds checks.
+//!
+//! **Bits.** Each operation is the program's own IEEE operation on the same
+//! operands, and reordering independent operations changes no result: a
+//! tape computes bit for bit what [`Program::eval`] (and the code emitted
+//! from the program) computes.
+//!
+//! Evaluation allocates nothing: the caller owns the register file
+//! ([`Tape::registers`] makes one) and writes the inputs into its first
+//! [`Tape::inputs`] slots.
+
+mod lower;
+mod run;
+
+use alloc::vec;
+use alloc::vec::Vec;
+
+use super::{Binary, Instr, Operand, Program, Unary};
+use crate::Scalar;
+
+pub(crate) use lower::{lower, Src};
+
+/// One operation code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(u8)]
+pub(crate) enum Code {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Neg,
+    Sin,
+    Cos,
+    Tan,
+    Exp,
+    Ln,
+    Sqrt,
+    Tanh,
+    Atan,
+}
+
+/// Number of operation codes.
+const CODES: usize = 13;
+
+impl Code {
+    pub(crate) fn of_unary(op: Unary) -> Self {
+        match op {
+            Unary::Neg => Code::Neg,
+            Unary::Sin => Code::Sin,
+            Unary::Cos => Code::Cos,
+            Unary::Tan => Code::Tan,
+            Unary::Exp => Code::Exp,
+            Unary::Ln => Code::Ln,
+            Unary::Sqrt => Code::Sqrt,
+            Unary::Tanh => Code::Tanh,
+            Unary::Atan => Code::Atan,
+        }
+    }
+    pub(crate) fn of_binary(op: Binary) -> Self {
+        match op {
+            Binary::Add => Code::Add,
+            Binary::Sub => Code::Sub,
+            Binary::Mul => Code::Mul,
+            Binary::Div => Code::Div,
+        }
+    }
+    /// The operation as the program records it.
+    fn instr(self) -> Result<Binary, Unary> {
+        match self {
+            Code::Add => Ok(Binary::Add),
+            Code::Sub => Ok(Binary::Sub),
+            Code::Mul => Ok(Binary::Mul),
+            Code::Div => Ok(Binary::Div),
+            Code::Neg => Err(Unary::Neg),
+            Code::Sin => Err(Unary::Sin),
+            Code::Cos => Err(Unary::Cos),
+            Code::Tan => Err(Unary::Tan),
+            Code::Exp => Err(Unary::Exp),
+            Code::Ln => Err(Unary::Ln),
+            Code::Sqrt => Err(Unary::Sqrt),
+            Code::Tanh => Err(Unary::Tanh),
+            Code::Atan => Err(Unary::Atan),
+        }
+    }
+}
+
+/// The operand triples `[a, b, dst]` (`b = a` for a one-operand operation),
+/// as bytes when every register index fits one.
+#[derive(Clone, Debug, PartialEq)]
+enum Ops {
+    Small(Vec<[u8; 3]>),
+    Wide(Vec<[u32; 3]>),
+}
+
+/// Registers a [`Ops::Small`] tape's register file always has.
+const SMALL: usize = 256;
+
+/// A program as register code (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tape {
+    inputs: usize,
+    /// Constants, preloaded at registers `inputs ..`.
+    constants: Vec<f64>,
+    /// Registers in use (the register file is longer for a small tape).
+    registers: usize,
+    ops: Ops,
+    /// The runs: a code and the end of its operations in `ops`.
+    runs: Vec<(Code, u32)>,
+    /// The register of each output.
+    outputs: Vec<u32>,
+}
+
+impl Tape {
+    /// Lower `program` (see the module docs).
+    ///
+    /// # Panics
+    /// If the register file would need more than 2³² − 1 registers.
+    pub fn new(program: &Program) -> Self {
+        let src = |o: Operand| match o {
+            Operand::Input(k) => Src::Input(k),
+            Operand::Const(v) => Src::Const(v),
+            Operand::Temp(t) => Src::Temp(t),
+        };
+        let outputs: Vec<Src> = program.outputs.iter().map(|&o| src(o)).collect();
+        lower(
+            program.inputs,
+            program.instrs.len(),
+            |k| match program.instrs[k] {
+                Instr::Unary(op, a) => (Code::of_unary(op), src(a), None),
+                Instr::Binary(op, a, b) => (Code::of_binary(op), src(a), Some(src(b))),
+            },
+            &outputs,
+        )
+    }
+
+    /// Length of the input vector (registers `0 .. inputs`).
+    pub fn inputs(&self) -> usize {
+        self.inputs
+    }
+
+    /// Number of operations.
+    pub fn len(&self) -> usize {
+        match &self.ops {
+            Ops::Small(o) => o.len(),
+            Ops::Wide(o) => o.len(),
+        }
+    }
+
+    /// Whether there is no operation.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Number of runs (dispatches per evaluation; see the module docs).
+    pub fn run_count(&self) -> usize {
+        self.runs.len()
+    }
+
+    /// Registers in use: inputs, constants and temporaries.
+    pub fn registers_used(&self) -> usize {
+        self.registers
+    }
+
+    /// Length of the register file [`Tape::run`] needs (at least
+    /// [`Tape::registers_used`]; 256 for a tape of byte-sized registers).
+    pub fn register_count(&self) -> usize {
+        match self.ops {
+            Ops::Small(_) => SMALL,
+            Ops::Wide(_) => self.registers,
+        }
+    }
+
+    /// Number of outputs.
+    pub fn output_count(&self) -> usize {
+        self.outputs.len()
+    }
+
+    /// The register holding output `j` after [`Tape::run`].
+    ///
+    /// # Panics
+    /// If `j` is not below [`Tape::output_count`].
+    #[inline]
+    pub fn output_register(&self, j: usize) -> usize {
+        self.outputs[j] as usize
+    }
+
+    /// Bytes of the tape itself: operations, runs, constants and output map
+    /// (the register file is `8 ·` [`Tape::register_count`] more).
+    pub fn bytes(&self) -> usize {
+        let ops = match &self.ops {
+            Ops::Small(o) => o.len() * 3,
+            Ops::Wide(o) => o.len() * 12,
+        };
+        ops + self.runs.len() * core::mem::size_of::<(Code, u32)>()
+            + self.constants.len() * core::mem::size_of::<f64>()
+            + self.outputs.len() * core::mem::size_of::<u32>()
+    }
+
+    /// A register file for this tape: zeros with the constants loaded.
+    pub fn registers(&self) -> Vec<f64> {
+        let mut regs = vec![0.0; self.register_count()];
+        self.load_constants(&mut regs);
+        regs
+    }
+
+    /// Write the constants into their registers.
+    ///
+    /// # Panics
+    /// If `regs` is shorter than [`Tape::register_count`].
+    pub fn load_constants(&self, regs: &mut [f64]) {
+        regs[self.inputs..self.inputs + self.constants.len()].copy_from_slice(&self.constants);
+    }
+
+    /// Run every operation on `regs` (inputs written into `regs[..inputs]`,
+    /// constants loaded by [`Tape::registers`] or [`Tape::load_constants`]);
+    /// the outputs are then at [`Tape::output_register`]. Allocates nothing.
+    ///
+    /// # Panics
+    /// If `regs` is shorter than [`Tape::register_count`].
+    #[inline]
+    pub fn run(&self, regs: &mut [f64]) {
+        match &self.ops {
+            Ops::Small(ops) => {
+                let file: &mut [f64; SMALL] = (&mut regs[..SMALL])
+                    .try_into()
+                    .expect("a register file of 256 entries");
+                run::small(&self.runs, ops, file);
+            }
+            Ops::Wide(ops) => run::wide(&self.runs, ops, &mut regs[..self.registers]),
+        }
+    }
+
+    /// Evaluate on `f64`: write `input`, run, read every output into `out`.
+    ///
+    /// # Panics
+    /// If `input` has not [`Tape::inputs`] entries, `regs` is shorter than
+    /// [`Tape::register_count`] (constants loaded) or `out` than the outputs.
+    pub fn eval(&self, input: &[f64], regs: &mut [f64], out: &mut [f64]) {
+        regs[..self.inputs].copy_from_slice(input);
+        self.run(regs);
+        for (o, &r) in out.iter_mut().zip(&self.outputs) {
+            *o = regs[r as usize];
+        }
+    }
+
+    /// Evaluate on any scalar, with the caller's register file `regs`
+    /// (at least [`Tape::register_count`] entries; the constants are loaded
+    /// on every call as [`Scalar::from_f64`]). On `f64` the result is
+    /// [`Tape::eval`]'s; on dual numbers, the outputs' derivatives along the
+    /// inputs' seeds.
+    ///
+    /// # Panics
+    /// As [`Tape::eval`].
+    pub fn eval_on<S: Scalar>(&self, input: &[S], regs: &mut [S], out: &mut [S]) {
+        regs[..self.inputs].copy_from_slice(input);
+        for (r, &c) in regs[self.inputs..].iter_mut().zip(&self.constants) {
+            *r = S::from_f64(c);
+        }
+        run::generic(self, regs);
+        for (o, &r) in out.iter_mut().zip(&self.outputs) {
+            *o = regs[r as usize];
+        }
+    }
+}
+
+impl Tape {
+    /// TEMPORARY: runs and operand triples.
+    pub fn dump_tmp(&self) -> (Vec<(u8, u32)>, Vec<[u32; 3]>) {
+        let ops = match &self.ops {
+            Ops::Small(o) => o.iter().map(|t| t.map(u32::from)).collect(),
+            Ops::Wide(o) => o.clone(),
+        };
+        (self.runs.iter().map(|&(c, e)| (c as u8, e)).collect(), ops)
+    }
+}

@@ -1,0 +1,277 @@
+//! [`Law`]: a design's law traced once and lowered to a [`Tape`] (feature
+//! `alloc`), evaluated on `f64` without allocating.
+//!
+//! Construction records the recursion on the graph ([`crate::stage::record`],
+//! the design's tuning baked in as constants), schedules every output the
+//! runtime reads and lowers the schedule to a tape. Its outputs, in order:
+//!
+//! ```text
+//! [u, z (ρ), α (ρ), τ (dim θ), q (p), φ (ρ rows of dim θ), k_s (ρ),
+//!  then for i = 1..ρ−1: ∂α_i/∂y, α̇_ic, ∂α_i/∂θ̂ (dim θ)]
+//! ```
+//!
+//! — the emitted program's outputs first (the same nodes, so the same bits),
+//! then what `arc eval`, the sampled loop and the gain checks read as well.
+//! All of them are nodes the law computes anyway: the extra outputs cost a
+//! register read each.
+
+use alloc::sync::Arc;
+use alloc::vec::Vec;
+use core::cell::RefCell;
+
+use super::{check_state, project_and_check, LawOutput};
+use crate::error::{DesignError, Field, StateError};
+use crate::graph::trace::{record_law, Clock, Layout, TraceStats, TuningInputs};
+use crate::graph::{Graph, Tape};
+use crate::limits::{MAX_GRAPH_NODES, MAX_P, MAX_THETA};
+use crate::stage::{Jet, StageInput, StageOut};
+use crate::{Basis, Design};
+
+/// A design's law, traced and lowered once (see the module docs).
+///
+/// Cloning shares the tape and copies the register file.
+#[derive(Clone, Debug)]
+pub struct Law {
+    design: Design,
+    layout: Layout,
+    tape: Arc<Tape>,
+    /// The register file (constants loaded), behind a `RefCell` so that the
+    /// evaluation methods take `&self`.
+    regs: RefCell<Vec<f64>>,
+    stats: TraceStats,
+}
+
+/// Offsets of the outputs (module docs).
+impl Law {
+    pub(crate) fn at_q(&self) -> usize {
+        self.layout.q_out()
+    }
+    pub(crate) fn at_phi(&self, i: usize) -> usize {
+        self.at_q() + self.layout.p + (i - 1) * self.layout.dim
+    }
+    pub(crate) fn at_k_s(&self) -> usize {
+        self.at_phi(self.layout.rho + 1)
+    }
+    pub(crate) fn at_jet(&self, i: usize) -> usize {
+        self.at_k_s() + self.layout.rho + (i - 1) * (2 + self.layout.dim)
+    }
+}
+
+impl Law {
+    /// Trace `design`'s law with `basis` and lower it.
+    ///
+    /// # Errors
+    /// [`DesignError::ListLength`] when `basis` has not `p` functions,
+    /// [`DesignError::LawTooLarge`] when the law needs more than
+    /// [`MAX_GRAPH_NODES`] graph nodes.
+    pub fn new<B: Basis>(design: &Design, basis: &B) -> Result<Self, DesignError> {
+        if basis.len() != design.p() {
+            return Err(DesignError::ListLength {
+                field: Field::Basis,
+                expected: design.p(),
+                found: basis.len(),
+                why: "the design's p",
+            });
+        }
+        let clock = Clock::start();
+        let layout = Layout::of(design);
+        let (rho, dim, p) = (layout.rho, layout.dim, layout.p);
+        let g = Graph::with_limit(MAX_GRAPH_NODES);
+        let law = record_law(&g, design, basis, TuningInputs::Baked);
+        if g.overflowed() {
+            return Err(DesignError::LawTooLarge {
+                rho,
+                uncertain: design.uncertain().len(),
+                max_nodes: MAX_GRAPH_NODES,
+            });
+        }
+        let a = &law.alg;
+        let mut outputs = Vec::new();
+        outputs.push(a.u);
+        outputs.extend_from_slice(&a.z[..rho]);
+        outputs.extend_from_slice(&a.alpha[..rho]);
+        outputs.extend_from_slice(&a.tau[..dim]);
+        outputs.extend_from_slice(&law.q[..p]);
+        for phi in &a.phi[..rho] {
+            outputs.extend_from_slice(&phi[..dim]);
+        }
+        outputs.extend_from_slice(&a.k_s[..rho]);
+        for jet in &law.rec.jets[..rho - 1] {
+            outputs.push(jet.d_y);
+            outputs.push(jet.dot_c);
+            outputs.extend_from_slice(&jet.d_theta[..dim]);
+        }
+        // Non-finite constants are allowed: the samples they reach are
+        // refused as non-finite, as for any other cause.
+        let tape = g
+            .lower(law.inputs, &outputs, false)
+            .map_err(|_| DesignError::LawTooLarge {
+                rho,
+                uncertain: design.uncertain().len(),
+                max_nodes: MAX_GRAPH_NODES,
+            })?;
+        let mut stats = law.stats(&g, tape.len(), &clock);
+        drop(g);
+        stats.seconds = clock.seconds();
+        let regs = RefCell::new(tape.registers());
+        Ok(Self {
+            design: *design,
+            layout,
+            tape: Arc::new(tape),
+            regs,
+            stats,
+        })
+    }
+
+    /// The design.
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+
+    /// The tape (its inputs in the order of [`Layout`]'s `in`).
+    pub fn tape(&self) -> &Tape {
+        &self.tape
+    }
+
+    /// Sizes and timing of the trace (`seconds` covers trace, schedule and
+    /// lowering).
+    pub fn stats(&self) -> &TraceStats {
+        &self.stats
+    }
+
+    /// Run the tape with the inputs `fill` writes (the flat `in` of
+    /// [`Layout`]), then hand the register file to `read`.
+    #[inline]
+    pub(crate) fn run<R>(
+        &self,
+        fill: impl FnOnce(&Layout, &mut [f64]),
+        read: impl FnOnce(&Self, &[f64]) -> R,
+    ) -> R {
+        let mut regs = self.regs.borrow_mut();
+        fill(&self.layout, &mut regs);
+        self.tape.run(&mut regs);
+        read(self, &regs)
+    }
+
+    /// Write stage input `x` into the first registers.
+    fn fill(layout: &Layout, x: &StageInput<f64>, regs: &mut [f64]) {
+        let (n, p, dim, rho) = (layout.n, layout.p, layout.dim, layout.rho);
+        regs[0] = x.t;
+        regs[1] = x.y;
+        regs[layout.eta()..layout.eta() + n].copy_from_slice(&x.eta[..n]);
+        regs[layout.lambda()..layout.lambda() + n].copy_from_slice(&x.lambda[..n]);
+        regs[layout.psi()..layout.psi() + p * n].copy_from_slice(&x.psi[..p * n]);
+        regs[layout.theta()..layout.theta() + dim].copy_from_slice(&x.theta[..dim]);
+        regs[layout.yr()..=layout.yr() + rho].copy_from_slice(&x.yr[..=rho]);
+    }
+
+    /// Output `j` in the register file `regs`.
+    #[inline]
+    fn out(&self, regs: &[f64], j: usize) -> f64 {
+        regs[self.tape.output_register(j)]
+    }
+
+    /// Write the law's outputs before the projection into `o` (u, z, α, φ,
+    /// k_s, τ; entries past ρ and dim θ untouched) and `q(y, t)` into `q`.
+    pub(crate) fn read_law(&self, regs: &[f64], o: &mut LawOutput, q: &mut [f64; MAX_P]) {
+        let (rho, dim, p) = (self.layout.rho, self.layout.dim, self.layout.p);
+        o.u = self.out(regs, 0);
+        for i in 0..rho {
+            o.z[i] = self.out(regs, 1 + i);
+            o.alpha[i] = self.out(regs, 1 + rho + i);
+            o.k_s[i] = self.out(regs, self.at_k_s() + i);
+            let at = self.at_phi(i + 1);
+            for j in 0..dim {
+                o.phi[i][j] = self.out(regs, at + j);
+            }
+        }
+        for j in 0..dim {
+            o.tau[j] = self.out(regs, self.layout.tau() + j);
+        }
+        for j in 0..p {
+            q[j] = self.out(regs, self.at_q() + j);
+        }
+    }
+
+    /// The law at `x`: [`check_state`] first, then the tape, `Proj(Γτ)` and
+    /// the finiteness of `u` and `θ̂'` (as [`evaluate`]).
+    pub fn evaluate(&self, x: &StageInput<f64>) -> Result<LawOutput, StateError> {
+        check_state(&self.design, x)?;
+        let mut out = LawOutput::zeros();
+        let mut q = [0.0; MAX_P];
+        self.run(|l, r| Self::fill(l, x, r), |s, r| s.read_law(r, &mut out, &mut q));
+        project_and_check(&self.design, &x.theta, &mut out)?;
+        Ok(out)
+    }
+
+    /// Stage `i`'s outputs at `x` (`1 ≤ i ≤ ρ`; no check of `x`).
+    ///
+    /// # Panics
+    /// If `i` is 0 or above ρ.
+    pub fn stage(&self, i: usize, x: &StageInput<f64>) -> StageOut<f64> {
+        assert!(i >= 1 && i <= self.layout.rho, "stage {i} outside 1..=ρ");
+        self.run(
+            |l, r| Self::fill(l, x, r),
+            |s, r| {
+                let rho = s.layout.rho;
+                let mut phi = [0.0; MAX_THETA];
+                let at = s.at_phi(i);
+                for (j, v) in phi[..s.layout.dim].iter_mut().enumerate() {
+                    *v = s.out(r, at + j);
+                }
+                StageOut {
+                    alpha: s.out(r, rho + i),
+                    z: s.out(r, i),
+                    k_s: s.out(r, s.at_k_s() + i - 1),
+                    phi,
+                }
+            },
+        )
+    }
+
+    /// `α_i` with `∂α_i/∂y`, `∂α_i/∂θ̂` and `α̇_ic` at `x`, for `1 ≤ i < ρ`
+    /// (the derivatives stage `i + 1` uses; no check of `x`).
+    ///
+    /// # Panics
+    /// If `i` is 0 or not below ρ.
+    pub fn jet(&self, i: usize, x: &StageInput<f64>) -> Jet {
+        assert!(i >= 1 && i < self.layout.rho, "jet of stage {i} outside 1..ρ");
+        self.run(
+            |l, r| Self::fill(l, x, r),
+            |s, r| {
+                let at = s.at_jet(i);
+                let mut d_theta = [0.0; MAX_THETA];
+                for (j, v) in d_theta[..s.layout.dim].iter_mut().enumerate() {
+                    *v = s.out(r, at + 2 + j);
+                }
+                Jet {
+                    alpha: s.out(r, s.layout.rho + i),
+                    d_y: s.out(r, at),
+                    d_theta,
+                    dot_c: s.out(r, at + 1),
+                }
+            },
+        )
+    }
+}
+
+/// Evaluate the law of `design` with `basis` at `x` (checked with
+/// [`check_state`] first). Errors if any output is non-finite.
+///
+/// This traces and lowers the law on every call (milliseconds for ρ ≤ 3):
+/// to evaluate many states, build a [`Law`] once and call
+/// [`Law::evaluate`].
+///
+/// # Errors
+/// [`StateError`] for an inadmissible state or a non-finite output;
+/// [`StateError::Law`] when the law cannot be built for this design and
+/// basis (see [`Law::new`]).
+pub fn evaluate<B: Basis>(
+    design: &Design,
+    basis: &B,
+    x: &StageInput<f64>,
+) -> Result<LawOutput, StateError> {
+    check_state(design, x)?;
+    let law = Law::new(design, basis).map_err(|source| StateError::Law { source })?;
+    law.evaluate(x)
+}
