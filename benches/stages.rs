@@ -22,7 +22,7 @@
 //! | `stage1/num-dual/K8` | `num_dual::DualSVec64<8>` (= `DualVec<f64, f64, Const<8>>`) |
 //! | `stage1/arc/K8x8` | `Dual<Dual<f64, 8>, 8>` |
 //! | `stage1/num-dual/K8x8` | `DualVec<DualSVec64<8>, f64, Const<8>>` |
-//! | `stage2/f64` | the motor's whole recursion on `f64` (`eval_stage(…, 2, …)`: seeding + stage 1 on `Dual<f64, 8>` + stage 2), for scale |
+//! | `stage2/f64` | the motor's whole law on `f64` (`Law::stage(2, …)`: the traced recursion's tape, derivatives included), for scale |
 //!
 //! The inputs are seeded outside the timing exactly as the recursion seeds
 //! them (slot 0 = ∂/∂y, slots 1..=6 the uncertain θ̂_r, slot 7 the calculable
@@ -43,7 +43,8 @@ use std::time::SystemTime;
 use arc::codegen::spec::Spec;
 use arc::core::filter::a0_mul;
 use arc::core::limits::{MAX_N, MAX_P, MAX_RHO};
-use arc::core::stage::{eval_stage, First, Level, Regressor, StageInput};
+use arc::core::law::Law;
+use arc::core::stage::{First, Regressor, StageInput};
 use arc::core::{Basis, Design, Dual, Scalar};
 use criterion::Criterion;
 use nalgebra::{Const, SVector, U1};
@@ -336,13 +337,13 @@ fn stages(c: &mut Criterion) {
     let n1: StageInput<NdK> = seed(d, basis, &x0);
     let n2: StageInput<NdKK> = seed(d, basis, &n1);
     assert_same(
-        &flat(&First::eval(d, d.tuning(), basis, &x1).alpha),
-        &flat(&First::eval(d, d.tuning(), basis, &n1).alpha),
+        &flat(&First::eval(d, d.tuning(), &x1).alpha),
+        &flat(&First::eval(d, d.tuning(), &n1).alpha),
         "K8",
     );
     assert_same(
-        &flat(&First::eval(d, d.tuning(), basis, &x2).alpha),
-        &flat(&First::eval(d, d.tuning(), basis, &n2).alpha),
+        &flat(&First::eval(d, d.tuning(), &x2).alpha),
+        &flat(&First::eval(d, d.tuning(), &n2).alpha),
         "K8x8",
     );
 
@@ -350,37 +351,38 @@ fn stages(c: &mut Criterion) {
     let mut group = c.benchmark_group("stages");
     group.bench_function("stage1/f64", |b| {
         b.iter(|| {
-            let o = First::eval(d, d.tuning(), basis, black_box(&x0));
+            let o = First::eval(d, d.tuning(), black_box(&x0));
             black_box((o.alpha, o.z))
         })
     });
     group.bench_function("stage1/arc/K8", |b| {
         b.iter(|| {
-            let o = First::eval(d, d.tuning(), basis, black_box(&x1));
+            let o = First::eval(d, d.tuning(), black_box(&x1));
             black_box((o.alpha, o.z))
         })
     });
     group.bench_function("stage1/num-dual/K8", |b| {
         b.iter(|| {
-            let o = First::eval(d, d.tuning(), basis, black_box(&n1));
+            let o = First::eval(d, d.tuning(), black_box(&n1));
             black_box((o.alpha, o.z))
         })
     });
     group.bench_function("stage1/arc/K8x8", |b| {
         b.iter(|| {
-            let o = First::eval(d, d.tuning(), basis, black_box(&x2));
+            let o = First::eval(d, d.tuning(), black_box(&x2));
             black_box((o.alpha, o.z))
         })
     });
     group.bench_function("stage1/num-dual/K8x8", |b| {
         b.iter(|| {
-            let o = First::eval(d, d.tuning(), basis, black_box(&n2));
+            let o = First::eval(d, d.tuning(), black_box(&n2));
             black_box((o.alpha, o.z))
         })
     });
+    let law = Law::new(d, basis).expect("the motor's law");
     group.bench_function("stage2/f64", |b| {
         b.iter(|| {
-            let o = eval_stage(d, basis, 2, black_box(&x0));
+            let o = law.stage(2, black_box(&x0));
             black_box((o.alpha, o.z))
         })
     });

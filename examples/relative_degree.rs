@@ -1,7 +1,9 @@
 //! Timing binary: cost of the runtime law against the relative degree ρ.
 //!
-//! Stage ρ nests ρ − 1 levels of dual numbers with K = 2 + #uncertain
-//! directions, so the cost grows like (2K + 1)^(ρ−1). For each (ρ, #uncertain)
+//! The law is a tape lowered from the recorded recursion, whose size grows
+//! about geometrically with ρ (each stage differentiates the previous one
+//! along 2 + #uncertain directions; see `examples/scaling.rs` for the sizes).
+//! For each (ρ, #uncertain)
 //! this builds a plant n = ρ, m = 0, p = 0 (θ = [−a_(n−1) … −a_0, b_0]) with the
 //! given number of uncertain parameters (b_0 first, then −a_(n−1), …; the rest
 //! known), evaluates the law at a fixed state and prints the median time of 15
@@ -65,6 +67,7 @@ fn main() {
         (5, 3),
         (6, 1),
         (6, 2),
+        (6, 7),
     ] {
         let d = match design(rho, uncertain) {
             Ok(d) => d,
@@ -73,7 +76,13 @@ fn main() {
                 continue;
             }
         };
-        let ctl = Controller::new(d, NoBasis, 1e-3, None).expect("controller");
+        let ctl = match Controller::new(d, NoBasis, 1e-3, None) {
+            Ok(c) => c,
+            Err(e) => {
+                println!("{rho:>3} {uncertain:>10}   rejected: {e}");
+                continue;
+            }
+        };
         let yr = vec![0.0; rho + 1];
         let mut batch = 1usize;
         loop {

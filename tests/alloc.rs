@@ -8,8 +8,8 @@
 //! samples of the runtime [`arc::core::Controller`] and of the compile-time
 //! specialised controller (`from_spec!`) on `examples/specs/motor.toml` must
 //! allocate exactly zero times; so must the runtime law alone, a refused sample
-//! (non-finite input) and a deeper runtime design (ρ = 4, three nested dual
-//! levels). `counter_counts` is the positive control: a `Vec` and a `Box` are
+//! (non-finite input) and a deep runtime design (ρ = 6 with all 9 parameters
+//! uncertain: a tape of about a million operations). `counter_counts` is the positive control: a `Vec` and a `Box` are
 //! counted, so these tests can fail.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -162,31 +162,24 @@ fn specialised_step_does_not_allocate() {
 
 #[test]
 fn deep_runtime_step_does_not_allocate() {
-    // ρ = 4 with 6 uncertain parameters nests three dual levels and needs
-    // about 1.5 MiB of stack in release, more unoptimised: a thread of its own.
-    let handle = std::thread::Builder::new()
-        .stack_size(32 << 20)
-        .spawn(|| {
-            let spec = spec("benches/specs/rho4.toml");
-            let ts = spec.sample_time.expect("sample_time");
-            let ctl = Controller::new(spec.design, spec.basis, ts, spec.u_max).expect("ctl");
-            // Open loop, this scaling design's u overflows within a few samples:
-            // step fresh copies (made before counting) once each instead.
-            let mut copies = vec![ctl; 20];
-            let yr = |t: f64| [t.sin(), t.cos(), -t.sin(), -t.cos(), t.sin()].map(|v| 0.01 * v);
-            copies[0]
-                .clone()
-                .step(0.0, 0.0, &yr(0.0))
-                .expect("warm-up sample");
-            allocations_in(|| {
-                for (k, c) in copies.iter_mut().enumerate() {
-                    let t = k as f64 * ts;
-                    black_box(c.step(t, 0.009 * t.sin(), &yr(t)).expect("sample"));
-                }
-            })
-            .0
-        })
-        .expect("spawn");
-    let n = handle.join().expect("ρ = 4 thread");
-    assert_eq!(n, 0, "20 runtime samples at ρ = 4 allocated {n} times");
+    let spec = spec("tests/specs/rho6_nine_uncertain.toml");
+    assert_eq!((spec.design.rho(), spec.design.uncertain().len()), (6, 9));
+    let ts = spec.sample_time.expect("sample_time");
+    let ctl = Controller::new(spec.design, spec.basis, ts, spec.u_max).expect("ctl");
+    // Open loop, such a design's u grows within a few samples: step fresh
+    // copies (made before counting) once each instead.
+    let mut copies = vec![ctl; 8];
+    let yr = |t: f64| [t.sin(), t.cos(), -t.sin(), -t.cos(), t.sin(), t.cos(), -t.sin()].map(|v| 0.01 * v);
+    copies[0]
+        .clone()
+        .step(0.0, 0.0, &yr(0.0))
+        .expect("warm-up sample");
+    let (n, _) = allocations_in(|| {
+        for (k, c) in copies.iter_mut().enumerate() {
+            let t = k as f64 * ts;
+            black_box(c.step(t, 0.009 * t.sin(), &yr(t)).expect("sample"));
+            black_box(c.law(t, 0.0, &yr(t)).expect("law"));
+        }
+    });
+    assert_eq!(n, 0, "8 runtime samples and laws at ρ = 6 allocated {n} times");
 }

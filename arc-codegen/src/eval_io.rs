@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use arc_core::law::{evaluate, LawOutput};
+use arc_core::law::{Law, LawOutput};
 use arc_core::stage::StageInput;
 use arc_core::StateError;
 
@@ -150,8 +150,28 @@ pub fn output_json(spec: &Spec, out: &LawOutput) -> OutputJson {
     }
 }
 
-/// Evaluate one parsed state (1-based `index` for messages).
+/// The spec's law, traced and lowered once for many states (the error
+/// names state `index`, the first that needed it).
+fn spec_law(spec: &Spec, index: usize) -> Result<Law, EvalError> {
+    Law::new(&spec.design, &spec.basis).map_err(|source| EvalError::State {
+        index,
+        source: StateError::Law { source },
+    })
+}
+
+/// Evaluate one parsed state (1-based `index` for messages). Traces the law
+/// first: for many states, [`eval_stream`] traces it once.
 pub fn eval_state(spec: &Spec, s: &StateJson, index: usize) -> Result<OutputJson, EvalError> {
+    eval_state_with(spec, &spec_law(spec, index)?, s, index)
+}
+
+/// [`eval_state`] with the spec's law already built.
+fn eval_state_with(
+    spec: &Spec,
+    law: &Law,
+    s: &StateJson,
+    index: usize,
+) -> Result<OutputJson, EvalError> {
     let d = &spec.design;
     let x = stage_input(spec, s).map_err(|source| EvalError::State { index, source })?;
     for j in 0..d.dim_theta() {
@@ -164,7 +184,9 @@ pub fn eval_state(spec: &Spec, s: &StateJson, index: usize) -> Result<OutputJson
             });
         }
     }
-    let out = evaluate(d, &spec.basis, &x).map_err(|source| EvalError::State { index, source })?;
+    let out = law
+        .evaluate(&x)
+        .map_err(|source| EvalError::State { index, source })?;
     Ok(output_json(spec, &out))
 }
 
@@ -349,6 +371,7 @@ pub fn eval_stream<R: std::io::Read>(
     };
     let mut stream = serde_json::Deserializer::from_reader(reader).into_iter::<StateJson>();
     let mut index = 0;
+    let mut law = None;
     loop {
         frame.next_state();
         let item = stream.next();
@@ -375,7 +398,13 @@ pub fn eval_stream<R: std::io::Read>(
                 return Err(StreamError::State { line, source });
             }
             Some(Ok(state)) => {
-                let out = eval_state(spec, &state, index)
+                let built = match law.take() {
+                    Some(l) => l,
+                    None => {
+                        spec_law(spec, index).map_err(|source| StreamError::State { line, source })?
+                    }
+                };
+                let out = eval_state_with(spec, law.insert(built), &state, index)
                     .map_err(|source| StreamError::State { line, source })?;
                 sink(&out).map_err(StreamError::Sink)?;
             }

@@ -202,23 +202,43 @@ fn independent_design_mistakes_are_reported_together() {
     assert_eq!(err.errors[2].line, line_of(&text, "g = 0.0"));
 }
 
+/// A plant n = `n`, m = 0 with every parameter of −a_(n−1)..−a0, b0 uncertain.
+fn all_uncertain_spec(n: usize) -> String {
+    let list = |v: &str| vec![v; n + 1].join(", ");
+    let poles: Vec<String> = (1..=n).map(|i| format!("-{i}.0")).collect();
+    let mut spec = format!(
+        "[plant]\nn = {n}\nm = 0\nd = [1.0]\n[observer]\npoles = [{}]\n[adaptation]\n\
+         theta_min = [{}, 0.5]\ntheta_max = [{}, 2.0]\ntheta_init = [{}, 1.0]\ngamma = [{}]\n",
+        poles.join(", "),
+        vec!["-1.0"; n].join(", "),
+        vec!["1.0"; n].join(", "),
+        vec!["0.0"; n].join(", "),
+        list("1.0"),
+    );
+    for i in 1..=n {
+        let ct = if i == 1 { String::new() } else { format!("c_theta = [{}]\n", list("2.0")) };
+        spec += &format!("[[step]]\ng = 1.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [{}]\n{ct}", list("0.5"));
+    }
+    spec
+}
+
 #[test]
-fn designs_beyond_the_dual_budget_are_rejected_not_overflowed() {
-    // ρ = 6 with every parameter of −a5..−a0, b0 uncertain: 9 directions nested 5 deep.
-    let spec = "[plant]\nn = 6\nm = 0\nd = [1.0]\n[observer]\npoles = [-1.0, -2.0, -3.0, -4.0, -5.0, -6.0]\n\
-        [adaptation]\ntheta_min = [-1.0, -1.0, -1.0, -1.0, -1.0, -1.0, 0.5]\ntheta_max = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0]\n\
-        theta_init = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]\ngamma = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\n"
-        .to_string()
-        + &(1..=6)
-            .map(|i| {
-                let ct = if i == 1 { String::new() } else { "c_theta = [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]\n".into() };
-                format!("[[step]]\ng = 1.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]\n{ct}")
-            })
-            .collect::<String>();
-    let err = Spec::parse(&spec).unwrap_err().to_string();
+fn deep_designs_with_every_parameter_uncertain_are_accepted() {
+    // ρ = 6 with 7 uncertain parameters: beyond the old nested-dual budget
+    // (ρ = 6 allowed 1), inside the capacities.
+    let spec = Spec::parse(&all_uncertain_spec(6)).expect("ρ = 6, 7 uncertain");
+    assert_eq!((spec.design.rho(), spec.design.uncertain().len()), (6, 7));
+}
+
+#[test]
+fn designs_beyond_the_capacities_are_rejected_with_the_limits() {
+    // ρ = 7 > 6: the error names the field, the value and every capacity.
+    let err = Spec::parse(&all_uncertain_spec(7)).unwrap_err().to_string();
     assert!(
-        err.contains("ρ = 6 with 7 uncertain parameters")
-            && err.contains("make some parameters known"),
+        err.contains("plant.m")
+            && err.contains("ρ = n − m = 7")
+            && err.contains("capacity of 6")
+            && err.contains("n ≤ 8, ρ = n − m ≤ 6, p ≤ 8, dim θ = n + m + 1 + p ≤ 16"),
         "{err}"
     );
 }

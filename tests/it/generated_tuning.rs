@@ -130,9 +130,13 @@ fn baked_and_runtime_tuning_agree_on_the_spec() {
         let (mut a, mut b) = ([0.0; motor_tuned::OUT_LEN], [0.0; motor_baked::OUT_LEN]);
         motor_tuned::eval(&inp, &mut a);
         motor_baked::eval(&inp, &mut b);
+        // Baked gains fold into constants (`x · 0 → 0` drops whole
+        // tangent terms), runtime gains stay inputs: the two graphs sum the
+        // same terms in different orders, so they agree to rounding (3e-13
+        // relative measured on τ, where the terms cancel), not bit for bit.
         for (j, (a, b)) in a.iter().zip(&b).enumerate() {
             assert!(
-                rel_close(*a, *b, 1e-13, 1e-12),
+                rel_close(*a, *b, 1e-12, 1e-12),
                 "out[{j}]: runtime gains {a} vs baked {b}"
             );
         }

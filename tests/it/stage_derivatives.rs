@@ -1,10 +1,11 @@
-//! The derivatives the recursion gets from nested dual numbers, checked
-//! without dual numbers: ∂α/∂θ̂ and ∂α/∂y by central finite differences of the
+//! The derivatives the recursion gets from tangents on the law's graph,
+//! checked without any automatic differentiation: ∂α/∂θ̂ and ∂α/∂y by central finite differences of the
 //! f64 law, and α̇_c by a 4-point time derivative of α along an RK4 trajectory
 //! of the calculable dynamics (θ̂ frozen, any u — α never depends on λ_n).
 //! The vector field is written here from the paper's filter equations (A0,
 //! the padded D(s) vector and the regressor ω from their definitions), not
-//! with the library's filter or regressor code.
+//! with the library's filter or regressor code. The law is built once per
+//! design ([`Law`]); every difference evaluates its tape on f64.
 //!
 //! Along that trajectory the reference is the polynomial whose derivatives
 //! are the state's `y_r … y_r^(ρ)` (so `y_r^(k)' = y_r^(k+1)`, `y_r^(ρ)`
@@ -13,17 +14,14 @@
 //! that reads the reference, that the recursion hands it the right entries
 //! and their tangents.
 
-use arc::core::stage::{eval_stage, stage_jet, StageInput};
+use arc::core::law::Law;
+use arc::core::stage::{stage_jet, StageInput};
 use arc::core::{basis_reference, Basis, Design, Scalar};
 
 use crate::common::{
     a0_times, deep_design, observer_gains, padded_d, random_input, rel_close, small_d,
-    small_design, small_poles, with_big_stack, Rng, TimeBasis,
+    small_design, small_poles, Rng, TimeBasis,
 };
-
-fn alpha<B: Basis>(design: &Design, basis: &B, i: usize, x: &StageInput<f64>) -> f64 {
-    eval_stage::<f64, _>(design, basis, i, x).alpha
-}
 
 /// A basis that reads every reference entry it may (y_r, ẏ_r, ÿ_r) next to
 /// y and t: a smooth friction in the desired velocity, a constant, and mixed
@@ -157,19 +155,20 @@ fn best_difference(want: f64, scale: f64, f: impl Fn(f64) -> f64) -> (f64, f64) 
         })
 }
 
-/// Check every jet of `d` at four random states against finite differences.
-fn check_design(d: &Design, seed: u64) {
-    check_design_with(d, &TimeBasis, seed);
+/// Check every jet of `d` at `cases` random states against finite differences.
+fn check_design(d: &Design, seed: u64, cases: usize) {
+    check_design_with(d, &TimeBasis, seed, cases);
 }
 
 /// [`check_design`] with the basis `basis`.
-fn check_design_with<B: Basis>(d: &Design, basis: &B, seed: u64) {
-    let alpha = |i: usize, x: &StageInput<f64>| alpha(d, basis, i, x);
+fn check_design_with<B: Basis>(d: &Design, basis: &B, seed: u64, cases: usize) {
+    let law = Law::new(d, basis).expect("law");
+    let alpha = |i: usize, x: &StageInput<f64>| law.stage(i, x).alpha;
     let mut rng = Rng(seed);
-    for _case in 0..4 {
+    for _case in 0..cases {
         let x = random_input(d, &mut rng);
         for i in 1..d.rho() {
-            let jet = stage_jet(d, basis, i, &x);
+            let jet = law.jet(i, &x);
             assert!(
                 rel_close(jet.alpha, alpha(i, &x), 1e-13, 1e-12),
                 "α_{i} value"
@@ -200,41 +199,79 @@ fn check_design_with<B: Basis>(d: &Design, basis: &B, seed: u64) {
 #[test]
 fn rho2_reference_basis_derivatives_match_numerical() {
     // n = 2: α̇_1c holds q through the ψ tangent, with ÿ_r inside q.
-    check_design_with(&small_design(2, 0, 0, false), &ReferenceBasis, 16);
+    check_design_with(&small_design(2, 0, 0, false), &ReferenceBasis, 16, 4);
 }
 
 #[test]
 fn rho3_reference_basis_derivatives_match_numerical() {
     // n = 3, l = 1: α̇_2c differentiates q once more, ÿ_r carrying y_r^(3).
-    check_design_with(&small_design(3, 0, 1, true), &ReferenceBasis, 17);
+    check_design_with(&small_design(3, 0, 1, true), &ReferenceBasis, 17, 4);
 }
 
 #[test]
 fn rho3_derivatives_match_numerical() {
     // n = 3, m = 0, l = 1, −a0 known.
-    check_design(&small_design(3, 0, 1, true), 11);
+    check_design(&small_design(3, 0, 1, true), 11, 4);
 }
 
 #[test]
 fn rho3_with_numerator_derivatives_match_numerical() {
     // n = 4, m = 1, l = 2: ρ = 3 with a b1 s + b0 numerator.
-    check_design(&small_design(4, 1, 2, false), 12);
+    check_design(&small_design(4, 1, 2, false), 12, 4);
 }
 
 #[test]
 fn rho4_derivatives_match_numerical() {
-    // n = 4, m = 0, l = 0: ρ = 4, the recursion nests 3 dual levels.
-    check_design(&small_design(4, 0, 0, true), 13);
+    // n = 4, m = 0, l = 0: ρ = 4.
+    check_design(&small_design(4, 0, 0, true), 13, 4);
 }
 
 #[test]
 fn rho5_derivatives_match_numerical() {
-    // n = 5: four nested dual levels (K = 4), b0 and c1 uncertain.
-    with_big_stack(|| check_design(&deep_design(5, &[5, 6]), 14));
+    // n = 5: b0 and c1 uncertain.
+    check_design(&deep_design(5, &[5, 6]), 14, 4);
 }
 
 #[test]
 fn rho6_derivatives_match_numerical() {
-    // n = 6: five nested dual levels (K = 3), b0 uncertain.
-    with_big_stack(|| check_design(&deep_design(6, &[6]), 15));
+    // n = 6: b0 uncertain.
+    check_design(&deep_design(6, &[6]), 15, 4);
+}
+
+#[test]
+fn rho4_nine_uncertain_derivatives_match_numerical() {
+    // n = 5, m = 1, l = 1, p = 2: ρ = 4 with every one of the 9 parameters
+    // uncertain (beyond the old nested-dual budget of 6 at ρ = 4).
+    let d = small_design(5, 1, 1, false);
+    assert_eq!((d.rho(), d.uncertain().len()), (4, 9));
+    check_design(&d, 16, 2);
+}
+
+#[test]
+fn rho5_seven_uncertain_derivatives_match_numerical() {
+    // n = 5, m = 0, p = 2, −a0 known: ρ = 5 with 7 uncertain (old budget: 2).
+    let d = small_design(5, 0, 0, true);
+    assert_eq!((d.rho(), d.uncertain().len()), (5, 7));
+    check_design(&d, 17, 1);
+}
+
+#[test]
+fn rho6_nine_uncertain_derivatives_match_numerical() {
+    // n = 6, m = 0, p = 2: ρ = 6 with every one of the 9 parameters uncertain
+    // (old budget: 1).
+    let d = small_design(6, 0, 0, false);
+    assert_eq!((d.rho(), d.uncertain().len()), (6, 9));
+    check_design(&d, 18, 1);
+}
+
+#[test]
+fn stage_jet_is_the_laws_jet() {
+    // The one-call convenience builds the same law.
+    let d = small_design(3, 0, 1, true);
+    let law = Law::new(&d, &TimeBasis).expect("law");
+    let x = random_input(&d, &mut Rng(19));
+    for i in 1..3 {
+        let (a, b) = (stage_jet(&d, &TimeBasis, i, &x), law.jet(i, &x));
+        assert_eq!((a.alpha, a.d_y, a.dot_c, a.d_theta), (b.alpha, b.d_y, b.dot_c, b.d_theta));
+    }
 }

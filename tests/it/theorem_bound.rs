@@ -112,7 +112,8 @@
 
 use arc::core::sim::reference::{FadedSine, Reference};
 use arc::core::sim::{ClassPlant, Plant};
-use arc::core::stage::{stage_jet, StageInput};
+use arc::core::law::Law;
+use arc::core::stage::StageInput;
 use arc::core::{
     Basis, Complex, Controller, Design, DesignSpec, LawOutput, ObserverSpec, Scalar, StepSpec,
 };
@@ -304,7 +305,7 @@ pub(crate) fn reference(a: f64, w: f64, rho: usize) -> FadedSine {
 /// for step 1 and `k_is + h_i/(4ε_i1) + (∂α_(i−1)/∂y)²/(4ε_i2)` for `i ≥ 2`
 /// (docs/design/sampled-loop.md). A sampled loop follows the continuous one only while
 /// `κ T_s ≪ 1`.
-fn loop_gain(d: &Design, basis: &Pick, x: &StageInput<f64>, law: &LawOutput) -> f64 {
+fn loop_gain(d: &Design, jets: &Law, x: &StageInput<f64>, law: &LawOutput) -> f64 {
     let mut worst = 0.0f64;
     for i in 1..=d.rho() {
         let st = d.step(i);
@@ -314,7 +315,7 @@ fn loop_gain(d: &Design, basis: &Pick, x: &StageInput<f64>, law: &LawOutput) -> 
             d.theta_max()[d.n()] / d.b_min()
                 * (law.k_s[0] + h / (4.0 * st.eps1) + 1.0 / (4.0 * st.eps2))
         } else {
-            let dy = stage_jet(d, basis, i - 1, x).d_y;
+            let dy = jets.jet(i - 1, x).d_y;
             law.k_s[i - 1] + h / (4.0 * st.eps1) + dy * dy / (4.0 * st.eps2)
         };
         worst = worst.max(kappa);
@@ -399,7 +400,7 @@ pub(crate) fn run(case: &Case, spec: &RunSpec<'_>) -> Result<Stats, RunError> {
         if !(v.is_finite() && s.u.is_finite()) {
             return fail(format!("t = {t}: V = {v}, u = {}", s.u));
         }
-        let kts = ts * loop_gain(d, &Pick(case.p), &x, &s.law);
+        let kts = ts * loop_gain(d, ctl.compiled_law(), &x, &s.law);
         worst_kts = worst_kts.max(kts);
         if kts > MAX_KAPPA_TS {
             return Err(RunError::Premise(format!(

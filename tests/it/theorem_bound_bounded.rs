@@ -39,7 +39,8 @@
 
 use arc::core::sim::reference::{FadedSine, Reference};
 use arc::core::sim::{ClassPlant, Plant};
-use arc::core::stage::{robust::BOUNDED_KAPPA, stage_jet, StageInput};
+use arc::core::law::Law;
+use arc::core::stage::{robust::BOUNDED_KAPPA, StageInput};
 use arc::core::{
     Basis, Complex, Controller, Design, DesignSpec, LawOutput, ObserverSpec, RobustForm,
     RobustSpec, Scalar, StepSpec,
@@ -198,7 +199,7 @@ fn random_case(n: usize, m: usize, l: usize, p: usize, seed: u64, tight: bool) -
 }
 
 /// The largest slope `κ_i` of the feedback at `z_i = 0` (module docs).
-fn loop_gain(d: &Design, basis: &Pick, x: &StageInput<f64>, law: &LawOutput) -> f64 {
+fn loop_gain(d: &Design, jets: &Law, x: &StageInput<f64>, law: &LawOutput) -> f64 {
     let mut worst = 0.0f64;
     let q = d.uncertain().len() as f64;
     for i in 1..=d.rho() {
@@ -208,7 +209,7 @@ fn loop_gain(d: &Design, basis: &Pick, x: &StageInput<f64>, law: &LawOutput) -> 
         let w_theta = if i == 1 {
             0.0
         } else {
-            let j = stage_jet(d, basis, i - 1, x);
+            let j = jets.jet(i - 1, x);
             q * d
                 .uncertain()
                 .iter()
@@ -280,7 +281,7 @@ fn run_at(case: &Case, amp: f64, w: f64, ts: f64) -> Result<f64, TestCaseError> 
         prop_assert!((s.law.z[0] - (y - yr[0])).abs() <= 1e-12 * (1.0 + y.abs()));
         let v = 0.5 * s.law.z[..rho].iter().map(|z| z * z).sum::<f64>();
         prop_assert!(v.is_finite() && s.u.is_finite());
-        let kts = ts * loop_gain(d, &Pick(case.p), &x, &s.law);
+        let kts = ts * loop_gain(d, ctl.compiled_law(), &x, &s.law);
         if kts > 0.1 {
             // Outside the sampling premise the sampled loop need not follow
             // the continuous one: the case says nothing about the bound.

@@ -55,7 +55,7 @@
 
 use std::collections::BTreeMap;
 
-use arc_core::law::evaluate;
+use arc_core::law::Law;
 use arc_core::stage::StageInput;
 use arc_core::{Basis, Complex, Design, DesignSpec, ObserverSpec, StateError, StepSpec};
 
@@ -126,11 +126,9 @@ fn steady(k: &[f64], b: &[f64]) -> Vec<f64> {
 /// states at least; otherwise the error at the first.
 pub fn law_at_nominal<B: Basis>(design: &Design, basis: &B) -> Result<(), StateError> {
     let states = nominal_states(design);
-    let first = evaluate(design, basis, &states[0]).map(|_| ());
-    if first.is_ok()
-        || states[1..]
-            .iter()
-            .any(|x| evaluate(design, basis, x).is_ok())
+    let law = Law::new(design, basis).map_err(|source| StateError::Law { source })?;
+    let first = law.evaluate(&states[0]).map(|_| ());
+    if first.is_ok() || states[1..].iter().any(|x| law.evaluate(x).is_ok())
     {
         Ok(())
     } else {

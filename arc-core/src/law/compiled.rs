@@ -29,8 +29,11 @@ use crate::{Basis, Design};
 
 /// A design's law, traced and lowered once (see the module docs).
 ///
-/// Cloning shares the tape and copies the register file.
-#[derive(Clone, Debug)]
+/// Cloning shares the tape and copies the register file. The register file
+/// is scratch space (every evaluation writes its inputs first), so it is no
+/// part of the law's state: `Debug` leaves it out, and a refused sample that
+/// ran the tape leaves a controller's `Debug` output unchanged.
+#[derive(Clone)]
 pub struct Law {
     design: Design,
     layout: Layout,
@@ -39,6 +42,17 @@ pub struct Law {
     /// evaluation methods take `&self`.
     regs: RefCell<Vec<f64>>,
     stats: TraceStats,
+}
+
+impl core::fmt::Debug for Law {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Law")
+            .field("layout", &self.layout)
+            .field("operations", &self.tape.len())
+            .field("registers", &self.tape.registers_used())
+            .field("stats", &self.stats)
+            .finish_non_exhaustive()
+    }
 }
 
 /// Offsets of the outputs (module docs).
