@@ -7,16 +7,27 @@
 //! generated `no_std` Rust module (`rustc`, opt-level 3, one codegen unit: the
 //! bench profile's LLVM work, no LTO) and the generated `NAME_eval`'s median
 //! time, with the rewrites and without (`--no-passes` variant compiled
-//! alongside). The number of uncertain parameters is the most the runtime
-//! accepts at that depth (ρ ≤ 3: all 5; ρ = 4: 6; ρ = 5: 2; ρ = 6: 1).
+//! alongside). The number of uncertain parameters is kept where it was before
+//! the derivative engine (ρ ≤ 3: all 5; ρ = 4: 6; ρ = 5: 2; ρ = 6: 1), so
+//! that the compile-time columns stay comparable; every parameter uncertain
+//! at ρ = 6 prints a law too large to compile in reasonable time.
 //!
 //! Compile times are CPU seconds of the compiler (user + system, from
 //! `/proc/self/stat`'s waited-for children; wall seconds elsewhere), so that
 //! other jobs on the machine do not inflate them; the load average is printed
 //! with the table.
 //!
-//! Run: `cargo run --release --example scaling [-- --no-rustc]` (needs `cc`;
-//! rustc and the `libm` rlib of this build for the Rust column).
+//! First, the derivative engine's own table for ρ = 2..6 (n = ρ, m = 0,
+//! p = 2) with **every** parameter uncertain: the graph's size after each
+//! stage (stage `i` and the tangents it needed), the live operations of the
+//! runtime tape, its registers and bytes, the wall time of trace + tangents +
+//! lowering (`Law::new`, one run; the runtime `Controller` does this at
+//! construction) and the medians of the runtime law (`Law::evaluate`) and of
+//! one runtime control sample (`Controller::step` on fresh copies).
+//!
+//! Run: `cargo run --release --example scaling [-- --no-rustc | --engine]`
+//! (needs `cc`; rustc and the `libm` rlib of this build for the Rust column;
+//! `--engine` prints the engine's table only).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -24,7 +35,9 @@ use std::time::Instant;
 
 use arc::codegen::emit::opt::Passes;
 use arc::codegen::emit::{c, rust, Model};
-use arc::core::{Basis, Complex, Design, DesignSpec, ObserverSpec, Scalar, StepSpec};
+use arc::core::law::Law;
+use arc::core::stage::StageInput;
+use arc::core::{Basis, Complex, Controller, Design, DesignSpec, ObserverSpec, Scalar, StepSpec};
 
 /// q = [sin(y)·cos(2t), atan(y) + t/2].
 struct TimeBasis;
@@ -204,8 +217,78 @@ fn c_column(dir: &Path, name: &str, src: &c::CSource, reps: usize) -> (String, S
     (gcc, ns)
 }
 
+/// Median of `f`'s wall time over `reps` calls (ns), `f` called on call `k`.
+fn median_ns(reps: usize, mut f: impl FnMut(usize)) -> f64 {
+    let mut v: Vec<f64> = (0..reps)
+        .map(|k| {
+            let t = Instant::now();
+            f(k);
+            t.elapsed().as_secs_f64() * 1e9
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v[reps / 2]
+}
+
+/// The engine's table (module docs).
+fn engine_table() {
+    println!(
+        "derivative engine, every parameter uncertain (n = ρ, m = 0, p = 2); one trace each"
+    );
+    println!(
+        "{:>2} {:>4} {:>44} {:>8} {:>5} {:>9} {:>9} {:>10} {:>10}",
+        "ρ", "unc", "graph nodes after stage 1..ρ", "tape ops", "regs", "tape KiB", "build ms", "law ns", "step ns"
+    );
+    for rho in 2..=6 {
+        let d = design(rho, rho + 3);
+        let t0 = Instant::now();
+        let law = Law::new(&d, &TimeBasis).expect("law");
+        let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let stats = law.stats();
+        let nodes: Vec<String> = stats.stage_nodes[..rho].iter().map(|n| n.to_string()).collect();
+        let tape = law.tape();
+        let kib = (tape.bytes() + 8 * tape.register_count()) as f64 / 1024.0;
+        // A state near rest: small filter values, θ̂ at the centre.
+        let mut x = StageInput::zeros();
+        x.t = 0.1;
+        x.y = 1e-3;
+        x.theta[..d.dim_theta()].copy_from_slice(d.theta_init());
+        x.yr[0] = 1e-3;
+        let reps = (20_000_000 / tape.len().max(1)).clamp(21, 20_001);
+        let law_ns = median_ns(reps, |k| {
+            x.y = 1e-3 + 1e-9 * k as f64;
+            std::hint::black_box(law.evaluate(std::hint::black_box(&x)).expect("law"));
+        });
+        let ctl = Controller::new(d, TimeBasis, 1e-3, None).expect("controller");
+        // Fresh copies, each stepped once (open loop, u grows within a few
+        // samples of a deep design); made before the timing.
+        let steps = reps.min(2001);
+        let mut copies = vec![ctl; steps];
+        let yr = [1e-3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let step_ns = median_ns(steps, |k| {
+            std::hint::black_box(
+                copies[k]
+                    .step(0.0, std::hint::black_box(1e-3), &yr[..=rho])
+                    .expect("sample"),
+            );
+        });
+        println!(
+            "{rho:>2} {:>4} {:>44} {:>8} {:>5} {kib:>9.1} {build_ms:>9.1} {law_ns:>10.0} {step_ns:>10.0}",
+            d.uncertain().len(),
+            nodes.join(" "),
+            tape.len(),
+            tape.registers_used(),
+        );
+    }
+    println!();
+}
+
 fn main() {
     let no_rustc = std::env::args().any(|a| a == "--no-rustc");
+    engine_table();
+    if std::env::args().any(|a| a == "--engine") {
+        return;
+    }
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/scaling");
     std::fs::create_dir_all(&dir).expect("target/scaling");
     let libm = if no_rustc { None } else { libm_rlib() };
