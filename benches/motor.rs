@@ -9,7 +9,7 @@
 //!
 //! | row | what |
 //! |---|---|
-//! | `runtime/step`, `runtime/law` | [`arc::core::Controller`] built from the spec at run time (the generic recursion on dual numbers) |
+//! | `runtime/step`, `runtime/law` | [`arc::core::Controller`] built from the spec at run time (the recursion traced at construction, its derivatives by tangents on the graph, lowered to a register tape) |
 //! | `specialised/step`, `specialised/law` | `arc::derive::from_spec!`: the traced law as straight-line Rust |
 //! | `c/step`, `c/law` | the same spec through `arc gen --lang c` (build.rs), compiled with `cc -O3`, called through FFI |
 //! | `closed_form/law` | the hand-derived, hand-optimised law of `docs/design/motor-closed-form.md` (`tests/it/motor_closed_form.rs`): the flops the law needs |

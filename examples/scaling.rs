@@ -40,6 +40,7 @@ use arc::core::stage::StageInput;
 use arc::core::{Basis, Complex, Controller, Design, DesignSpec, ObserverSpec, Scalar, StepSpec};
 
 /// q = [sin(y)·cos(2t), atan(y) + t/2].
+#[derive(Clone, Copy)]
 struct TimeBasis;
 
 impl Basis for TimeBasis {

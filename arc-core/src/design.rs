@@ -90,7 +90,7 @@ pub struct DesignSpec<'a> {
 }
 
 /// Validated gains of one step (fixed capacity).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepGains {
     /// `g_i`.
     pub g: f64,
@@ -105,7 +105,7 @@ pub struct StepGains {
 }
 
 /// A validated design. Cheap to copy, no allocation.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Design {
     pub(crate) n: usize,
     pub(crate) m: usize,

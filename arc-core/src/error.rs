@@ -122,7 +122,7 @@ pub enum DesignError {
         Field::D
     )]
     LeadingDisturbanceCoefficient,
-    /// A dimension is beyond the runtime controller's fixed capacity.
+    /// A dimension is beyond the fixed capacities every path shares ([`crate::limits`]).
     #[error("{field}: {what} = {value} exceeds this build's capacity of {max} (capacities: {})", crate::limits::CAPACITIES)]
     Capacity {
         /// Which field.

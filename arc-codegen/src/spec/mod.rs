@@ -421,13 +421,14 @@ impl Spec {
 /// otherwise dim θ or ρ means nothing and `Design::new` reports the structural
 /// error alone. The messages are `Design::new`'s own.
 fn independent_errors(spec: &DesignSpec<'_>) -> Vec<DesignError> {
-    use arc_core::limits::{MAX_N, MAX_P, MAX_PSI};
+    use arc_core::limits::{MAX_N, MAX_P, MAX_PSI, MAX_RHO, MAX_THETA};
     let (n, m, p) = (spec.n, spec.m, spec.p);
-    if !(2..=MAX_N).contains(&n) || m + 2 > n {
+    if !(2..=MAX_N).contains(&n) || m + 2 > n || n - m > MAX_RHO {
         return Vec::new();
     }
     let l_ok = !spec.d.is_empty() && spec.d.len() > m && spec.d.len() < n;
-    if !l_ok || p > MAX_P || p * n > MAX_PSI || spec.steps.len() != n - m {
+    let capacities = p <= MAX_P && p * n <= MAX_PSI && n + m + 1 + p <= MAX_THETA;
+    if !l_ok || !capacities || spec.steps.len() != n - m {
         return Vec::new();
     }
     let dim = n + m + 1 + spec.p;

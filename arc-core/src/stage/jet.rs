@@ -1,12 +1,17 @@
 //! One stage, or one stage's derivatives, at one point (feature `alloc`):
 //! conveniences that build the design's [`Law`] for a single call.
 //!
-//! Each call traces and lowers the law (milliseconds for ρ ≤ 3, up to a
-//! second for the largest designs): to evaluate many points, build a
+//! Building a law traces and lowers it (milliseconds for ρ ≤ 3, up to a
+//! second for the largest designs). With feature `std` the last few laws
+//! built here are kept per thread, keyed by the design and by the basis as
+//! a recorded program (so two bases computing the same expressions share a
+//! law): a caller that evaluates many points of one design pays the trace
+//! once. Without `std` every call builds its law. To control this, build a
 //! [`Law`] once and call [`Law::stage`] / [`Law::jet`] (on `f64`), or
 //! evaluate its [`Law::tape`] on another scalar with
 //! [`crate::graph::Tape::eval_on`].
 
+use alloc::rc::Rc;
 use alloc::vec;
 
 use super::{Jet, StageInput, StageOut};
@@ -17,11 +22,51 @@ use crate::{Basis, Design, Scalar};
 
 /// Build the law, or panic with the reason (these conveniences have no
 /// error channel; [`Law::new`] has).
-fn law<B: Basis>(design: &Design, basis: &B) -> Law {
+fn build<B: Basis>(design: &Design, basis: &B) -> Law {
     match Law::new(design, basis) {
         Ok(law) => law,
         Err(e) => panic!("the law of this design cannot be built: {e}"),
     }
+}
+
+/// Laws kept per thread (module docs).
+#[cfg(feature = "std")]
+const KEPT: usize = 4;
+
+#[cfg(feature = "std")]
+std::thread_local! {
+    /// The most recently used first.
+    static LAWS: core::cell::RefCell<alloc::vec::Vec<(Design, crate::graph::Program, Rc<Law>)>> =
+        const { core::cell::RefCell::new(alloc::vec::Vec::new()) };
+}
+
+/// The law of `design` with `basis` (module docs).
+#[cfg(feature = "std")]
+fn law<B: Basis>(design: &Design, basis: &B) -> Rc<Law> {
+    let Ok(key) = crate::graph::ProgramBasis::trace(basis) else {
+        // A basis with a non-finite constant output: no key, no cache.
+        return Rc::new(build(design, basis));
+    };
+    let key = key.program().clone();
+    LAWS.with(|laws| {
+        let mut laws = laws.borrow_mut();
+        if let Some(k) = laws.iter().position(|(d, p, _)| d == design && *p == key) {
+            let hit = laws.remove(k);
+            let law = Rc::clone(&hit.2);
+            laws.insert(0, hit);
+            return law;
+        }
+        let law = Rc::new(build(design, basis));
+        laws.insert(0, (*design, key, Rc::clone(&law)));
+        laws.truncate(KEPT);
+        law
+    })
+}
+
+/// The law of `design` with `basis` (module docs).
+#[cfg(not(feature = "std"))]
+fn law<B: Basis>(design: &Design, basis: &B) -> Rc<Law> {
+    Rc::new(build(design, basis))
 }
 
 /// Evaluate stage `i` (1 ≤ i ≤ ρ) of `design` at `x` with the design's own
