@@ -233,8 +233,10 @@ fn median_ns(reps: usize, mut f: impl FnMut(usize)) -> f64 {
 
 /// The engine's table (module docs).
 fn engine_table() {
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
-        "derivative engine, every parameter uncertain (n = ρ, m = 0, p = 2); one trace each"
+        "derivative engine, every parameter uncertain (n = ρ, m = 0, p = 2); one trace each; load average {}",
+        load.split_whitespace().next().unwrap_or("?")
     );
     println!(
         "{:>2} {:>4} {:>44} {:>8} {:>5} {:>9} {:>9} {:>10} {:>10}",

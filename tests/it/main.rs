@@ -4,6 +4,7 @@ mod assist;
 mod bad_specs;
 mod closed_loop;
 mod common;
+mod deep_designs;
 mod derived_plant;
 mod engine;
 mod filters;

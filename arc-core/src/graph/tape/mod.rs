@@ -279,14 +279,3 @@ impl Tape {
         }
     }
 }
-
-impl Tape {
-    /// TEMPORARY: runs and operand triples.
-    pub fn dump_tmp(&self) -> (Vec<(u8, u32)>, Vec<[u32; 3]>) {
-        let ops = match &self.ops {
-            Ops::Small(o) => o.iter().map(|t| t.map(u32::from)).collect(),
-            Ops::Wide(o) => o.clone(),
-        };
-        (self.runs.iter().map(|&(c, e)| (c as u8, e)).collect(), ops)
-    }
-}
