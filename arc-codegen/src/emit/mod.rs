@@ -23,7 +23,7 @@
 
 pub mod c;
 mod literal;
-pub mod opt;
+pub use arc_core::graph::opt;
 mod plan;
 pub mod rust;
 mod statements;

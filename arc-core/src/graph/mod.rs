@@ -34,6 +34,8 @@ mod basis_program;
 mod intern;
 mod layout;
 mod node;
+#[cfg(feature = "std")]
+pub mod opt;
 mod program;
 mod sym;
 pub mod tangent;

@@ -22,7 +22,7 @@ use core::cell::RefCell;
 use super::{check_state, project_and_check, LawOutput};
 use crate::error::{DesignError, Field, StateError};
 use crate::graph::trace::{record_law, Clock, Layout, TraceStats, TuningInputs};
-use crate::graph::{Graph, Tape};
+use crate::graph::{Graph, Sym, Tape};
 use crate::limits::{MAX_GRAPH_NODES, MAX_P, MAX_THETA};
 use crate::stage::{Jet, StageInput, StageOut};
 use crate::{Basis, Design};
@@ -52,6 +52,53 @@ impl core::fmt::Debug for Law {
             .field("registers", &self.tape.registers_used())
             .field("stats", &self.stats)
             .finish_non_exhaustive()
+    }
+}
+
+/// The most traced instructions [`Law::new`] rewrites with the emitters'
+/// passes before lowering (feature `std`): the passes cost about a
+/// millisecond per thousand instructions, and a larger law is lowered as
+/// traced, so that construction stays well under a second.
+#[cfg(feature = "std")]
+pub const OPTIMISE_MAX: usize = 200_000;
+
+/// Schedule `outputs` over `inputs` and lower them to a tape: with feature
+/// `std` and a law of at most [`OPTIMISE_MAX`] instructions, rewritten first
+/// by the emitters' passes ([`crate::graph::opt`]: factored sums of
+/// products, shared harmonics and reciprocals, shared pairs), as the
+/// generated code is — the rewritten law agrees with the traced one to about
+/// 10⁻¹⁴ relative. Returns the tape and the traced law's live instructions.
+fn lower_law(
+    g: &Graph,
+    inputs: usize,
+    outputs: &[Sym<'_>],
+) -> Result<(Tape, usize), alloc::string::String> {
+    #[cfg(feature = "std")]
+    {
+        use crate::graph::opt::{optimise, Passes};
+        use crate::graph::Operand;
+        let program = g.schedule_with(inputs, outputs, false)?;
+        let finite = |o: &Operand| !matches!(o, Operand::Const(c) if !c.is_finite());
+        let all_finite = program.outputs.iter().all(finite)
+            && program.instrs.iter().all(|i| match i {
+                crate::graph::Instr::Unary(_, a) => finite(a),
+                crate::graph::Instr::Binary(_, a, b) => finite(a) && finite(b),
+            });
+        let live = program.len();
+        if live <= OPTIMISE_MAX && all_finite {
+            let passes = Passes {
+                hoist: false,
+                ..Passes::ALL
+            };
+            return Ok((Tape::new(&optimise(&program, passes, None).law), live));
+        }
+        Ok((Tape::new(&program), live))
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        let tape = g.lower(inputs, outputs, false)?;
+        let live = tape.len();
+        Ok((tape, live))
     }
 }
 
@@ -117,14 +164,13 @@ impl Law {
         }
         // Non-finite constants are allowed: the samples they reach are
         // refused as non-finite, as for any other cause.
-        let tape = g
-            .lower(law.inputs, &outputs, false)
-            .map_err(|_| DesignError::LawTooLarge {
+        let (tape, live) =
+            lower_law(&g, law.inputs, &outputs).map_err(|_| DesignError::LawTooLarge {
                 rho,
                 uncertain: design.uncertain().len(),
                 max_nodes: MAX_GRAPH_NODES,
             })?;
-        let mut stats = law.stats(&g, tape.len(), &clock);
+        let mut stats = law.stats(&g, live, &clock);
         drop(g);
         stats.seconds = clock.seconds();
         let regs = RefCell::new(tape.registers());

@@ -9,12 +9,13 @@ mod compiled;
 
 #[cfg(feature = "alloc")]
 pub use compiled::{evaluate, Law};
+#[cfg(feature = "std")]
+pub use compiled::OPTIMISE_MAX;
 
 use crate::error::StateError;
 use crate::limits::{MAX_RHO, MAX_THETA};
 use crate::stage::{Regressor, StageInput, StageOut};
-use crate::theta::{limit_rate, project};
-use crate::{Design, RobustForm, Scalar};
+use crate::{Design, Scalar};
 
 /// The branch-free part of the law on any scalar: everything but the
 /// projection (which compares, so it is applied on `f64` only). Assembled
@@ -154,6 +155,8 @@ pub(crate) fn project_and_check(
     theta: &[f64],
     out: &mut LawOutput,
 ) -> Result<(), StateError> {
+    use crate::theta::{limit_rate, project};
+    use crate::RobustForm;
     let dim = design.dim_theta();
     for j in 0..dim {
         let rate = project(

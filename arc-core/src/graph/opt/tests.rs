@@ -2,7 +2,7 @@
 //! rewrite checked for what it saves (instruction counts) and against values
 //! computed directly in `f64` (std's functions, not the tracer's `libm`).
 
-use arc_core::Scalar;
+use crate::Scalar;
 
 use super::{optimise, Passes};
 use crate::graph::{Binary, Graph, Instr, Program, Sym, Unary};
