@@ -42,8 +42,8 @@ use std::time::SystemTime;
 
 use arc::codegen::spec::Spec;
 use arc::core::filter::a0_mul;
-use arc::core::limits::{MAX_N, MAX_P, MAX_RHO};
 use arc::core::law::Law;
+use arc::core::limits::{MAX_N, MAX_P, MAX_RHO};
 use arc::core::stage::{First, Regressor, StageInput};
 use arc::core::{Basis, Design, Dual, Scalar};
 use criterion::Criterion;

@@ -240,7 +240,15 @@ fn engine_table() {
     );
     println!(
         "{:>2} {:>4} {:>44} {:>8} {:>5} {:>9} {:>9} {:>10} {:>10}",
-        "ρ", "unc", "graph nodes after stage 1..ρ", "tape ops", "regs", "tape KiB", "build ms", "law ns", "step ns"
+        "ρ",
+        "unc",
+        "graph nodes after stage 1..ρ",
+        "tape ops",
+        "regs",
+        "tape KiB",
+        "build ms",
+        "law ns",
+        "step ns"
     );
     for rho in 2..=6 {
         let d = design(rho, rho + 3);
@@ -248,7 +256,10 @@ fn engine_table() {
         let law = Law::new(&d, &TimeBasis).expect("law");
         let build_ms = t0.elapsed().as_secs_f64() * 1e3;
         let stats = law.stats();
-        let nodes: Vec<String> = stats.stage_nodes[..rho].iter().map(|n| n.to_string()).collect();
+        let nodes: Vec<String> = stats.stage_nodes[..rho]
+            .iter()
+            .map(|n| n.to_string())
+            .collect();
         let tape = law.tape();
         let kib = (tape.bytes() + 8 * tape.register_count()) as f64 / 1024.0;
         // A state near rest: small filter values, θ̂ at the centre.

@@ -169,7 +169,18 @@ fn deep_runtime_step_does_not_allocate() {
     // Open loop, such a design's u grows within a few samples: step fresh
     // copies (made before counting) once each instead.
     let mut copies = vec![ctl; 8];
-    let yr = |t: f64| [t.sin(), t.cos(), -t.sin(), -t.cos(), t.sin(), t.cos(), -t.sin()].map(|v| 0.01 * v);
+    let yr = |t: f64| {
+        [
+            t.sin(),
+            t.cos(),
+            -t.sin(),
+            -t.cos(),
+            t.sin(),
+            t.cos(),
+            -t.sin(),
+        ]
+        .map(|v| 0.01 * v)
+    };
     copies[0]
         .clone()
         .step(0.0, 0.0, &yr(0.0))
@@ -181,5 +192,8 @@ fn deep_runtime_step_does_not_allocate() {
             black_box(c.law(t, 0.0, &yr(t)).expect("law"));
         }
     });
-    assert_eq!(n, 0, "8 runtime samples and laws at ρ = 6 allocated {n} times");
+    assert_eq!(
+        n, 0,
+        "8 runtime samples and laws at ρ = 6 allocated {n} times"
+    );
 }

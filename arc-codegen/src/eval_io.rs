@@ -400,9 +400,8 @@ pub fn eval_stream<R: std::io::Read>(
             Some(Ok(state)) => {
                 let built = match law.take() {
                     Some(l) => l,
-                    None => {
-                        spec_law(spec, index).map_err(|source| StreamError::State { line, source })?
-                    }
+                    None => spec_law(spec, index)
+                        .map_err(|source| StreamError::State { line, source })?,
                 };
                 let out = eval_state_with(spec, law.insert(built), &state, index)
                     .map_err(|source| StreamError::State { line, source })?;

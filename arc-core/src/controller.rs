@@ -223,9 +223,51 @@ impl<B: Basis> Controller<B> {
         Ok(x)
     }
 
-    /// The law at `(t, y, yr)` without advancing anything.
+    /// The law at `(t, y, yr)` without advancing anything (the checks of
+    /// [`crate::law::check_state`], in its order, on the current states).
     pub fn law(&self, t: f64, y: f64, yr: &[f64]) -> Result<LawOutput, StateError> {
-        self.law.evaluate(&self.stage_input(t, y, yr)?)
+        let d = &self.design;
+        let (n, p, dim, rho) = (d.n(), d.p(), d.dim_theta(), d.rho());
+        if yr.len() != rho + 1 {
+            return Err(StateError::Length {
+                field: "yr",
+                expected: rho + 1,
+                found: yr.len(),
+            });
+        }
+        check_finite("t", &[t])?;
+        check_finite("y", &[y])?;
+        check_finite("eta", &self.eta[..n])?;
+        check_finite("lambda", &self.lambda[..n])?;
+        check_finite("psi", &self.psi[..n * p])?;
+        check_finite("theta_hat", &self.theta_hat[..dim])?;
+        check_finite("yr", yr)?;
+        check_theta_bounds(d, &self.theta_hat[..dim])?;
+        let mut out = LawOutput::zeros();
+        let mut q = [0.0; MAX_P];
+        self.run_law(t, y, yr, &mut out, &mut q);
+        project_and_check(d, &self.theta_hat, &mut out)?;
+        Ok(out)
+    }
+
+    /// The law's tape at `(t, y, yr)` on the current states (no check):
+    /// its outputs before the projection into `out`, `q(y, t)` into `q`.
+    fn run_law(&self, t: f64, y: f64, yr: &[f64], out: &mut LawOutput, q: &mut [f64; MAX_P]) {
+        let d = &self.design;
+        let (n, p, dim, rho) = (d.n(), d.p(), d.dim_theta(), d.rho());
+        let (eta, lambda, psi, theta) = (&self.eta, &self.lambda, &self.psi, &self.theta_hat);
+        self.law.run(
+            |l, r| {
+                r[0] = t;
+                r[1] = y;
+                r[l.eta()..l.eta() + n].copy_from_slice(&eta[..n]);
+                r[l.lambda()..l.lambda() + n].copy_from_slice(&lambda[..n]);
+                r[l.psi()..l.psi() + p * n].copy_from_slice(&psi[..p * n]);
+                r[l.theta()..l.theta() + dim].copy_from_slice(&theta[..dim]);
+                r[l.yr()..=l.yr() + rho].copy_from_slice(yr);
+            },
+            |s, r| s.read_law(r, out, q),
+        );
     }
 
     /// One sample of the loop (see the module docs). On error nothing changes;
@@ -273,19 +315,7 @@ impl<B: Basis> Controller<B> {
             law: LawOutput::zeros(),
         };
         let mut q = [0.0; MAX_P];
-        let (eta, lambda, psi, theta) = (&self.eta, &self.lambda, &self.psi, &self.theta_hat);
-        self.law.run(
-            |l, r| {
-                r[0] = t;
-                r[1] = y;
-                r[l.eta()..l.eta() + n].copy_from_slice(&eta[..n]);
-                r[l.lambda()..l.lambda() + n].copy_from_slice(&lambda[..n]);
-                r[l.psi()..l.psi() + p * n].copy_from_slice(&psi[..p * n]);
-                r[l.theta()..l.theta() + dim].copy_from_slice(&theta[..dim]);
-                r[l.yr()..=l.yr() + rho].copy_from_slice(yr);
-            },
-            |s, r| s.read_law(r, &mut sample.law, &mut q),
-        );
+        self.run_law(t, y, yr, &mut sample.law, &mut q);
         let law = &mut sample.law;
         project_and_check(d, &self.theta_hat, law)?;
         let (u, saturated) = match self.u_max {

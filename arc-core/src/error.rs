@@ -123,7 +123,10 @@ pub enum DesignError {
     )]
     LeadingDisturbanceCoefficient,
     /// A dimension is beyond the fixed capacities every path shares ([`crate::limits`]).
-    #[error("{field}: {what} = {value} exceeds this build's capacity of {max} (capacities: {})", crate::limits::CAPACITIES)]
+    #[error(
+        "{field}: {what} = {value} exceeds this build's capacity of {max} (capacities: {})",
+        crate::limits::CAPACITIES
+    )]
     Capacity {
         /// Which field.
         field: Field,

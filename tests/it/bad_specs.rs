@@ -216,8 +216,15 @@ fn all_uncertain_spec(n: usize) -> String {
         list("1.0"),
     );
     for i in 1..=n {
-        let ct = if i == 1 { String::new() } else { format!("c_theta = [{}]\n", list("2.0")) };
-        spec += &format!("[[step]]\ng = 1.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [{}]\n{ct}", list("0.5"));
+        let ct = if i == 1 {
+            String::new()
+        } else {
+            format!("c_theta = [{}]\n", list("2.0"))
+        };
+        spec += &format!(
+            "[[step]]\ng = 1.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [{}]\n{ct}",
+            list("0.5")
+        );
     }
     spec
 }

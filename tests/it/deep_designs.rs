@@ -29,8 +29,12 @@ use crate::common::{random_input, rel_close, Rng};
 use crate::generated::flat_input;
 
 fn spec(name: &str) -> Spec {
-    Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/specs").join(name))
-        .expect("the spec is accepted")
+    Spec::from_path(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/specs")
+            .join(name),
+    )
+    .expect("the spec is accepted")
 }
 
 /// Every path of `name` (module docs), with `rho` and `uncertain` asserted.

@@ -111,7 +111,11 @@ pub fn differentiate<P: Level, S: Scalar, B: Basis, const K: usize>(
     let p = design.p();
     let q = design.uncertain().len();
     let fslot = q + 1;
-    assert!(K > fslot, "K = {K} dual directions cannot hold {} seeds", q + 2);
+    assert!(
+        K > fslot,
+        "K = {K} dual directions cannot hold {} seeds",
+        q + 2
+    );
     let reg = Regressor::new(design, x);
     let k = design.k();
     let dv = design.d_vector();

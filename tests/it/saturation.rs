@@ -483,4 +483,3 @@ pub(crate) fn check_c(spec: &Spec, name: &str, inputs: &[[f64; 8]], want: &[Vec<
         }
     }
 }
-

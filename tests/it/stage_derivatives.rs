@@ -272,6 +272,9 @@ fn stage_jet_is_the_laws_jet() {
     let x = random_input(&d, &mut Rng(19));
     for i in 1..3 {
         let (a, b) = (stage_jet(&d, &TimeBasis, i, &x), law.jet(i, &x));
-        assert_eq!((a.alpha, a.d_y, a.dot_c, a.d_theta), (b.alpha, b.d_y, b.dot_c, b.d_theta));
+        assert_eq!(
+            (a.alpha, a.d_y, a.dot_c, a.d_theta),
+            (b.alpha, b.d_y, b.dot_c, b.d_theta)
+        );
     }
 }

@@ -110,9 +110,9 @@
 //! run cannot check Theorem 1 there; it fails on the premise, which says
 //! nothing about the theorem.
 
+use arc::core::law::Law;
 use arc::core::sim::reference::{FadedSine, Reference};
 use arc::core::sim::{ClassPlant, Plant};
-use arc::core::law::Law;
 use arc::core::stage::StageInput;
 use arc::core::{
     Basis, Complex, Controller, Design, DesignSpec, LawOutput, ObserverSpec, Scalar, StepSpec,

@@ -37,9 +37,9 @@
 //! compounding of the canonical ones, not the growth of `h_i` with the
 //! filter states when an unadapted parameter error is large.
 
+use arc::core::law::Law;
 use arc::core::sim::reference::{FadedSine, Reference};
 use arc::core::sim::{ClassPlant, Plant};
-use arc::core::law::Law;
 use arc::core::stage::{robust::BOUNDED_KAPPA, StageInput};
 use arc::core::{
     Basis, Complex, Controller, Design, DesignSpec, LawOutput, ObserverSpec, RobustForm,

@@ -128,8 +128,7 @@ pub fn law_at_nominal<B: Basis>(design: &Design, basis: &B) -> Result<(), StateE
     let states = nominal_states(design);
     let law = Law::new(design, basis).map_err(|source| StateError::Law { source })?;
     let first = law.evaluate(&states[0]).map(|_| ());
-    if first.is_ok() || states[1..].iter().any(|x| law.evaluate(x).is_ok())
-    {
+    if first.is_ok() || states[1..].iter().any(|x| law.evaluate(x).is_ok()) {
         Ok(())
     } else {
         first

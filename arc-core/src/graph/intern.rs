@@ -108,4 +108,3 @@ impl Table {
         self.slots.len() * core::mem::size_of::<u64>()
     }
 }
-

@@ -163,6 +163,8 @@ impl<'g> Tangents<'g> {
 
     /// Store `tangent` as the tangent of `id`, and record `id` as the origin
     /// of its commuting components.
+    // The guard spells out `c == 0.0` (true for ±0) instead of a float pattern.
+    #[allow(clippy::redundant_guards)]
     fn store(&mut self, id: Id, tangent: &[Sym<'g>]) {
         let zero = |s: &Sym<'g>| matches!(s, Sym::Const(c) if *c == 0.0);
         if tangent.iter().all(zero) {

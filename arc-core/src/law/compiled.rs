@@ -259,7 +259,10 @@ impl Law {
         check_state(&self.design, x)?;
         let mut out = LawOutput::zeros();
         let mut q = [0.0; MAX_P];
-        self.run(|l, r| Self::fill(l, x, r), |s, r| s.read_law(r, &mut out, &mut q));
+        self.run(
+            |l, r| Self::fill(l, x, r),
+            |s, r| s.read_law(r, &mut out, &mut q),
+        );
         project_and_check(&self.design, &x.theta, &mut out)?;
         Ok(out)
     }
@@ -295,7 +298,10 @@ impl Law {
     /// # Panics
     /// If `i` is 0 or not below ρ.
     pub fn jet(&self, i: usize, x: &StageInput<f64>) -> Jet {
-        assert!(i >= 1 && i < self.layout.rho, "jet of stage {i} outside 1..ρ");
+        assert!(
+            i >= 1 && i < self.layout.rho,
+            "jet of stage {i} outside 1..ρ"
+        );
         self.run(
             |l, r| Self::fill(l, x, r),
             |s, r| {

@@ -7,10 +7,10 @@
 #[cfg(feature = "alloc")]
 mod compiled;
 
-#[cfg(feature = "alloc")]
-pub use compiled::{evaluate, Law};
 #[cfg(feature = "std")]
 pub use compiled::OPTIMISE_MAX;
+#[cfg(feature = "alloc")]
+pub use compiled::{evaluate, Law};
 
 use crate::error::StateError;
 use crate::limits::{MAX_RHO, MAX_THETA};

@@ -1,4 +1,4 @@
-//! The backstepping stage recursion α_1 … α_ρ, written once over [`Scalar`].
+//! The backstepping stage recursion α_1 … α_ρ, written once over [`Scalar`](crate::Scalar).
 //!
 //! Notation (docs/design/conventions.md; the paper's eqs. 22–55). The *stage input* `x` is
 //! everything a virtual control may depend on: `t`, `y`, the filter states η, λ,
@@ -22,7 +22,7 @@
 //! **How the derivatives are obtained.** Stage `i` needs `∂α_(i−1)/∂y`,
 //! `∂α_(i−1)/∂θ̂_r` (uncertain `r`) and `α̇_(i−1)c = ∇α_(i−1)·f(x)`, `f` the
 //! calculable vector field ([`calculable_field`]). The algebra of each stage
-//! ([`First::eval`], [`Next::eval`]) is written once over [`Scalar`] and
+//! ([`First::eval`], [`Next::eval`]) is written once over [`Scalar`](crate::Scalar) and
 //! takes those derivatives as an argument ([`Derivatives`]); where they come
 //! from is a separate concern. With feature `alloc`, [`record`] records the
 //! recursion on the symbolic scalar and obtains them by forward-mode dual

@@ -21,11 +21,17 @@
 //! instead of dividing, and replaces `sin`/`cos` of a multiple by a
 //! recurrence. Each rewritten operation carries a few ulps of error relative
 //! to the magnitudes of its terms — the order of the traced program's own
-//! rounding — so the optimised law agrees with the traced one (and with the
-//! runtime controller, which is not rewritten) to about 10⁻¹⁴ relative on the
-//! test states; the agreement tests hold the generated C and Rust to the
-//! runtime within 10⁻¹², the bound they hold the traced law to
-//! (`tests/it/generated*.rs`; this module's tests check the program itself).
+//! rounding — so the optimised law agrees with the traced one to about
+//! 10⁻¹⁴ relative on the test states; the agreement tests hold the generated
+//! C and Rust to the runtime within 10⁻¹², the bound they hold the traced law
+//! to (`tests/it/generated*.rs`; this module's tests check the program
+//! itself). The runtime [`crate::law::Law`] is rewritten by the same passes
+//! (all but `hoist`) before it is lowered to its tape, up to
+//! [`crate::law::OPTIMISE_MAX`] instructions.
+//!
+//! The passes live here, next to the graph they rewrite, so that the runtime
+//! law and the emitters (which re-export this module as
+//! `arc_codegen::emit::opt`) share them; they need `std`'s hash maps.
 //! Coefficients are kept within `[2⁻⁵⁰⁰, 2⁵⁰⁰]`, so no rewrite overflows or
 //! underflows where the traced program does not. [`Passes::NONE`] prints the
 //! traced program as it is.
