@@ -188,8 +188,10 @@ fn deep_runtime_step_does_not_allocate() {
     let (n, _) = allocations_in(|| {
         for (k, c) in copies.iter_mut().enumerate() {
             let t = k as f64 * ts;
-            black_box(c.step(t, 0.009 * t.sin(), &yr(t)).expect("sample"));
+            // The law first, on the fresh state: after one open-loop sample
+            // of this high-gain design λ is already huge.
             black_box(c.law(t, 0.0, &yr(t)).expect("law"));
+            black_box(c.step(t, 0.009 * t.sin(), &yr(t)).expect("sample"));
         }
     });
     assert_eq!(

@@ -114,6 +114,6 @@ mod tests {
         assert!(!is_hurwitz(&[1.0, -1.0]));
         // Six poles at −1..−6 via monic_from_roots.
         let roots: [Complex; 6] = core::array::from_fn(|i| Complex::real(-(i as f64) - 1.0));
-        assert!(is_hurwitz(&monic_from_roots(&roots)));
+        assert!(is_hurwitz(&monic_from_roots(&roots)[..6]));
     }
 }

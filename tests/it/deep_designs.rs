@@ -9,7 +9,7 @@
 //!   runtime law's outputs;
 //! - the code generator's traced program (`arc gen`, `from_spec!`; baked and
 //!   runtime gains) gives the runtime law's `u, z, α, τ` to 1e-12 relative;
-//! - the runtime `Controller` runs samples without refusing any.
+//! - the runtime `Controller`'s sample computes the same law and advances.
 //!
 //! The independent reference for these designs' derivatives is in
 //! `stage_derivatives.rs` (finite differences and the exact calculable
@@ -95,17 +95,24 @@ fn every_path(name: &str, rho: usize, uncertain: usize, seed: u64) {
         }
     }
 
-    // The runtime controller: samples of a slow reference, y slightly off it.
+    // The runtime controller: one sample from each state (set with
+    // `set_state`; open loop, these high-gain designs' u grows by orders of
+    // magnitude per sample, so each state is a fresh start). The sample's law
+    // is the law at that state, bit for bit, and its state advances.
     let mut ctl = Controller::new(*d, s.basis.clone(), ts, s.u_max).expect("controller");
-    for k in 0..50 {
-        let t = k as f64 * ts;
-        let mut yr = vec![0.0; rho + 1];
-        for (i, v) in yr.iter_mut().enumerate() {
-            // y_r = 0.01 sin t and its derivatives.
-            *v = 0.01 * (t + i as f64 * std::f64::consts::FRAC_PI_2).sin();
-        }
-        let sample = ctl.step(t, yr[0] + 1e-5, &yr).expect("a sample");
-        assert!(sample.u.is_finite(), "{name}: u at sample {k}");
+    for x in &states {
+        ctl.set_state(
+            &x.eta[..n],
+            &x.lambda[..n],
+            &x.psi[..n * p],
+            &x.theta[..dim],
+        )
+        .expect("an admissible state");
+        ctl.reset_time();
+        let sample = ctl.step(x.t, x.y, &x.yr[..=rho]).expect("a sample");
+        let want = law.evaluate(x).expect("admissible state");
+        assert_eq!(sample.u_law.to_bits(), want.u.to_bits(), "{name}: step u");
+        assert_ne!(ctl.eta()[..n], x.eta[..n], "{name}: η advanced");
     }
 }
 
