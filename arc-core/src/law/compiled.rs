@@ -56,9 +56,12 @@ impl core::fmt::Debug for Law {
 }
 
 /// The most traced instructions [`Law::new`] rewrites with the emitters'
-/// passes before lowering (feature `std`): the passes cost about a
-/// millisecond per thousand instructions, and a larger law is lowered as
-/// traced, so that construction stays well under a second.
+/// passes before lowering (feature `std`). Trace and passes together took
+/// 19 ms for a law of 14.7 k instructions and 0.22 s for 125 k (release,
+/// `examples/scaling.rs`: ρ = 4 and 5 with every parameter uncertain, where
+/// the passes shrink the tape 3.7× and 3.3×); a larger law (ρ = 6 with every
+/// parameter uncertain: 1.2 M) is lowered as traced, so that construction
+/// stays under a second.
 #[cfg(feature = "std")]
 pub const OPTIMISE_MAX: usize = 200_000;
 
