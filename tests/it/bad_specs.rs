@@ -71,6 +71,8 @@ const CASES: &[(&str, &str, &str, &str, &str)] = &[
     ("too many steps", "[controller]", "[[step]]\ng = 1.0\neps1 = 1.0\neps2 = 1.0\nc_phi = [1e-5, 0.0, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]\nc_theta = [7.072e4, 0.0, 7.072e4, 7.072e4, 7.072e4, 7.072e4, 7.072e4]\n\n[controller]", "step", "[[step]]"),
     ("duplicate key", "g = 200.0", "g = 200.0\ng = 201.0", "step[1].g: duplicate key", "g = 201.0"),
     ("sample time not a number", "sample_time = 4e-4", "sample_time = nan", "controller.sample_time", "sample_time = nan"),
+    ("order not a whole number", "n = 2\n", "n = 2.0\n", "plant.n: invalid type: floating point `2.0`, expected a whole number ≥ 0", "n = 2.0"),
+    ("missing field of a table", "gamma      = [1e6,   0.0, 1e6,    1e6,   1e6,   1e6,   1e6]\n", "", "adaptation: missing field `gamma`", "[adaptation]"),
     ("output unit too long", "output_unit = \"m\"", "output_unit = \"metres per second\"", "plant.output_unit", "output_unit = \"metres"),
     ("theta_true outside its bounds", "u_max = 10.0                              # V", "u_max = 10.0\n\n[simulation]\ntheta_true = [-12.5, 0.0, 500.0, 1.0, 1.0, 0.0, 0.0]", "simulation.theta_true[2] = 500 is outside adaptation.theta_min[2]", "theta_true = [-12.5"),
     ("theta_true length", "u_max = 10.0                              # V", "u_max = 10.0\n\n[simulation]\ntheta_true = [1.0]", "simulation.theta_true", "theta_true = [1.0]"),

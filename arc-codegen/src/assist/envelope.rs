@@ -177,6 +177,51 @@ pub fn ideal_states(
     Ok((out, None))
 }
 
+/// The largest input that keeps the plant with parameters `theta` exactly on
+/// `run`'s reference, over samples `t_k = k T_s`: the plant's inverse, in
+/// closed form when `m = 0` and `D(s) = d_0` (then `y = x_1`, the state is
+/// the reference's derivatives, and the observer form gives
+/// `u = (y_r^(n) − Σ_i θ_i y_r^(n−1−i) − d_0 q(y_r, t)ᵀc)/b_0`). `None` for
+/// other structures, whose inverse has dynamics of its own (the zeros of
+/// `B(s)`, or derivatives of `q` through `D(s)`), and for a `b_0` that is not
+/// positive.
+///
+/// Unlike the perfect-tracking states of [`ideal_states`], this does not
+/// depend on the safe law being stable at `T_s`: when it is not, λ's internal
+/// direction (the one the manifold `z_2 = … = z_ρ = 0` leaves free when
+/// `n > ρ − 1`) grows along the run and the input there is meaningless — a
+/// pneumatic plant at `√(b_m b̂_m) T_s ≈ 1` "needed" 10⁵⁰ V that way.
+pub fn ideal_input_max(spec: &Spec, run: &EnvelopeRun, ts: f64, theta: &[f64]) -> Option<f64> {
+    use arc_core::basis::{basis_reference, Basis};
+    let d = &spec.design;
+    let (n, p) = (d.n(), d.p());
+    let dv = d.d_vector();
+    if d.m() != 0 || dv[..n - 1].iter().any(|&v| v != 0.0) {
+        return None;
+    }
+    let (d0, b0) = (dv[n - 1], theta[n]);
+    if !(b0 > 0.0) {
+        return None;
+    }
+    let steps = (run.duration / ts).round().max(1.0) as usize;
+    let mut yr = vec![0.0; d.rho() + 1];
+    let mut q = vec![0.0; p];
+    let mut max_u: f64 = 0.0;
+    for k in 0..=steps {
+        let t = k as f64 * ts;
+        run.reference.eval(t, &mut yr);
+        spec.basis.eval(yr[0], t, &basis_reference(&yr), &mut q);
+        let model: f64 = (0..n).map(|i| theta[i] * yr[n - 1 - i]).sum();
+        let disturbance: f64 = (0..p).map(|j| theta[n + 1 + j] * q[j]).sum();
+        let u = (yr[n] - model - d0 * disturbance) / b0;
+        if !u.is_finite() {
+            return None;
+        }
+        max_u = max_u.max(u.abs());
+    }
+    Some(max_u)
+}
+
 /// Newton iterations allowed per state.
 pub const NEWTON_STEPS: usize = 12;
 

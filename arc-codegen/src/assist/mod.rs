@@ -161,7 +161,7 @@ impl<'a> Assistant<'a> {
     pub fn suggest(&self, src: &str) -> Result<SuggestReport, String> {
         let plan = &self.options.plan;
         let ts = plan.run.sample_time;
-        if let Some(why) = infeasible(&self.env, self.spec.u_max) {
+        if let Some(why) = infeasible(self.spec, plan)? {
             return Err(why);
         }
         let syn = synthesise(self.spec, plan, &self.env, &self.model)?;
@@ -211,7 +211,8 @@ impl<'a> Assistant<'a> {
         text::verdict(&mut s, &syn.verdict, self.spec.u_max);
         let toml = if syn.passes {
             let header = format!(
-                "# Gains synthesised by `arc check --sample-time {ts:e} --suggest` (loop bandwidth ω = {:.4e} 1/s):\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n",
+                "# Gains synthesised by `arc check --sample-time {ts:e} {} --suggest` (loop bandwidth ω = {:.4e} 1/s):\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n",
+                envelope_flags(plan),
                 syn.omega
             );
             Some(spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts)?)
@@ -228,7 +229,8 @@ impl<'a> Assistant<'a> {
                 why_nothing_passes(&syn.log, coupling, ts)
             );
             let header = format!(
-                "# WARNING: these gains do NOT pass `arc check --sample-time {ts:e}` (largest spectral radius {}):\n# the closest the synthesis found (loop bandwidth ω = {:.4e} 1/s), a starting point only.\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n",
+                "# WARNING: these gains do NOT pass `arc check --sample-time {ts:e} {}` (largest spectral radius {}):\n# the closest the synthesis found (loop bandwidth ω = {:.4e} 1/s), a starting point only.\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n",
+                envelope_flags(plan),
                 text::radius(syn.verdict.worst_radius()),
                 syn.omega
             );
@@ -246,6 +248,35 @@ impl<'a> Assistant<'a> {
             toml,
         })
     }
+}
+
+/// The `arc check` flags that state `plan`'s envelope, so that a written
+/// spec says what it was synthesised for (and the check can be rerun).
+fn envelope_flags(plan: &CheckPlan) -> String {
+    use crate::sim_cmd::ReferenceChoice;
+    let e = &plan.envelope;
+    let mut f = match e.reference {
+        ReferenceChoice::Sine {
+            amplitude,
+            frequency,
+            fade,
+        } => format!("--amplitude {amplitude:e} --frequency {frequency:e} --fade {fade:e}"),
+        ReferenceChoice::PointToPoint {
+            distance,
+            v_max,
+            a_max,
+            jerk,
+            dwell,
+        } => format!(
+            "--reference p2p --distance {distance:e} --v-max {v_max:e} --a-max {a_max:e} --jerk {jerk:e} --dwell {dwell:e}"
+        ),
+    };
+    match e.step {
+        Some(st) => f += &format!(" --step {:e} --step-time {:e}", st.size, st.rise),
+        None => f += " --step 0",
+    }
+    f += &format!(" --duration {:e}", e.duration);
+    f
 }
 
 /// What the search's log says about why no candidate passed: the `z_1`–`z_2`
@@ -281,41 +312,33 @@ fn why_nothing_passes(log: &[synth::Screened], coupling: f64, ts: f64) -> String
 }
 
 /// Why no gain set can track the envelope within the actuator limit, if so:
-/// perfect tracking of some reference by the plant with its nominal θ
-/// needs more than `u_max`. The ideal input
-/// does not depend on the gains, so no synthesis can change it; saying so
-/// up front spares a scan that could only fail for a reason it would not name.
-pub fn infeasible(env: &EnvelopeStates, u_max: Option<f64>) -> Option<String> {
-    let limit = u_max?;
-    // Per reference (the run name before ", θ̂ = …"): the ideal input of the
-    // plant itself — the run with θ̂ = the nominal θ, or θ_init when the two
-    // coincide (then it is the only run). A run that stopped early gives a
-    // lower bound of what the reference needs, which is enough to refuse.
-    let mut need: Vec<(&str, f64)> = Vec::new();
-    for (name, states, max_u, _) in &env.runs {
-        if states.is_empty() {
-            continue;
-        }
-        let (reference, estimate) = name.split_once(", θ̂").unwrap_or((name.as_str(), ""));
-        let nominal = estimate.contains("nominal");
-        match need.iter_mut().find(|(r, _)| *r == reference) {
-            Some(e) if nominal => e.1 = *max_u,
-            Some(_) => {}
-            None => need.push((reference, *max_u)),
+/// the input that keeps the plant with its nominal θ exactly on some
+/// reference ([`envelope::ideal_input_max`], the plant's inverse) exceeds
+/// `u_max`. That input does not depend on the gains, so no synthesis can
+/// change it; saying so up front spares a scan that could only fail for a
+/// reason it would not name. Only for the structures whose inverse is a
+/// closed form (`m = 0`, `D(s) = d_0`); `None` otherwise.
+pub fn infeasible(spec: &Spec, plan: &CheckPlan) -> Result<Option<String>, String> {
+    let Some(limit) = spec.u_max else {
+        return Ok(None);
+    };
+    let (theta, _) = nominal_theta(spec);
+    let ts = plan.run.sample_time;
+    let mut over = Vec::new();
+    for run in plan.envelope.runs(spec.design.rho())? {
+        if let Some(u) = envelope::ideal_input_max(spec, &run, ts, &theta) {
+            if u > limit {
+                over.push(format!("{} needs |u| up to {u:.4e}", run.name));
+            }
         }
     }
-    let over: Vec<String> = need
-        .iter()
-        .filter(|(_, u)| *u > limit)
-        .map(|(r, u)| format!("{r} needs |u| up to {u:.4e}"))
-        .collect();
     if over.is_empty() {
-        return None;
+        return Ok(None);
     }
-    Some(format!(
-        "the reference envelope cannot be tracked within u_max = {limit:e}: perfect tracking of the plant with its nominal θ ({}) — no gains change the input a reference needs. Lower the reference (--amplitude, --frequency; --step H for a smaller step, --step 0 for none) or raise [controller] u_max",
+    Ok(Some(format!(
+        "the reference envelope cannot be tracked within u_max = {limit:e}: the plant with its nominal θ, held exactly on the reference, needs more ({}) — no gains change the input a reference needs. Lower the reference (--amplitude, --frequency; --step H for a smaller step or --step-time S for a slower one, --step 0 for none) or raise [controller] u_max",
         over.join("; ")
-    ))
+    )))
 }
 
 /// Check `spec`'s gains (a one-shot [`Assistant`]).

@@ -174,6 +174,11 @@ fn kappa(s: &mut String, st: &StepStats) {
 /// The verdict scan by scan.
 pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
     scan(s, &v.initial);
+    // With a separate nominal-θ scan, the θ_init scan is the model's, not the plant's.
+    let has_nominal = v
+        .envelope
+        .iter()
+        .any(|(sc, _, _)| sc.what.contains("nominal"));
     for (sc, max_u, stopped) in &v.envelope {
         scan(s, sc);
         let limit = u_max.map_or("no limit".to_string(), |m| format!("limit {m}"));
@@ -184,7 +189,12 @@ pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
         if u_max.is_some_and(|m| *max_u > m) {
             let _ = writeln!(
                 s,
-                "    warning: this reference needs more than the actuator limit: no gain set can track it"
+                "    {}",
+                if has_nominal && sc.what.contains("θ_init") {
+                    "note: the model with θ̂ = θ_init needs more than the actuator limit here; what the plant needs is the scan with the nominal θ"
+                } else {
+                    "warning: this reference needs more than the actuator limit: no gain set can track it"
+                }
             );
         }
         if let Some(e) = stopped {

@@ -327,6 +327,10 @@ pub fn envelope_states(
                     }
                 }
             }
+            // The plant's inverse, where it is a closed form, rather than the
+            // law at the recorded states: those are only as good as the safe
+            // run that produced them (see `envelope::ideal_input_max`).
+            let max_u = super::envelope::ideal_input_max(spec, &run, ts, estimate).unwrap_or(max_u);
             runs.push((format!("{}, {label}", run.name), on, max_u, stopped));
         }
     }

@@ -93,6 +93,30 @@ pub struct Spec {
     pub output_unit: Option<String>,
 }
 
+/// The TOML reader's type names in the spec's words (`usize` is "a whole
+/// number ≥ 0", `f64` "a number").
+fn plain_words(msg: &str) -> String {
+    msg.replace(
+        "expected usize",
+        "expected a whole number ≥ 0 (no decimal point)",
+    )
+    .replace("expected f64", "expected a number")
+    .replace("expected a sequence", "expected a list [a, b, …]")
+}
+
+/// The table whose header line starts at or before byte `at` of `src`
+/// (`adaptation` for `[adaptation]`, `step` for `[[step]]`), or "".
+fn table_at(src: &str, at: usize) -> String {
+    let at = at.min(src.len());
+    let start = src[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line = src[start..].lines().next().unwrap_or("").trim();
+    line.trim_start_matches('[')
+        .split(']')
+        .next()
+        .filter(|_| line.starts_with('['))
+        .map_or(String::new(), |t| crate::excerpt::excerpt(t.trim()))
+}
+
 /// The longest `[plant] output_unit` accepted (characters).
 pub const MAX_UNIT_CHARS: usize = 16;
 
@@ -173,8 +197,13 @@ impl Spec {
         let errs = |errors| SpecErrors { file: None, errors };
         let file: SpecFile = toml::from_str(src).map_err(|e| {
             let span = e.span().unwrap_or(0..0);
-            let key = crate::excerpt::excerpt(&key_at(src, span.start));
-            let msg = crate::excerpt::shorten_quoted(e.message().trim_end());
+            let mut key = crate::excerpt::excerpt(&key_at(src, span.start));
+            if key.is_empty() {
+                // An error about a whole table (a missing field) points at
+                // its header: name the table.
+                key = table_at(src, span.start);
+            }
+            let msg = plain_words(&crate::excerpt::shorten_quoted(e.message().trim_end()));
             let msg = msg.as_str();
             let msg = if key.is_empty() {
                 msg.to_string()

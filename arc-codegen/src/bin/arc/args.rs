@@ -90,16 +90,16 @@ pub struct CheckArgs {
     #[arg(long)]
     pub strict: bool,
     /// Sample time (s): adds Theorem 1's bounds and the sampled-loop check.
-    #[arg(long, value_name = "TS", value_parser = positive)]
+    #[arg(long, value_name = "TS", value_parser = positive, allow_hyphen_values = true)]
     pub sample_time: Option<f64>,
     /// Bound δ̄ of the lumped disturbance |Δ̄_1| (units of ẏ) for the bounds (57).
-    #[arg(long, value_name = "D", default_value_t = 0.0, value_parser = non_negative, requires = "sample_time")]
+    #[arg(long, value_name = "D", default_value_t = 0.0, value_parser = non_negative, allow_hyphen_values = true, requires = "sample_time")]
     pub delta_bar: f64,
     /// Duration of each nominal closed-loop run (s).
-    #[arg(long, value_name = "S", default_value_t = 2.0, value_parser = positive, requires = "sample_time")]
+    #[arg(long, value_name = "S", default_value_t = 2.0, value_parser = positive, allow_hyphen_values = true, requires = "sample_time")]
     pub duration: f64,
     /// Sensor quantum of the nominal runs (output unit; 0: exact).
-    #[arg(long, value_name = "Q", default_value_t = 0.0, value_parser = non_negative, requires = "sample_time")]
+    #[arg(long, value_name = "Q", default_value_t = 0.0, value_parser = non_negative, allow_hyphen_values = true, requires = "sample_time")]
     pub quantum: f64,
     /// Height of the envelope's step (output unit; default the sine's
     /// amplitude, none with p2p; 0: no step).
@@ -161,7 +161,7 @@ pub struct SimArgs {
     #[arg(long, value_name = "TS", value_parser = finite, allow_hyphen_values = true)]
     pub sample_time: Option<f64>,
     /// RK4 sub-steps per sample.
-    #[arg(long, value_name = "N", default_value_t = 10, value_parser = count)]
+    #[arg(long, value_name = "N", default_value_t = 10, value_parser = count, allow_hyphen_values = true)]
     pub substeps: usize,
     /// Sensor quantum (output unit; 0: exact).
     #[arg(long, value_name = "Q", default_value_t = 0.0, value_parser = finite, allow_hyphen_values = true)]
@@ -179,13 +179,13 @@ pub struct SimArgs {
     #[arg(long, value_enum)]
     pub excite: Option<ExciteKind>,
     /// Excitation amplitude (input unit).
-    #[arg(long, value_name = "A", default_value_t = 1.0, value_parser = non_negative)]
+    #[arg(long, value_name = "A", default_value_t = 1.0, value_parser = non_negative, allow_hyphen_values = true)]
     pub excite_amplitude: f64,
     /// Chirp start frequency (Hz).
-    #[arg(long, value_name = "HZ", default_value_t = 1.0, value_parser = non_negative)]
+    #[arg(long, value_name = "HZ", default_value_t = 1.0, value_parser = non_negative, allow_hyphen_values = true)]
     pub excite_f0: f64,
     /// Chirp end frequency, or the PRBS's bit rate / 2 (Hz).
-    #[arg(long, value_name = "HZ", default_value_t = 50.0, value_parser = positive)]
+    #[arg(long, value_name = "HZ", default_value_t = 50.0, value_parser = positive, allow_hyphen_values = true)]
     pub excite_f1: f64,
     /// Write t,u,y (applied u, measured y) of every sample to FILE.csv, for `arc identify`.
     #[arg(long, value_name = "FILE.csv")]
@@ -249,7 +249,7 @@ pub struct GenArgs {
     #[arg(long, value_name = "DIR")]
     pub out: String,
     /// Sample time (s; default [controller] sample_time).
-    #[arg(long, value_name = "TS", value_parser = positive)]
+    #[arg(long, value_name = "TS", value_parser = positive, allow_hyphen_values = true)]
     pub sample_time: Option<f64>,
     /// Base name of the files and symbols (default the spec file's stem).
     #[arg(long, value_name = "NAME")]
@@ -309,7 +309,7 @@ pub fn count(v: &str) -> Result<usize, String> {
 pub fn finite_list(v: &str) -> Result<FiniteList, String> {
     v.split(',')
         .enumerate()
-        .map(|(i, x)| finite(x).map_err(|e| format!("entry {i}: {e}")))
+        .map(|(i, x)| finite(x).map_err(|e| format!("θ[{i}] (entry {} of the list): {e}", i + 1)))
         .collect::<Result<Vec<_>, _>>()
         .map(FiniteList)
 }
@@ -332,6 +332,8 @@ mod tests {
         assert!(non_negative("-1").unwrap_err().contains("≥ 0"));
         assert!(count("0").unwrap_err().contains("count ≥ 1"));
         assert_eq!(finite_list("-1, 2").unwrap().0, vec![-1.0, 2.0]);
-        assert!(finite_list("1,x").unwrap_err().contains("entry 1"));
+        assert!(finite_list("1,x")
+            .unwrap_err()
+            .contains("θ[1] (entry 2 of the list)"));
     }
 }
