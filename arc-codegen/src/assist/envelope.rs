@@ -200,7 +200,7 @@ pub fn ideal_input_max(spec: &Spec, run: &EnvelopeRun, ts: f64, theta: &[f64]) -
         return None;
     }
     let (d0, b0) = (dv[n - 1], theta[n]);
-    if !(b0 > 0.0) {
+    if b0.is_nan() || b0 <= 0.0 {
         return None;
     }
     let steps = (run.duration / ts).round().max(1.0) as usize;
