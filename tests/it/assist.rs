@@ -362,3 +362,40 @@ c_theta = [0.0, 0.0, 0.0]
     // Near-tight: the bound is within a factor 2 of V somewhere on the transient.
     assert!(tightest > 0.5, "bound never within 2× of V: {tightest}");
 }
+
+/// The plant's closed-form inverse (`envelope::ideal_input`, which the
+/// feasibility refusal of `--suggest` uses) checked by integration: the servo
+/// of the class (m = 0, D = 1, its true θ, a ripple that depends on y) driven
+/// *open loop* by that input, recomputed at every 10 µs from the reference,
+/// follows the faded sine from rest to within 10⁻⁷ of its 0.05 amplitude over
+/// 0.6 s (RK4 with the input held at its mid-sample value over each 10 µs). A wrong sign or a
+/// coefficient off by one place would leave the reference at once.
+#[test]
+fn the_plant_inverse_holds_the_plant_on_the_reference() {
+    use arc::codegen::assist::envelope::ideal_input;
+    use arc::core::sim::Plant;
+    let spec = Spec::parse(SERVO3).unwrap();
+    let d = &spec.design;
+    let theta = spec.theta_true.clone().unwrap();
+    let reference = FadedSine::new(0.05, 1.0, 0.5, d.rho()).unwrap();
+    let mut plant = ClassPlant::new(d, &theta, spec.basis.clone());
+    let h = 1e-5;
+    let mut yr = vec![0.0; d.rho() + 1];
+    let mut worst: f64 = 0.0;
+    for k in 0..60_000 {
+        let t = k as f64 * h;
+        reference.eval(t, &mut yr);
+        worst = worst.max((plant.output(t) - yr[0]).abs());
+        // Held at its mid-sample value: a hold at the sample's start would
+        // lag by h/2, an error of h/2 · max |ẏ_r| = 1.6e-6 of its own.
+        reference.eval(t + h / 2.0, &mut yr);
+        let u = ideal_input(&spec, &theta, t + h / 2.0, &yr).expect("m = 0, D = 1");
+        plant.advance(t, h, u, 1);
+    }
+    assert!(worst < 0.05 * 1e-7, "open-loop tracking error {worst:e}");
+    // Another structure (m > 0) has no closed form: None, not a wrong number.
+    let m1 = SERVO3.replace("m = 0", "m = 1");
+    if let Ok(other) = Spec::parse(&m1) {
+        assert_eq!(ideal_input(&other, &theta, 0.0, &yr), None);
+    }
+}

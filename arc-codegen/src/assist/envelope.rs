@@ -192,34 +192,39 @@ pub fn ideal_states(
 /// `n > ρ − 1`) grows along the run and the input there is meaningless — a
 /// pneumatic plant at `√(b_m b̂_m) T_s ≈ 1` "needed" 10⁵⁰ V that way.
 pub fn ideal_input_max(spec: &Spec, run: &EnvelopeRun, ts: f64, theta: &[f64]) -> Option<f64> {
+    let steps = (run.duration / ts).round().max(1.0) as usize;
+    let mut yr = vec![0.0; spec.design.rho() + 1];
+    let mut max_u: f64 = 0.0;
+    for k in 0..=steps {
+        let t = k as f64 * ts;
+        run.reference.eval(t, &mut yr);
+        max_u = max_u.max(ideal_input(spec, theta, t, &yr)?.abs());
+    }
+    Some(max_u)
+}
+
+/// The input that holds the plant with parameters `theta` on the reference
+/// at time `t`, `yr = [y_r, ẏ_r, …, y_r^(ρ)]` (see [`ideal_input_max`] for
+/// the formula and when it is `None`).
+pub fn ideal_input(spec: &Spec, theta: &[f64], t: f64, yr: &[f64]) -> Option<f64> {
     use arc_core::basis::{basis_reference, Basis};
+    use arc_core::limits::MAX_P;
     let d = &spec.design;
     let (n, p) = (d.n(), d.p());
     let dv = d.d_vector();
-    if d.m() != 0 || dv[..n - 1].iter().any(|&v| v != 0.0) {
+    if d.m() != 0 || dv[..n - 1].iter().any(|&v| v != 0.0) || yr.len() <= n {
         return None;
     }
     let (d0, b0) = (dv[n - 1], theta[n]);
     if b0.is_nan() || b0 <= 0.0 {
         return None;
     }
-    let steps = (run.duration / ts).round().max(1.0) as usize;
-    let mut yr = vec![0.0; d.rho() + 1];
-    let mut q = vec![0.0; p];
-    let mut max_u: f64 = 0.0;
-    for k in 0..=steps {
-        let t = k as f64 * ts;
-        run.reference.eval(t, &mut yr);
-        spec.basis.eval(yr[0], t, &basis_reference(&yr), &mut q);
-        let model: f64 = (0..n).map(|i| theta[i] * yr[n - 1 - i]).sum();
-        let disturbance: f64 = (0..p).map(|j| theta[n + 1 + j] * q[j]).sum();
-        let u = (yr[n] - model - d0 * disturbance) / b0;
-        if !u.is_finite() {
-            return None;
-        }
-        max_u = max_u.max(u.abs());
-    }
-    Some(max_u)
+    let mut q = [0.0; MAX_P];
+    spec.basis.eval(yr[0], t, &basis_reference(yr), &mut q[..p]);
+    let model: f64 = (0..n).map(|i| theta[i] * yr[n - 1 - i]).sum();
+    let disturbance: f64 = (0..p).map(|j| theta[n + 1 + j] * q[j]).sum();
+    let u = (yr[n] - model - d0 * disturbance) / b0;
+    u.is_finite().then_some(u)
 }
 
 /// Newton iterations allowed per state.
