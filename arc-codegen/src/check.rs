@@ -109,7 +109,11 @@ pub fn report(spec: &Spec) -> CheckReport {
         "Plant: n = {n}, m = {m}, l = {}, relative degree ρ = {rho}",
         d.l()
     );
-    let _ = writeln!(s, "  D(s) vector d = {:?}", d.d_vector());
+    let _ = writeln!(
+        s,
+        "  D(s) as the n-vector d = {:?} (the spec's coefficients d_l … d_0 after n − l − 1 leading zeros: where the disturbance enters the observer form)",
+        d.d_vector()
+    );
     let _ = writeln!(s, "  basis q(y, t), p = {}:", d.p());
     for (j, src) in spec.basis_src.iter().enumerate() {
         let _ = writeln!(s, "    q{} = {}", j + 1, src);

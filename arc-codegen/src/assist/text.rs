@@ -37,6 +37,10 @@ pub fn bounds(s: &mut String, d: &Design, delta_bar: f64, unit: &str) {
         si(b.tau_v, "s"),
         si(b.tau_z, "s")
     );
+    let _ = writeln!(
+        s,
+        "  (a worst case over every plant in the bounds, paid for by the ε's: usually far above the error a run shows; it is the price of the robust terms, not a prediction)"
+    );
 }
 
 /// `mode` in words: `|μ|`, the continuous-time rate and frequency.
