@@ -262,13 +262,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let check = Assistant::new(s, &options(ts))?.check()?;
         let level = check.verdict.level();
         println!(
-            "arc check --sample-time {ts:e}, {name} gains: {} (largest spectral radius {:.6})",
+            "arc check --sample-time {ts:e}, {name} gains: {} (largest spectral radius {})",
             match level {
                 Level::Pass => "pass",
                 Level::Marginal => "MARGINAL",
                 Level::Fail => "FAIL",
             },
-            check.verdict.worst_radius()
+            arc::codegen::assist::text::radius(check.verdict.worst_radius())
         );
     }
     let sine = FadedSine::new(0.05, 1.0, 0.5, 4)?;
