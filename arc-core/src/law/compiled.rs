@@ -236,24 +236,38 @@ impl Law {
 
     /// Write the law's outputs before the projection into `o` (u, z, α, φ,
     /// k_s, τ; entries past ρ and dim θ untouched) and `q(y, t)` into `q`.
+    #[inline]
     pub(crate) fn read_law(&self, regs: &[f64], o: &mut LawOutput, q: &mut [f64; MAX_P]) {
-        let (rho, dim, p) = (self.layout.rho, self.layout.dim, self.layout.p);
-        o.u = self.out(regs, 0);
-        for i in 0..rho {
-            o.z[i] = self.out(regs, 1 + i);
-            o.alpha[i] = self.out(regs, 1 + rho + i);
-            o.k_s[i] = self.out(regs, self.at_k_s() + i);
-            let at = self.at_phi(i + 1);
-            for j in 0..dim {
-                o.phi[i][j] = self.out(regs, at + j);
+        // A tape of byte-sized registers has a 256-entry file, which a byte
+        // indexes without a bounds check (its output registers fit a byte).
+        match <&[f64; 256]>::try_from(regs) {
+            Ok(file) if self.tape.register_count() == 256 => {
+                self.read_with(|r| file[usize::from(r as u8)], o, q)
             }
+            _ => self.read_with(|r| regs[r as usize], o, q),
         }
-        for j in 0..dim {
-            o.tau[j] = self.out(regs, self.layout.tau() + j);
+    }
+
+    /// [`Law::read_law`] with `get(r)` reading register `r`.
+    #[inline]
+    fn read_with(&self, get: impl Fn(u32) -> f64, o: &mut LawOutput, q: &mut [f64; MAX_P]) {
+        let (rho, dim, p) = (self.layout.rho, self.layout.dim, self.layout.p);
+        let outs = self.tape.output_registers();
+        // Outputs `at ..` into `dst`.
+        let read = |dst: &mut [f64], at: usize| {
+            for (v, &r) in dst.iter_mut().zip(&outs[at..]) {
+                *v = get(r);
+            }
+        };
+        o.u = get(outs[0]);
+        read(&mut o.z[..rho], 1);
+        read(&mut o.alpha[..rho], 1 + rho);
+        read(&mut o.tau[..dim], self.layout.tau());
+        read(&mut q[..p], self.at_q());
+        for (i, phi) in o.phi[..rho].iter_mut().enumerate() {
+            read(&mut phi[..dim], self.at_phi(i + 1));
         }
-        for j in 0..p {
-            q[j] = self.out(regs, self.at_q() + j);
-        }
+        read(&mut o.k_s[..rho], self.at_k_s());
     }
 
     /// The law at `x`: [`check_state`] first, then the tape, `Proj(Γτ)` and

@@ -2,13 +2,18 @@
 //!
 //! 1. Constants are deduplicated by bit pattern into the registers after the
 //!    inputs (in order of first use).
-//! 2. **Schedule.** A list schedule over the dependency graph: among the
+//! 2. **Fusion.** A sum or difference one of whose operands is a product
+//!    read by nothing else becomes one operation `a·b ± c` or `c ± a·b`
+//!    (the product rounded, then the sum: the program's two IEEE operations,
+//!    not a fused multiply-add), so the product needs no register of its own
+//!    and no dispatch.
+//! 3. **Schedule.** A list schedule over the dependency graph: among the
 //!    operations whose operands are ready, keep taking ones of the current
 //!    code; when none is ready, switch to the code with the most ready
 //!    operations. Ready operations of one code are taken last-in first-out,
 //!    which keeps the schedule close to depth-first and the number of live
 //!    values low.
-//! 3. **Registers** in schedule order: an operand whose last reader this is
+//! 4. **Registers** in schedule order: an operand whose last reader this is
 //!    frees its register before the result takes one (the most recently
 //!    freed first); outputs are never freed.
 
@@ -35,25 +40,139 @@ fn index(k: usize) -> u32 {
     u32::try_from(k).expect("fewer than 2³² operations and registers")
 }
 
-/// The run schedule of `count` operations (module docs): the order, as
-/// instruction indices.
-fn schedule(count: usize, instr: &impl Fn(usize) -> (Code, Src, Option<Src>)) -> Vec<u32> {
+/// An operation after fusion: its code and up to three operands (`[a, b]`
+/// of a two-operand code, `[a, b, c]` of a fused one).
+#[derive(Clone, Copy, Debug)]
+struct Op {
+    code: Code,
+    src: [Option<Src>; 3],
+}
+
+impl Op {
+    /// The distinct temporaries among the operands.
+    fn temps(&self) -> impl Iterator<Item = usize> + '_ {
+        let t = |s: Option<Src>| match s {
+            Some(Src::Temp(t)) => Some(t),
+            _ => None,
+        };
+        let [a, b, c] = self.src.map(t);
+        let b = if b == a { None } else { b };
+        let c = if c == a || c == b { None } else { c };
+        [a, b, c].into_iter().flatten()
+    }
+}
+
+/// Step 2 of the module docs: each sum or difference one of whose operands
+/// is a product read by nothing else (no other operation, no output) takes
+/// the product in, as `a·b ± c` or `c ± a·b`; the product's own operation
+/// goes. Temporaries are renumbered to the kept operations.
+fn fuse(
+    count: usize,
+    instr: &impl Fn(usize) -> (Code, Src, Option<Src>),
+    outputs: &mut [Src],
+) -> Vec<Op> {
+    let mut readers = vec![0u32; count];
+    let mut read = |s: Src| {
+        if let Src::Temp(t) = s {
+            readers[t] += 1;
+        }
+    };
+    for k in 0..count {
+        let (_, a, b) = instr(k);
+        read(a);
+        b.map(&mut read);
+    }
+    outputs.iter().for_each(|&o| read(o));
+    // A product a single sum reads: its operands.
+    let product = |s: Src| match s {
+        Src::Temp(t) if readers[t] == 1 => match instr(t) {
+            (Code::Mul, a, Some(b)) => Some((t, a, b)),
+            _ => None,
+        },
+        _ => None,
+    };
+    let mut absorbed = vec![false; count];
+    let mut ops: Vec<Op> = Vec::with_capacity(count);
+    for k in 0..count {
+        let (code, a, b) = instr(k);
+        let fused = match (code, b) {
+            (Code::Add | Code::Sub, Some(b)) => match (product(a), product(b)) {
+                (Some((t, x, y)), _) => {
+                    let code = if code == Code::Add {
+                        Code::MulAdd
+                    } else {
+                        Code::MulSub
+                    };
+                    Some((
+                        t,
+                        Op {
+                            code,
+                            src: [Some(x), Some(y), Some(b)],
+                        },
+                    ))
+                }
+                (None, Some((t, x, y))) => {
+                    let code = if code == Code::Add {
+                        Code::AddMul
+                    } else {
+                        Code::SubMul
+                    };
+                    Some((
+                        t,
+                        Op {
+                            code,
+                            src: [Some(x), Some(y), Some(a)],
+                        },
+                    ))
+                }
+                (None, None) => None,
+            },
+            _ => None,
+        };
+        ops.push(match fused {
+            Some((t, op)) => {
+                absorbed[t] = true;
+                op
+            }
+            None => Op {
+                code,
+                src: [Some(a), b, None],
+            },
+        });
+    }
+    // Renumber: the kept operations, in order.
+    let mut kept = vec![u32::MAX; count];
+    let mut next = 0usize;
+    for k in 0..count {
+        if !absorbed[k] {
+            kept[k] = index(next);
+            next += 1;
+        }
+    }
+    let renumber = |s: Src| match s {
+        Src::Temp(t) => Src::Temp(kept[t] as usize),
+        s => s,
+    };
+    outputs.iter_mut().for_each(|o| *o = renumber(*o));
+    ops.into_iter()
+        .zip(absorbed)
+        .filter(|(_, gone)| !gone)
+        .map(|(op, _)| Op {
+            code: op.code,
+            src: op.src.map(|s| s.map(renumber)),
+        })
+        .collect()
+}
+
+/// The run schedule of `ops` (module docs): the order, as operation indices.
+fn schedule(ops: &[Op]) -> Vec<u32> {
+    let count = ops.len();
     // Successors in compressed rows, and the number of distinct temporary
     // operands still to be computed.
     let mut pending = vec![0u8; count];
     let mut succ_len = vec![0u32; count + 1];
-    let temps = |k: usize| {
-        let (_, a, b) = instr(k);
-        let t = |s: Src| match s {
-            Src::Temp(t) => Some(t),
-            _ => None,
-        };
-        let (ta, tb) = (t(a), b.and_then(t));
-        (ta, if tb == ta { None } else { tb })
-    };
-    for k in 0..count {
-        let (ta, tb) = temps(k);
-        for t in [ta, tb].into_iter().flatten() {
+    for (k, op) in ops.iter().enumerate() {
+        for t in op.temps() {
             pending[k] += 1;
             succ_len[t + 1] += 1;
         }
@@ -63,9 +182,8 @@ fn schedule(count: usize, instr: &impl Fn(usize) -> (Code, Src, Option<Src>)) ->
     }
     let mut fill = succ_len.clone();
     let mut succ = vec![0u32; succ_len[count] as usize];
-    for k in 0..count {
-        let (ta, tb) = temps(k);
-        for t in [ta, tb].into_iter().flatten() {
+    for (k, op) in ops.iter().enumerate() {
+        for t in op.temps() {
             succ[fill[t] as usize] = index(k);
             fill[t] += 1;
         }
@@ -74,7 +192,7 @@ fn schedule(count: usize, instr: &impl Fn(usize) -> (Code, Src, Option<Src>)) ->
     let mut ready: [VecDeque<u32>; CODES] = Default::default();
     for k in 0..count {
         if pending[k] == 0 {
-            ready[instr(k).0 as usize].push_back(index(k));
+            ready[ops[k].code as usize].push_back(index(k));
         }
     }
     let mut order = Vec::with_capacity(count);
@@ -85,12 +203,12 @@ fn schedule(count: usize, instr: &impl Fn(usize) -> (Code, Src, Option<Src>)) ->
     while order.len() < count {
         if ready[current].is_empty() {
             for &s in &waiting {
-                ready[instr(s as usize).0 as usize].push_back(s);
+                ready[ops[s as usize].code as usize].push_back(s);
             }
             waiting.clear();
             current = (0..CODES)
                 .max_by_key(|&c| ready[c].len())
-                .expect("thirteen codes");
+                .expect("seventeen codes");
             debug_assert!(!ready[current].is_empty(), "an acyclic program");
         }
         let Some(k) = ready[current].pop_front() else {
@@ -138,18 +256,18 @@ pub(crate) fn lower(
             constant(v, &mut constants);
         }
     }
-    let order = schedule(count, &instr);
+    let mut outputs = outputs.to_vec();
+    let fused = fuse(count, &instr, &mut outputs);
+    let count = fused.len();
+    let order = schedule(&fused);
     // Each temporary's last reader, as a position in `order`.
     let mut last_use = vec![0usize; count];
     for (pos, &k) in order.iter().enumerate() {
-        let (_, a, b) = instr(k as usize);
-        for s in [Some(a), b].into_iter().flatten() {
-            if let Src::Temp(t) = s {
-                last_use[t] = pos;
-            }
+        for t in fused[k as usize].temps() {
+            last_use[t] = pos;
         }
     }
-    for &o in outputs {
+    for &o in &outputs {
         if let Src::Temp(t) = o {
             last_use[t] = usize::MAX;
         }
@@ -162,20 +280,17 @@ pub(crate) fn lower(
         Src::Const(v) => const_reg[&v.to_bits()],
         Src::Temp(t) => temp_reg[t],
     };
-    let mut ops: Vec<[u32; 3]> = Vec::with_capacity(count);
+    let mut ops: Vec<[u32; 4]> = Vec::with_capacity(count);
     let mut runs: Vec<(Code, u32)> = Vec::new();
     for (pos, &k) in order.iter().enumerate() {
-        let (code, a, b) = instr(k as usize);
-        let ra = place(a, &temp_reg);
-        let rb = b.map_or(ra, |b| place(b, &temp_reg));
-        if let Src::Temp(t) = a {
+        let op = fused[k as usize];
+        let [a, b, c] = op.src.map(|s| s.map(|s| place(s, &temp_reg)));
+        let ra = a.expect("every operation has a first operand");
+        let rb = b.unwrap_or(ra);
+        let rc = c.unwrap_or(ra);
+        for t in op.temps() {
             if last_use[t] == pos {
                 free.push(temp_reg[t]);
-            }
-        }
-        if let Some(Src::Temp(u)) = b {
-            if last_use[u] == pos && !matches!(a, Src::Temp(t) if t == u) {
-                free.push(temp_reg[u]);
             }
         }
         let dst = free.pop().unwrap_or_else(|| {
@@ -183,10 +298,10 @@ pub(crate) fn lower(
             index(registers - 1)
         });
         temp_reg[k as usize] = dst;
-        ops.push([ra, rb, dst]);
+        ops.push([ra, rb, rc, dst]);
         match runs.last_mut() {
-            Some((c, end)) if *c == code => *end += 1,
-            _ => runs.push((code, index(ops.len()))),
+            Some((c, len)) if *c == op.code => *len += 1,
+            _ => runs.push((op.code, 1)),
         }
     }
     let outputs = outputs.iter().map(|&o| place(o, &temp_reg)).collect();

@@ -2,23 +2,26 @@
 //!
 //! One flat register file holds, in order, the program's inputs, its
 //! constants (preloaded once per register file, never overwritten) and the
-//! temporaries. Every operation reads two registers and writes one, so the
-//! interpreter never branches on operand kinds; temporaries share registers
-//! by liveness (a register is reused as soon as its value's last reader has
+//! temporaries. Every operation reads registers and writes one, so the
+//! interpreter never branches on operand kinds. A product whose only reader
+//! is a sum or difference is fused into it (`a·b + c`, `c − a·b`, …: three
+//! operand registers, the product still rounded before the sum), which
+//! takes about a third of the motor law's operations off the tape (157 →
+//! 113). Temporaries share registers by liveness (a register is reused as soon as its value's last reader has
 //! run, the most recently freed first), so the register file stays small and
 //! hot.
 //!
 //! **Runs.** The operations are reordered (respecting every dependency) into
 //! *runs* of one operation code — all the products that are ready, then all
 //! the sums, … — and the interpreter dispatches once per run, then loops
-//! over the run's operand triples with no data-dependent branch. Dispatching
+//! over the run's operand quadruples with no data-dependent branch. Dispatching
 //! per operation mispredicts about every other one; the law's graph is wide
 //! (every tangent component is independent of its siblings), so the runs are
 //! long. A tape with at most 256 registers stores its operands as bytes and
 //! indexes a fixed 256-entry register file, which needs no bounds checks.
 //!
 //! **Bits.** Each operation is the program's own IEEE operation on the same
-//! operands, and reordering independent operations changes no result: a
+//! operands (a fused one, the program's two in their order), and reordering independent operations changes no result: a
 //! tape computes bit for bit what [`Program::eval`] (and the code emitted
 //! from the program) computes.
 //!
@@ -32,6 +35,7 @@ mod run;
 use alloc::vec;
 use alloc::vec::Vec;
 
+use super::program::{binary_on, unary_on};
 use super::{Binary, Instr, Operand, Program, Unary};
 use crate::Scalar;
 
@@ -45,6 +49,14 @@ pub(crate) enum Code {
     Sub,
     Mul,
     Div,
+    /// `a·b + c`: a product whose only reader is a sum (see the module docs).
+    MulAdd,
+    /// `c + a·b`.
+    AddMul,
+    /// `a·b − c`.
+    MulSub,
+    /// `c − a·b`.
+    SubMul,
     Neg,
     Sin,
     Cos,
@@ -57,7 +69,7 @@ pub(crate) enum Code {
 }
 
 /// Number of operation codes.
-const CODES: usize = 13;
+const CODES: usize = 17;
 
 impl Code {
     pub(crate) fn of_unary(op: Unary) -> Self {
@@ -81,32 +93,41 @@ impl Code {
             Binary::Div => Code::Div,
         }
     }
-    /// The operation as the program records it.
-    fn instr(self) -> Result<Binary, Unary> {
+    /// The operation on operands `a, b, c` (`b` and `c` unused by a
+    /// one-operand code, `c` by a two-operand one), as the program's own
+    /// operations compute it: a fused code rounds the product, then the sum.
+    #[inline]
+    fn apply<S: Scalar>(self, a: S, b: S, c: S) -> S {
+        let unary = |op| unary_on(op, a);
         match self {
-            Code::Add => Ok(Binary::Add),
-            Code::Sub => Ok(Binary::Sub),
-            Code::Mul => Ok(Binary::Mul),
-            Code::Div => Ok(Binary::Div),
-            Code::Neg => Err(Unary::Neg),
-            Code::Sin => Err(Unary::Sin),
-            Code::Cos => Err(Unary::Cos),
-            Code::Tan => Err(Unary::Tan),
-            Code::Exp => Err(Unary::Exp),
-            Code::Ln => Err(Unary::Ln),
-            Code::Sqrt => Err(Unary::Sqrt),
-            Code::Tanh => Err(Unary::Tanh),
-            Code::Atan => Err(Unary::Atan),
+            Code::Add => binary_on(Binary::Add, a, b),
+            Code::Sub => binary_on(Binary::Sub, a, b),
+            Code::Mul => binary_on(Binary::Mul, a, b),
+            Code::Div => binary_on(Binary::Div, a, b),
+            Code::MulAdd => binary_on(Binary::Add, binary_on(Binary::Mul, a, b), c),
+            Code::AddMul => binary_on(Binary::Add, c, binary_on(Binary::Mul, a, b)),
+            Code::MulSub => binary_on(Binary::Sub, binary_on(Binary::Mul, a, b), c),
+            Code::SubMul => binary_on(Binary::Sub, c, binary_on(Binary::Mul, a, b)),
+            Code::Neg => unary(Unary::Neg),
+            Code::Sin => unary(Unary::Sin),
+            Code::Cos => unary(Unary::Cos),
+            Code::Tan => unary(Unary::Tan),
+            Code::Exp => unary(Unary::Exp),
+            Code::Ln => unary(Unary::Ln),
+            Code::Sqrt => unary(Unary::Sqrt),
+            Code::Tanh => unary(Unary::Tanh),
+            Code::Atan => unary(Unary::Atan),
         }
     }
 }
 
-/// The operand triples `[a, b, dst]` (`b = a` for a one-operand operation),
-/// as bytes when every register index fits one.
+/// The operand quadruples `[a, b, c, dst]` (`b = a` for a one-operand
+/// operation, `c = a` for a two-operand one), as bytes when every register
+/// index fits one.
 #[derive(Clone, Debug, PartialEq)]
 enum Ops {
-    Small(Vec<[u8; 3]>),
-    Wide(Vec<[u32; 3]>),
+    Small(Vec<[u8; 4]>),
+    Wide(Vec<[u32; 4]>),
 }
 
 /// Registers a [`Ops::Small`] tape's register file always has.
@@ -121,7 +142,8 @@ pub struct Tape {
     /// Registers in use (the register file is longer for a small tape).
     registers: usize,
     ops: Ops,
-    /// The runs: a code and the end of its operations in `ops`.
+    /// The runs, in order: a code and the number of its operations (the
+    /// next ones in `ops`).
     runs: Vec<(Code, u32)>,
     /// The register of each output.
     outputs: Vec<u32>,
@@ -155,7 +177,7 @@ impl Tape {
         self.inputs
     }
 
-    /// Number of operations.
+    /// Number of operations (a fused product and sum counts once).
     pub fn len(&self) -> usize {
         match &self.ops {
             Ops::Small(o) => o.len(),
@@ -192,6 +214,12 @@ impl Tape {
         self.outputs.len()
     }
 
+    /// The registers of the outputs, in order (see [`Tape::output_register`]).
+    #[inline]
+    pub fn output_registers(&self) -> &[u32] {
+        &self.outputs
+    }
+
     /// The register holding output `j` after [`Tape::run`].
     ///
     /// # Panics
@@ -205,8 +233,8 @@ impl Tape {
     /// (the register file is `8 ·` [`Tape::register_count`] more).
     pub fn bytes(&self) -> usize {
         let ops = match &self.ops {
-            Ops::Small(o) => o.len() * 3,
-            Ops::Wide(o) => o.len() * 12,
+            Ops::Small(o) => o.len() * 4,
+            Ops::Wide(o) => o.len() * 16,
         };
         ops + self.runs.len() * core::mem::size_of::<(Code, u32)>()
             + self.constants.len() * core::mem::size_of::<f64>()

@@ -1,8 +1,7 @@
 //! The interpreters: one dispatch per run, then a branch-free loop over the
-//! run's operand triples (see the [module docs](super)).
+//! run's operand quadruples (see the [module docs](super)).
 
 use super::{Code, Ops, Tape, SMALL};
-use crate::graph::program::{binary_on, unary_on};
 use crate::Scalar;
 
 /// One run of `code` over `ops`, registers indexed by `$ix` in `$regs`.
@@ -11,32 +10,52 @@ macro_rules! run_of {
         let regs = $regs;
         match $code {
             Code::Add => {
-                for &[a, b, d] in $ops {
+                for &[a, b, _, d] in $ops {
                     regs[$ix(d)] = regs[$ix(a)] + regs[$ix(b)];
                 }
             }
             Code::Sub => {
-                for &[a, b, d] in $ops {
+                for &[a, b, _, d] in $ops {
                     regs[$ix(d)] = regs[$ix(a)] - regs[$ix(b)];
                 }
             }
             Code::Mul => {
-                for &[a, b, d] in $ops {
+                for &[a, b, _, d] in $ops {
                     regs[$ix(d)] = regs[$ix(a)] * regs[$ix(b)];
                 }
             }
+            Code::MulAdd => {
+                for &[a, b, c, d] in $ops {
+                    regs[$ix(d)] = regs[$ix(a)] * regs[$ix(b)] + regs[$ix(c)];
+                }
+            }
+            Code::AddMul => {
+                for &[a, b, c, d] in $ops {
+                    regs[$ix(d)] = regs[$ix(c)] + regs[$ix(a)] * regs[$ix(b)];
+                }
+            }
+            Code::MulSub => {
+                for &[a, b, c, d] in $ops {
+                    regs[$ix(d)] = regs[$ix(a)] * regs[$ix(b)] - regs[$ix(c)];
+                }
+            }
+            Code::SubMul => {
+                for &[a, b, c, d] in $ops {
+                    regs[$ix(d)] = regs[$ix(c)] - regs[$ix(a)] * regs[$ix(b)];
+                }
+            }
             Code::Div => {
-                for &[a, b, d] in $ops {
+                for &[a, b, _, d] in $ops {
                     regs[$ix(d)] = regs[$ix(a)] / regs[$ix(b)];
                 }
             }
             Code::Neg => {
-                for &[a, _, d] in $ops {
+                for &[a, _, _, d] in $ops {
                     regs[$ix(d)] = -regs[$ix(a)];
                 }
             }
             code => {
-                for &[a, _, d] in $ops {
+                for &[a, _, _, d] in $ops {
                     regs[$ix(d)] = function(code, regs[$ix(a)]);
                 }
             }
@@ -46,21 +65,21 @@ macro_rules! run_of {
 
 /// A tape of byte-sized registers on its fixed 256-entry file: every index
 /// is in bounds by its type.
-pub(super) fn small(runs: &[(Code, u32)], ops: &[[u8; 3]], regs: &mut [f64; SMALL]) {
-    let mut start = 0usize;
-    for &(code, end) in runs {
-        let run = &ops[start..end as usize];
-        start = end as usize;
+pub(super) fn small(runs: &[(Code, u32)], ops: &[[u8; 4]], regs: &mut [f64; SMALL]) {
+    let mut rest = ops;
+    for &(code, len) in runs {
+        let (run, tail) = rest.split_at(len as usize);
+        rest = tail;
         run_of!(code, run, &mut *regs, |r: u8| r as usize);
     }
 }
 
 /// A tape of `u32` registers.
-pub(super) fn wide(runs: &[(Code, u32)], ops: &[[u32; 3]], regs: &mut [f64]) {
-    let mut start = 0usize;
-    for &(code, end) in runs {
-        let run = &ops[start..end as usize];
-        start = end as usize;
+pub(super) fn wide(runs: &[(Code, u32)], ops: &[[u32; 4]], regs: &mut [f64]) {
+    let mut rest = ops;
+    for &(code, len) in runs {
+        let (run, tail) = rest.split_at(len as usize);
+        rest = tail;
         run_of!(code, run, &mut *regs, |r: u32| r as usize);
     }
 }
@@ -68,18 +87,15 @@ pub(super) fn wide(runs: &[(Code, u32)], ops: &[[u32; 3]], regs: &mut [f64]) {
 /// Any scalar (not the fast path: a match per operation).
 pub(super) fn generic<S: Scalar>(tape: &Tape, regs: &mut [S]) {
     let mut start = 0usize;
-    for &(code, end) in &tape.runs {
-        let (start_k, end_k) = (start, end as usize);
+    for &(code, len) in &tape.runs {
+        let (start_k, end_k) = (start, start + len as usize);
         start = end_k;
         for k in start_k..end_k {
-            let [a, b, d] = match &tape.ops {
+            let [a, b, c, d] = match &tape.ops {
                 Ops::Small(o) => o[k].map(usize::from),
                 Ops::Wide(o) => o[k].map(|r| r as usize),
             };
-            regs[d] = match code.instr() {
-                Ok(op) => binary_on(op, regs[a], regs[b]),
-                Err(op) => unary_on(op, regs[a]),
-            };
+            regs[d] = code.apply(regs[a], regs[b], regs[c]);
         }
     }
 }
@@ -87,8 +103,5 @@ pub(super) fn generic<S: Scalar>(tape: &Tape, regs: &mut [S]) {
 /// The elementary functions, out of the arithmetic's way.
 #[inline(never)]
 fn function(code: Code, a: f64) -> f64 {
-    match code.instr() {
-        Err(op) => unary_on(op, a),
-        Ok(op) => binary_on(op, a, a),
-    }
+    code.apply(a, a, a)
 }
