@@ -6,7 +6,7 @@ use crate::Scalar;
 
 /// One run of `code` over `ops`, registers indexed by `$ix` in `$regs`.
 macro_rules! run_of {
-    ($code:expr, $ops:expr, $regs:expr, $ix:expr) => {{
+    ($code:expr, $ops:expr, $regs:expr, $ix:expr, $functions:ident) => {{
         let regs = $regs;
         match $code {
             Code::Add => {
@@ -54,11 +54,7 @@ macro_rules! run_of {
                     regs[$ix(d)] = -regs[$ix(a)];
                 }
             }
-            code => {
-                for &[a, _, _, d] in $ops {
-                    regs[$ix(d)] = function(code, regs[$ix(a)]);
-                }
-            }
+            code => $functions(code, $ops, regs),
         }
     }};
 }
@@ -70,7 +66,7 @@ pub(super) fn small(runs: &[(Code, u32)], ops: &[[u8; 4]], regs: &mut [f64; SMAL
     for &(code, len) in runs {
         let (run, tail) = rest.split_at(len as usize);
         rest = tail;
-        run_of!(code, run, &mut *regs, |r: u8| r as usize);
+        run_of!(code, run, &mut *regs, |r: u8| r as usize, functions_small);
     }
 }
 
@@ -80,7 +76,7 @@ pub(super) fn wide(runs: &[(Code, u32)], ops: &[[u32; 4]], regs: &mut [f64]) {
     for &(code, len) in runs {
         let (run, tail) = rest.split_at(len as usize);
         rest = tail;
-        run_of!(code, run, &mut *regs, |r: u32| r as usize);
+        run_of!(code, run, &mut *regs, |r: u32| r as usize, functions_wide);
     }
 }
 
@@ -100,8 +96,21 @@ pub(super) fn generic<S: Scalar>(tape: &Tape, regs: &mut [S]) {
     }
 }
 
-/// The elementary functions, out of the arithmetic's way.
+/// A run of elementary functions on a byte-register tape, out of the
+/// arithmetic's way (the dispatch loop keeps its registers).
 #[inline(never)]
-fn function(code: Code, a: f64) -> f64 {
-    code.apply(a, a, a)
+fn functions_small(code: Code, ops: &[[u8; 4]], regs: &mut [f64; SMALL]) {
+    for &[a, _, _, d] in ops {
+        let a = regs[usize::from(a)];
+        regs[usize::from(d)] = code.apply(a, a, a);
+    }
+}
+
+/// [`functions_small`] on a `u32`-register tape.
+#[inline(never)]
+fn functions_wide(code: Code, ops: &[[u32; 4]], regs: &mut [f64]) {
+    for &[a, _, _, d] in ops {
+        let a = regs[a as usize];
+        regs[d as usize] = code.apply(a, a, a);
+    }
 }
