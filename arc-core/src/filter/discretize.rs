@@ -131,6 +131,7 @@ impl Zoh {
 mod tests {
     use super::*;
     use crate::poly::Complex;
+    use alloc::string::ToString;
     use crate::{DesignSpec, ObserverSpec, StepSpec};
 
     fn design(poles: &[Complex]) -> Design {
