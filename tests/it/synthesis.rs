@@ -157,6 +157,41 @@ fn the_synthesis_does_not_depend_on_the_input_unit() {
     assert!((50.0 / 1.5..50.0 * 1.5).contains(&ratio), "u ratio {ratio}");
 }
 
+/// The servo with its input in units 50 times *larger* (b_0 = 125 000): the
+/// z_1–z_2 coupling √(b_0 b̂_0)·T_s = √(125 000 · 100 000)·2·10⁻⁴ = 22.4 (hand
+/// computation) is past what any gain can damp, so the synthesis works in a
+/// unit k = 10^⌈log₁₀(22.4/0.1)⌉ = 1000 times smaller and says so; the spec it
+/// writes is that plant (b entries ÷ 1000, the same physics as the servo with
+/// b_0 = 125), passes its own check and tracks the sine within 5 %.
+#[test]
+fn an_input_unit_too_large_for_the_sample_time_is_rescaled() {
+    let src = servo_scaled(1.0 / 50.0);
+    let spec = Spec::parse(&src).unwrap();
+    let a = Assistant::new(&spec, &options()).unwrap();
+    let r = a.suggest(&src).unwrap();
+    assert_eq!(r.input_scale, 1000.0, "{}", r.text);
+    assert!(r.synthesis.passes, "{}", r.text);
+    assert!(
+        r.text.starts_with("Input unit: √(b_m b̂_m)·T_s = 22.361"),
+        "{}",
+        r.text
+    );
+    let toml = r.toml.unwrap();
+    assert!(
+        toml.starts_with("# INPUT UNIT: u in this spec is 1e3 times your input"),
+        "{toml}"
+    );
+    let out = Spec::parse(&toml).unwrap();
+    let n = out.design.n();
+    assert_eq!(out.design.theta_init()[n], 100.0);
+    assert_eq!(out.theta_true.as_ref().unwrap()[n], 125.0);
+    let again = Assistant::new(&out, &options()).unwrap().check().unwrap();
+    assert_eq!(again.verdict.level(), Level::Pass, "{}", again.text);
+    let tr = run(&out, 10.0, TS).unwrap();
+    let e = late_max(&tr, 2.0, &tr.e);
+    assert!(e < 0.05 * 0.05, "max |e| after 2 s = {e}");
+}
+
 /// The search looks at most at GRID + 1 grid points, refines each passing one
 /// at most BISECTIONS times, and moves down the grid between verifications:
 /// it cannot cycle.
@@ -261,4 +296,37 @@ fn the_written_spec_keeps_every_other_section() {
     let kept: Vec<&str> = src.lines().filter(|l| !changed(l)).collect();
     let now: Vec<&str> = out.lines().skip(1).filter(|l| !changed(l)).collect();
     assert_eq!(kept, now);
+}
+
+/// A ρ = 5 plant (`tests/specs/rho5_flexible_lag.toml`, six parameters
+/// uncertain, the truth away from θ_init): no profile whose robust and
+/// adaptation terms act survives the closed-loop runs, so the synthesis ends
+/// on the last, linear profile — and says so; its spec passes its own check
+/// and 10 s of the 0.05 sine track within 5 % of the amplitude after 2 s
+/// (measured: 3.8·10⁻⁶ rad with `arc sim`, T_s = 1e-4). The search screens
+/// ~170 candidates and verifies ~30: the slowest test of the suite (about
+/// 200 s in the test profile on two cores).
+#[test]
+fn a_rho5_plant_gets_a_working_design_from_the_linear_profile() {
+    let src = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/specs/rho5_flexible_lag.toml"),
+    )
+    .unwrap();
+    let spec = Spec::parse(&src).unwrap();
+    let opts = AssistOptions {
+        plan: plan(1e-4, 2.0),
+        delta_bar: 0.0,
+    };
+    let a = Assistant::new(&spec, &opts).unwrap();
+    let s = a.suggest(&src).unwrap();
+    assert!(s.synthesis.passes, "{}", s.text);
+    assert!(s.text.contains("the law's linear part"), "{}", s.text);
+    let toml = s.toml.as_deref().unwrap();
+    assert!(toml.contains("# NOTE: Profile 4"), "{toml}");
+    let out = Spec::parse(toml).unwrap();
+    let again = Assistant::new(&out, &opts).unwrap().check().unwrap();
+    assert_eq!(again.verdict.level(), Level::Pass, "{}", again.text);
+    let tr = run(&out, 10.0, 1e-4).unwrap();
+    let e = late_max(&tr, 2.0, &tr.e);
+    assert!(e < 0.05 * 0.05, "max |e| after 2 s = {e}");
 }

@@ -56,6 +56,24 @@ pub struct SuggestReport {
     /// The whole spec with the synthesised gains: when they do not pass, the
     /// closest set, with a warning comment at its top.
     pub toml: Option<String>,
+    /// The factor `k` of the written spec's input unit (`u' = k u`): 1 when
+    /// the spec keeps the user's unit (see [`Assistant::suggest`]).
+    pub input_scale: f64,
+}
+
+/// `√(b_m b̂_m)·T_s` above which the `z_1`–`z_2` oscillation is too fast for
+/// the sample time to damp in the user's input unit (the servo of the tests,
+/// at 0.45, still gets gains; the ρ = 5 flexible joint at 5.5 does not).
+pub const COUPLING_FAST: f64 = 0.3;
+/// `√(b_m b̂_m)·T_s` above which the synthesis does not even try the user's
+/// unit.
+pub const COUPLING_HOPELESS: f64 = 1.0;
+
+/// The power of ten `k` that brings `√(b_m b̂_m)·T_s = c` to 0.1 or below:
+/// with `u' = k u` both `b_m` and `b̂_m` are divided by `k`, and so is
+/// `√(b_m b̂_m)`.
+pub fn input_scale(c: f64) -> f64 {
+    10f64.powf((c / 0.1).log10().ceil().max(0.0))
 }
 
 /// The most samples of one nominal run (the check's runs record a share of
@@ -120,6 +138,19 @@ pub struct Assistant<'a> {
     env: EnvelopeStates,
 }
 
+/// A share as text: plain for ordinary fractions, exponent form for the
+/// linear profile's 10⁻³⁰.
+fn share(v: f64) -> String {
+    if v >= 1e-3 {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// What the last profile of [`synth::PROFILES`] means, said wherever its gains are chosen.
+const LINEAR_NOTE: &str = "Profile 4 is the law's linear part: every ε is about 10³⁰ times its envelope size and Γ about 10⁻³⁰, so the robust and adaptation terms are negligible. θ̂ stays at θ_init, and the bound (57) printed below is vacuous. No profile whose robust and adaptation terms act survived the closed-loop runs: at ρ ≥ 4 those terms grow with the square of the transient's signals and compound step by step. The loop tracks through its g_i alone, which is robust to the parameter errors only as far as the check's margin shows.";
+
 impl<'a> Assistant<'a> {
     /// Trace `spec`'s law and compute its envelope.
     pub fn new(spec: &'a Spec, options: &AssistOptions) -> Result<Self, String> {
@@ -157,8 +188,64 @@ impl<'a> Assistant<'a> {
         Ok(AssistReport { text: s, verdict })
     }
 
+    /// `√(|b_m b̂_m|)` at the nominal θ and θ_init (rad/s): the frequency of
+    /// the `z_1`–`z_2` coupling (`ż_1 ∋ b_m z_2`, `ż_2 ∋ −b̂_m z_1`).
+    fn coupling(&self) -> f64 {
+        let (theta, _) = nominal_theta(self.spec);
+        let n = self.spec.design.n();
+        (theta[n] * self.spec.design.theta_init()[n]).abs().sqrt()
+    }
+
     /// Synthesise gains; `src` is the spec's text, rewritten with them.
+    ///
+    /// **The input unit.** The `z_1`–`z_2` coupling oscillates near
+    /// `√(b_m b̂_m)` rad/s, a number that is `b_m` in the user's input unit and
+    /// that no gain moves. When `√(b_m b̂_m)·T_s` exceeds [`COUPLING_HOPELESS`],
+    /// or exceeds [`COUPLING_FAST`] and the synthesis in the user's unit
+    /// fails, the synthesis runs on the same plant with its input in a unit
+    /// `k` = [`input_scale`] times smaller (`u' = k u`: every `b` entry ÷ k,
+    /// `u_max` × k; [`spec_out::rescale_input`]) and writes *that* spec, with
+    /// the unit change at its top and in the report: the controller's output
+    /// is then `u' = k u`, to be divided by `k` before it reaches the actuator.
     pub fn suggest(&self, src: &str) -> Result<SuggestReport, String> {
+        let ts = self.options.plan.run.sample_time;
+        let c = self.coupling() * ts;
+        if c.is_finite() && c > COUPLING_FAST {
+            if c <= COUPLING_HOPELESS {
+                let r = self.suggest_as_written(src)?;
+                if r.synthesis.passes {
+                    return Ok(r);
+                }
+            }
+            return self.suggest_rescaled(src, c);
+        }
+        self.suggest_as_written(src)
+    }
+
+    /// [`Assistant::suggest`] on the spec with its input `k` times smaller.
+    fn suggest_rescaled(&self, src: &str, c: f64) -> Result<SuggestReport, String> {
+        let k = input_scale(c);
+        let d = &self.spec.design;
+        let scaled = spec_out::rescale_input(src, d.n(), d.m(), k)?;
+        let spec = Spec::parse(&scaled)
+            .map_err(|e| format!("the spec with its input in a unit {k:e} times smaller: {e}"))?;
+        let mut r = Assistant::new(&spec, &self.options)?.suggest_as_written(&scaled)?;
+        let note = format!(
+            "Input unit: √(b_m b̂_m)·T_s = {c:.3} — the z_1–z_2 coupling, which no gain moves, is too fast for T_s in your input's unit. The synthesis uses the same plant with u in a unit {k:e} times smaller (u' = {k:e}·u: every b entry of theta_min, theta_max, theta_init, rate_max and theta_true ÷ {k:e}, u_max × {k:e}; √(b_m b̂_m)·T_s = {:.3}), and the written spec is in that unit. Divide the controller's output by {k:e} before it reaches the actuator.\n",
+            c / k
+        );
+        r.text = format!("{note}{}", r.text);
+        r.toml = r.toml.map(|t| {
+            format!(
+                "# INPUT UNIT: u in this spec is {k:e} times your input (u' = {k:e}·u; every b entry ÷ {k:e}, u_max × {k:e}):\n# divide the controller's output by {k:e} before it reaches the actuator.\n{t}"
+            )
+        });
+        r.input_scale = k;
+        Ok(r)
+    }
+
+    /// The synthesis in the spec's own input unit.
+    fn suggest_as_written(&self, src: &str) -> Result<SuggestReport, String> {
         let plan = &self.options.plan;
         let ts = plan.run.sample_time;
         if let Some(why) = infeasible(self.spec, plan)? {
@@ -194,12 +281,16 @@ impl<'a> Assistant<'a> {
             if syn.passes { "Chosen" } else { "Closest (does not pass)" },
             syn.omega,
             syn.profile + 1,
-            sh.g,
-            sh.h,
-            sh.e,
-            sh.c,
+            share(sh.g),
+            share(sh.h),
+            share(sh.e),
+            share(sh.c),
             if holds { "holds" } else { "FAILS" }
         );
+        let linear = syn.profile + 1 == synth::PROFILES.len();
+        if linear {
+            let _ = writeln!(s, "{LINEAR_NOTE}");
+        }
         let _ = writeln!(s, "Theorem 1 (A) guarantees for the synthesised gains — the price of the bandwidth (eq. 57):");
         text::bounds(
             &mut s,
@@ -211,9 +302,14 @@ impl<'a> Assistant<'a> {
         text::verdict(&mut s, &syn.verdict, self.spec.u_max);
         let toml = if syn.passes {
             let header = format!(
-                "# Gains synthesised by `arc check --sample-time {ts:e} {} --suggest` (loop bandwidth ω = {:.4e} 1/s):\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n",
+                "# Gains synthesised by `arc check --sample-time {ts:e} {} --suggest` (loop bandwidth ω = {:.4e} 1/s):\n# [adaptation] gamma, every [[step]]'s gains and [controller] sample_time were rewritten; the rest is as written.\n{}",
                 envelope_flags(plan),
-                syn.omega
+                syn.omega,
+                if linear {
+                    format!("# NOTE: {}\n", LINEAR_NOTE.replace(". ", ".\n# "))
+                } else {
+                    String::new()
+                }
             );
             Some(spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts)?)
         } else {
@@ -246,6 +342,7 @@ impl<'a> Assistant<'a> {
             text: s,
             synthesis: syn,
             toml,
+            input_scale: 1.0,
         })
     }
 }

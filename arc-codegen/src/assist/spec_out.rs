@@ -95,3 +95,76 @@ pub fn rewrite(
     }
     Ok(out)
 }
+
+/// `src` with its input `u` expressed in a unit `k` times smaller (`u' = k u`):
+/// the `b` entries (θ indices `n ..= n + m`) of `[adaptation] theta_min`,
+/// `theta_max`, `theta_init`, `rate_max` and `[simulation] theta_true`
+/// divided by `k`, `[controller] u_max` multiplied by `k`; the same plant,
+/// comments and every other value kept. Errors if a list entry is not a number.
+pub fn rescale_input(src: &str, n: usize, m: usize, k: f64) -> Result<String, String> {
+    let mut doc: DocumentMut = src.parse().map_err(|e| format!("the spec as TOML: {e}"))?;
+    let b = n..=n + m;
+    let scale_list = |table: &mut Table, key: &str| -> Result<(), String> {
+        let Some(old) = table.get(key).and_then(Item::as_array) else {
+            return Ok(());
+        };
+        let mut v = Vec::with_capacity(old.len());
+        for (j, x) in old.iter().enumerate() {
+            let f = x
+                .as_float()
+                .or_else(|| x.as_integer().map(|i| i as f64))
+                .ok_or_else(|| format!("{key}[{j}] is not a number"))?;
+            v.push(if b.contains(&j) { f / k } else { f });
+        }
+        set(table, key, floats(&v)?);
+        Ok(())
+    };
+    if let Some(t) = doc.get_mut("adaptation").and_then(Item::as_table_mut) {
+        for key in ["theta_min", "theta_max", "theta_init", "rate_max"] {
+            scale_list(t, key)?;
+        }
+    }
+    if let Some(t) = doc.get_mut("simulation").and_then(Item::as_table_mut) {
+        scale_list(t, "theta_true")?;
+    }
+    if let Some(t) = doc.get_mut("controller").and_then(Item::as_table_mut) {
+        if let Some(u) = t.get("u_max").and_then(Item::as_value) {
+            let u = u
+                .as_float()
+                .or_else(|| u.as_integer().map(|i| i as f64))
+                .ok_or("u_max is not a number")?;
+            set(t, "u_max", float(u * k)?);
+        }
+    }
+    Ok(doc.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rescale_input;
+
+    /// n = 2, m = 1: θ = [−a1, −a0, b1, b0, c1]; the b entries (indices 2, 3)
+    /// ÷ 100, u_max × 100, everything else (values, comments, tables the
+    /// rescale does not know) as written.
+    #[test]
+    fn the_b_entries_and_u_max_follow_the_input_unit() {
+        let src = "# my plant\n[adaptation]\ntheta_min = [-3.0, 0, 10.0, 200, -1.0] # keep\ntheta_init = [-2.0, 0.0, 20.0, 400.0, 0.0]\n[controller]\nu_max = 24\n[simulation]\ntheta_true = [-2.5, 0.0, 30.0, 500.0, 0.5]\n[other]\nx = 1\n";
+        let out = rescale_input(src, 2, 1, 100.0).unwrap();
+        let doc: toml_edit::DocumentMut = out.parse().unwrap();
+        let list = |t: &str, k: &str| -> Vec<f64> {
+            doc[t][k]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_float().unwrap())
+                .collect()
+        };
+        assert_eq!(list("adaptation", "theta_min"), [-3.0, 0.0, 0.1, 2.0, -1.0]);
+        assert_eq!(list("adaptation", "theta_init"), [-2.0, 0.0, 0.2, 4.0, 0.0]);
+        assert_eq!(list("simulation", "theta_true"), [-2.5, 0.0, 0.3, 5.0, 0.5]);
+        assert_eq!(doc["controller"]["u_max"].as_float(), Some(2400.0));
+        assert_eq!(doc["other"]["x"].as_integer(), Some(1));
+        assert!(out.starts_with("# my plant\n"), "{out}");
+        assert!(out.contains("# keep"), "{out}");
+    }
+}

@@ -131,8 +131,8 @@ impl Zoh {
 mod tests {
     use super::*;
     use crate::poly::Complex;
-    use alloc::string::ToString;
     use crate::{DesignSpec, ObserverSpec, StepSpec};
+    use alloc::string::ToString;
 
     fn design(poles: &[Complex]) -> Design {
         let steps = [
