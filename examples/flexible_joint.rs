@@ -40,9 +40,9 @@ use arc::codegen::report::svg::{Figure, Panel, Series};
 use arc::codegen::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
 use arc::codegen::sim_cmd::ReferenceChoice;
 use arc::codegen::spec::Spec;
-use arc::core::sim::reference::{FadedSine, Reference, SmoothMove};
-use arc::core::sim::{simulate, Metrics, Plant, SimConfig, Trace};
 use arc::core::Controller;
+use arc::sim::reference::{FadedSine, Reference, SmoothMove};
+use arc::sim::{simulate, Metrics, Plant, SimConfig, Trace};
 
 /// The physical joint (module docs), SI units.
 #[derive(Clone, Copy, Debug)]

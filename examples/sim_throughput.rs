@@ -11,11 +11,11 @@ use std::path::Path;
 use std::time::Instant;
 
 use arc::codegen::spec::Spec;
-use arc::core::sim::reference::FadedSine;
-use arc::core::sim::{
+use arc::core::{Controller, StateError};
+use arc::sim::reference::FadedSine;
+use arc::sim::{
     run_parallel, simulate, ControlSample, LinearMotor, MotorParams, SampledController, SimConfig,
 };
-use arc::core::{Controller, StateError};
 
 arc::derive::from_spec!("examples/specs/motor.toml", name = motor_gen);
 

@@ -1,6 +1,7 @@
 //! The facade over `arc-core` (re-exported as [`core`], the `no_std`
 //! controller), `arc-codegen` ([`codegen`]: spec files, the basis-expression
-//! language, the `arc` tool) and `arc-derive`. The crate documentation is the
+//! language, the `arc` tool), `arc-derive` ([`derive`]) and `arc-sim` ([`sim`],
+//! the closed-loop simulator). The crate documentation is the
 //! README:
 //!
 #![warn(missing_docs)]
@@ -10,3 +11,4 @@ pub use arc_codegen as codegen;
 pub use arc_core as core;
 pub use arc_core::{Basis, Controller, Design, DesignError, Dual, Scalar};
 pub use arc_derive as derive;
+pub use arc_sim as sim;

@@ -21,8 +21,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use arc_core::sim::{ControlSample, SampledController};
 use arc_core::{Basis, Controller, StateError};
+use arc_sim::{ControlSample, SampledController};
 
 /// An excitation signal.
 #[derive(Clone, Debug, PartialEq)]

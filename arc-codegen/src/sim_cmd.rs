@@ -6,13 +6,13 @@
 use std::path::{Path, PathBuf};
 
 use arc_core::governor::GovernedController;
-use arc_core::sim::reference::{FadedSine, Reference, SCurve, SCurveSpec, SmoothMove};
-use arc_core::sim::{
+use arc_core::theta::param_name;
+use arc_core::Controller;
+use arc_sim::reference::{FadedSine, Reference, SCurve, SCurveSpec, SmoothMove};
+use arc_sim::{
     simulate_into, ClassPlant, LinearMotor, Metrics, MetricsRecorder, MotorParams, Plant, Recorder,
     SampleRecord, SampledController, SimConfig, Trace, TraceRecorder,
 };
-use arc_core::theta::param_name;
-use arc_core::Controller;
 
 use crate::excite::{Excitation, Excited, Signal};
 use crate::report::svg::{Figure, Panel, Series};
@@ -310,8 +310,8 @@ impl Recorder for Recorders {
 /// every sample, `trace.csv` and the figures keep at most [`MAX_TRACE_ROWS`]
 /// rows (every m-th sample of longer runs), and `--record` streams every
 /// sample to its file (at most [`MAX_RECORD_ROWS`]). The duration and sample
-/// time are bounded by [`arc_core::sim::MAX_SAMPLES`], the sub-steps by
-/// [`arc_core::sim::MAX_SUBSTEPS`].
+/// time are bounded by [`arc_sim::MAX_SAMPLES`], the sub-steps by
+/// [`arc_sim::MAX_SUBSTEPS`].
 pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     check_options(opts)?;
     let d = &spec.design;

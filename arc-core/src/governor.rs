@@ -276,21 +276,3 @@ impl<B: Basis> GovernedController<B> {
         Ok(GovernedSample { sample, governed })
     }
 }
-
-#[cfg(feature = "std")]
-impl<B: Basis + Send> crate::sim::SampledController for GovernedController<B> {
-    fn sample(
-        &mut self,
-        t: f64,
-        y: f64,
-        yr: &[f64],
-    ) -> Result<crate::sim::ControlSample, StateError> {
-        self.step(t, y, yr).map(|s| crate::sim::ControlSample {
-            u: s.sample.u,
-            saturated: s.sample.saturated,
-        })
-    }
-    fn theta_hat(&self) -> &[f64] {
-        self.controller.theta_hat()
-    }
-}

@@ -29,7 +29,6 @@
 //!   projection, filter advance) on the law's tape;
 //! - [`governor`]: saturation recovery (a reference governor around the loop);
 //! - [`theorem`]: Theorem 1's gain condition;
-//! - `sim` (feature `std`): plants, references, the closed-loop driver, metrics.
 //!
 //! Conventions (θ layout, filters, stages) are those of docs/design/conventions.md.
 #![cfg_attr(not(feature = "std"), no_std)]
@@ -53,8 +52,6 @@ pub mod law;
 pub mod limits;
 mod poly;
 mod scalar;
-#[cfg(feature = "std")]
-pub mod sim;
 pub mod stage;
 pub mod theorem;
 pub mod theta;

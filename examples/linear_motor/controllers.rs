@@ -10,11 +10,11 @@
 //! | `ARC1_paper_gains` | `motor-paper.toml`: the paper's printed gains (saturate at 2.5 kHz) |
 
 use arc::codegen::spec::{BasisExprs, Spec};
-use arc::core::sim::{
+use arc::core::{Controller, Design};
+use arc::sim::{
     run_parallel, simulate, LinearMotor, Metrics, MotorExperiment, Pid, PidGains,
     SampledController, SimConfig,
 };
-use arc::core::{Controller, Design};
 
 /// The controllers compared.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,7 +96,7 @@ pub fn run_on(
     e: MotorExperiment,
     ctl: &mut dyn SampledController,
     duration: f64,
-) -> Result<arc::core::sim::Trace, arc::core::sim::SimError> {
+) -> Result<arc::sim::Trace, arc::sim::SimError> {
     let mut plant = LinearMotor::new(e.plant());
     let reference = e.reference();
     let cfg = SimConfig {

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use arc::codegen::report::svg::{Figure, Panel, Series};
-use arc::core::sim::MotorExperiment;
+use arc::sim::MotorExperiment;
 
 use crate::controllers::{Kind, NAMES};
 use crate::Outcome;

@@ -21,7 +21,7 @@
 //! - **ARC1_paper_gains** (`motor-paper.toml`, sine only): the gains as
 //!   printed, which saturate at 2.5 kHz.
 //!
-//! Plant (`arc::core::sim::LinearMotor`): M ÿ = u − B ẏ −
+//! Plant (`arc::sim::LinearMotor`): M ÿ = u − B ẏ −
 //! A_f tanh(ẏ/10⁻³) + F_cog(y), A_f = 0.05 V, 1st/3rd cogging harmonics plus
 //! an unmodelled 5th, 1 µm encoder, 2.5 kHz ZOH, |u| ≤ 10 V, RK4 with 10
 //! sub-steps per sample.
@@ -43,7 +43,7 @@ use std::time::Instant;
 
 use arc::codegen::report::{write_trace_csv, RunRecord};
 use arc::codegen::spec::Spec;
-use arc::core::sim::{
+use arc::sim::{
     rest_max_error, run_parallel, Metrics, MotorExperiment, MotorParams, PidGains, SimConfig, Trace,
 };
 

@@ -35,9 +35,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use arc::codegen::spec::Spec;
-use arc::core::sim::reference::{FadedSine, Reference};
-use arc::core::sim::{LinearMotor, MotorParams, Plant};
 use arc::core::Basis;
+use arc::sim::reference::{FadedSine, Reference};
+use arc::sim::{LinearMotor, MotorParams, Plant};
 
 arc::derive::from_spec!("examples/specs/motor.toml", name = motor_gen);
 

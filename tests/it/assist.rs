@@ -11,9 +11,9 @@ use arc::codegen::assist::verdict::{CheckPlan, Level};
 use arc::codegen::assist::{self, AssistOptions};
 use arc::codegen::sim_cmd::ReferenceChoice;
 use arc::codegen::spec::Spec;
-use arc::core::sim::reference::{FadedSine, Reference};
-use arc::core::sim::{simulate, ClassPlant, ControlSample, Plant, SampledController, SimConfig};
 use arc::core::{Controller, NoBasis, StateError};
+use arc::sim::reference::{FadedSine, Reference};
+use arc::sim::{simulate, ClassPlant, ControlSample, Plant, SampledController, SimConfig};
 
 fn spec(name: &str) -> Spec {
     Spec::from_path(
@@ -373,7 +373,7 @@ c_theta = [0.0, 0.0, 0.0]
 #[test]
 fn the_plant_inverse_holds_the_plant_on_the_reference() {
     use arc::codegen::assist::envelope::ideal_input;
-    use arc::core::sim::Plant;
+    use arc::sim::Plant;
     let spec = Spec::parse(SERVO3).unwrap();
     let d = &spec.design;
     let theta = spec.theta_true.clone().unwrap();

@@ -16,11 +16,11 @@
 use std::path::Path;
 
 use arc::codegen::spec::{BasisExprs, Spec};
-use arc::core::sim::{
+use arc::core::Controller;
+use arc::sim::{
     rest_max_error, run_parallel, simulate, LinearMotor, Metrics, MotorExperiment, MotorParams,
     Pid, PidGains, SampledController, SimConfig,
 };
-use arc::core::Controller;
 
 /// The shortened runs (s): long enough for the transient and, for P2P, at
 /// least two dwells after it.

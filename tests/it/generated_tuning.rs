@@ -8,9 +8,9 @@
 use std::path::Path;
 
 use arc::codegen::spec::Spec;
-use arc::core::sim::reference::{FadedSine, Reference};
-use arc::core::sim::{LinearMotor, MotorParams, Plant};
 use arc::core::Controller;
+use arc::sim::reference::{FadedSine, Reference};
+use arc::sim::{LinearMotor, MotorParams, Plant};
 
 use crate::common::{random_input, rel_close, Rng};
 use crate::generated::{flat_input, runtime_output};

@@ -11,8 +11,8 @@ use arc::codegen::excite::{Excitation, Excited, Signal};
 use arc::codegen::identify::{self, data::Data, Hold, IdentifyError, IdentifyOptions};
 use arc::codegen::sim_cmd::{build_reference, ReferenceChoice};
 use arc::codegen::spec::Spec;
-use arc::core::sim::{simulate, ClassPlant, MotorParams, SimConfig};
 use arc::core::Controller;
+use arc::sim::{simulate, ClassPlant, MotorParams, SimConfig};
 
 fn motor_spec() -> Spec {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor.toml");

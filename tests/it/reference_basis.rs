@@ -12,8 +12,8 @@ use std::path::Path;
 
 use arc::codegen::emit::Model;
 use arc::codegen::spec::Spec;
-use arc::core::sim::{LinearMotor, MotorExperiment, Plant};
 use arc::core::{Basis, Controller};
+use arc::sim::{LinearMotor, MotorExperiment, Plant};
 
 use crate::common::{random_input, rel_close, Rng};
 use crate::generated::{flat_input, runtime_output};

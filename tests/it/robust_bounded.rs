@@ -479,7 +479,7 @@ fn generated_bounded_steps_follow_the_runtime_with_a_governor() {
     with_big_stack(|| {
         let spec = bounded_spec();
         let theta = spec.theta_true.clone().expect("theta_true");
-        let r = arc::core::sim::reference::FadedSine::new(0.3, 1.0, 0.05, 3).expect("reference");
+        let r = arc::sim::reference::FadedSine::new(0.3, 1.0, 0.05, 3).expect("reference");
         let (inputs, want) = crate::saturation::governed_run(&spec, &theta, &r, 1500);
         let umax = spec.u_max.expect("u_max");
         assert!(

@@ -25,9 +25,9 @@ use arc::codegen::assist::envelope::StepMove;
 use arc::codegen::assist::verdict::Level;
 use arc::codegen::assist::{self, AssistOptions};
 use arc::codegen::spec::{ParseOptions, Spec};
-use arc::core::sim::reference::{FadedSine, Reference};
-use arc::core::sim::{simulate, ClassPlant, SimConfig};
 use arc::core::Controller;
+use arc::sim::reference::{FadedSine, Reference};
+use arc::sim::{simulate, ClassPlant, SimConfig};
 
 use crate::assist::plan;
 use crate::common::Rng;

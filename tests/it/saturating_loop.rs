@@ -22,9 +22,9 @@
 //! projection ran many times.
 
 use arc::codegen::spec::{BasisExprs, Spec};
-use arc::core::sim::reference::{FadedSine, Reference};
-use arc::core::sim::{LinearMotor, MotorParams, Plant};
 use arc::core::Controller;
+use arc::sim::reference::{FadedSine, Reference};
+use arc::sim::{LinearMotor, MotorParams, Plant};
 
 /// The spec's path, relative to the workspace root (`from_spec!` takes it too).
 pub const SPEC: &str = "tests/it/motor_saturating.toml";

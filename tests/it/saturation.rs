@@ -19,9 +19,9 @@ use std::path::Path;
 
 use arc::codegen::spec::Spec;
 use arc::core::governor::GovernedController;
-use arc::core::sim::reference::{FadedSine, Reference, SCurve, SCurveSpec};
-use arc::core::sim::{ClassPlant, Plant};
 use arc::core::{Basis, Controller, Design};
+use arc::sim::reference::{FadedSine, Reference, SCurve, SCurveSpec};
+use arc::sim::{ClassPlant, Plant};
 
 /// The motor's true θ (`MotorParams` defaults, no load).
 const THETA: [f64; 7] = [-12.5, 0.0, 50.0, 1.0, 1.5, 0.25, 0.5];

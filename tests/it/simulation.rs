@@ -3,11 +3,9 @@
 //! motor experiments keep θ̂ in its bounds and u finite for every controller,
 //! and cogging adaptation pays where cogging dominates (slow point-to-point).
 
-use arc::core::sim::reference::{FadedSine, SCurve};
-use arc::core::sim::{
-    simulate, ClassPlant, LinearMotor, Metrics, MotorParams, Pid, PidGains, SimConfig,
-};
 use arc::core::{Basis, Complex, Controller, Design, DesignSpec, ObserverSpec, Scalar, StepSpec};
+use arc::sim::reference::{FadedSine, SCurve};
+use arc::sim::{simulate, ClassPlant, LinearMotor, Metrics, MotorParams, Pid, PidGains, SimConfig};
 
 use crate::motor_law::motor_spec;
 

@@ -9,9 +9,9 @@ use arc::codegen::assist::synth::{BISECTIONS, GRID};
 use arc::codegen::assist::verdict::Level;
 use arc::codegen::assist::{AssistOptions, Assistant};
 use arc::codegen::spec::Spec;
-use arc::core::sim::reference::FadedSine;
-use arc::core::sim::{simulate, ClassPlant, SimConfig, Trace};
 use arc::core::Controller;
+use arc::sim::reference::FadedSine;
+use arc::sim::{simulate, ClassPlant, SimConfig, Trace};
 
 use crate::assist::{plan, SERVO3};
 

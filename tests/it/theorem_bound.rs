@@ -111,12 +111,12 @@
 //! nothing about the theorem.
 
 use arc::core::law::Law;
-use arc::core::sim::reference::{FadedSine, Reference};
-use arc::core::sim::{ClassPlant, Plant};
 use arc::core::stage::StageInput;
 use arc::core::{
     Basis, Complex, Controller, Design, DesignSpec, LawOutput, ObserverSpec, Scalar, StepSpec,
 };
+use arc::sim::reference::{FadedSine, Reference};
+use arc::sim::{ClassPlant, Plant};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 

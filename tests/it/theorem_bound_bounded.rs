@@ -38,13 +38,13 @@
 //! filter states when an unadapted parameter error is large.
 
 use arc::core::law::Law;
-use arc::core::sim::reference::{FadedSine, Reference};
-use arc::core::sim::{ClassPlant, Plant};
 use arc::core::stage::{robust::BOUNDED_KAPPA, StageInput};
 use arc::core::{
     Basis, Complex, Controller, Design, DesignSpec, LawOutput, ObserverSpec, RobustForm,
     RobustSpec, Scalar, StepSpec,
 };
+use arc::sim::reference::{FadedSine, Reference};
+use arc::sim::{ClassPlant, Plant};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 

@@ -28,8 +28,8 @@
 //! controls are that bound with λ_ρ halved (loose: V/bound < 0.3 late) and
 //! with λ_ρ doubled (violated).
 
-use arc::core::sim::reference::Reference;
 use arc::core::{Complex, Design, DesignSpec, ObserverSpec, StepSpec};
+use arc::sim::reference::Reference;
 
 use crate::common::with_big_stack;
 use crate::theorem_bound::{run, run_within_premise, Case, RunError, RunSpec, Stats};

@@ -4,7 +4,7 @@
 //! **What the user states.** The reference of `arc sim` (a faded sine of a
 //! given amplitude and frequency, or back-and-forth moves) and, in addition, a
 //! step: a `C^ρ` smoothstep move of `size` in `rise` seconds from rest
-//! ([`arc_core::sim::reference::SmoothMove`]), then a dwell. The actuator
+//! ([`arc_sim::reference::SmoothMove`]), then a dwell. The actuator
 //! limit is the spec's `u_max`.
 //!
 //! **Perfect tracking.** For each reference the check needs the states the
@@ -25,9 +25,9 @@
 //! twice when they differ: with θ̂ = θ_init (the loop as it starts) and with
 //! θ̂ = the nominal θ (the loop once adapted).
 
-use arc_core::sim::reference::{Reference, SmoothMove};
 use arc_core::stage::StageInput;
 use arc_core::{Controller, Design};
+use arc_sim::reference::{Reference, SmoothMove};
 use faer::linalg::solvers::Solve;
 use faer::Mat;
 

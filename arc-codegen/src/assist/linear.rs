@@ -1,7 +1,7 @@
 //! The sampled closed loop linearised over one sample: the honest check's map.
 //!
 //! **The loop.** Between samples `t_k` and `t_(k+1) = t_k + T_s` the plant of
-//! the class (observer form with the nominal θ, see `arc_core::sim::ClassPlant`)
+//! the class (observer form with the nominal θ, see `arc_sim::ClassPlant`)
 //! runs with `u_k` held; the controller's filters advance exactly
 //! (`arc_core::filter::Zoh`) with `y_k`, `u_k` and `q(y_k, t_k)` held; θ̂ is
 //! held (adaptation is slow next to one sample, and the check asks whether the

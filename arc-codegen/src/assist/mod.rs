@@ -67,7 +67,7 @@ pub const MAX_NOMINAL_SAMPLES: usize = 1_000_000;
 fn bounded_runs(plan: &CheckPlan, rho: usize) -> Result<(), String> {
     let r = &plan.run;
     let duration = plan.envelope.duration;
-    let cfg = arc_core::sim::SimConfig {
+    let cfg = arc_sim::SimConfig {
         duration,
         sample_time: r.sample_time,
         substeps: r.substeps,

@@ -6,9 +6,9 @@
 //! [`RunSettings::every`] samples (for the linearisation). A run
 //! that diverges keeps everything recorded up to the divergence.
 
-use arc_core::sim::{simulate, ClassPlant, ControlSample, SampledController, SimConfig};
 use arc_core::stage::StageInput;
 use arc_core::{Controller, Design, StateError};
+use arc_sim::{simulate, ClassPlant, ControlSample, SampledController, SimConfig};
 
 use super::envelope::EnvelopeRun;
 use super::kappa::{stats, terms_at, StepStats, Terms};

@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 use std::io;
 use std::path::Path;
 
-use arc_core::sim::{Metrics, Trace};
+use arc_sim::{Metrics, Trace};
 use serde::Serialize;
 
 /// One run in `metrics.json`.

@@ -10,13 +10,13 @@
 //!
 //! with `d = [0_(n−l−1); d_l … d_0]` and `b̄ = [0_(ρ−1); b_m … b_0]`.
 //!
-//! A basis that reads the reference (`y_r, ẏ_r, ÿ_r`, see [`crate::basis`])
+//! A basis that reads the reference (`y_r, ẏ_r, ÿ_r`, see [`arc_core::basis`])
 //! needs the plant to know it: [`ClassPlant::with_reference`] gives the plant
 //! the run's reference, evaluated at every RK4 stage time. Without one the
 //! basis sees `y_r = ẏ_r = ÿ_r = 0`.
 
 use super::Reference;
-use crate::{Basis, Design, BASIS_REFERENCE_LEN};
+use arc_core::{Basis, Design, BASIS_REFERENCE_LEN};
 
 /// A continuous-time plant driven through a zero-order hold.
 pub trait Plant: Send {

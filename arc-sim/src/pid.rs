@@ -10,7 +10,7 @@
 //! action's corner), the two knobs a sweep tunes per experiment.
 
 use super::{ControlSample, SampledController};
-use crate::StateError;
+use arc_core::StateError;
 
 /// PID and feed-forward settings.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -36,7 +36,7 @@
 //! # Examples
 //!
 //! ```
-//! use arc_core::sim::reference::{FadedSine, Reference, SCurve};
+//! use arc_sim::reference::{FadedSine, Reference, SCurve};
 //!
 //! let sine = FadedSine::paper(); // 0.05 sin 2πt faded in over 0.5 s
 //! let mut y = [0.0; 3]; // y_r, ẏ_r, ÿ_r

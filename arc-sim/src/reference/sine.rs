@@ -22,7 +22,7 @@ use super::{SmoothWindow, MAX_WINDOW_ORDER};
 /// # Examples
 ///
 /// ```
-/// use arc_core::sim::reference::{FadedSine, Reference};
+/// use arc_sim::reference::{FadedSine, Reference};
 ///
 /// let r = FadedSine::new(0.05, 1.0, 0.5, 3).unwrap();
 /// let mut y = [0.0; 4];

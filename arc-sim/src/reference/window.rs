@@ -78,7 +78,7 @@ fn binom(n: usize, k: usize) -> f64 {
 /// # Examples
 ///
 /// ```
-/// use arc_core::sim::reference::SmoothWindow;
+/// use arc_sim::reference::SmoothWindow;
 ///
 /// let w = SmoothWindow::new(0.5, 2).unwrap(); // quintic, C²
 /// let mut d = [0.0; 4];

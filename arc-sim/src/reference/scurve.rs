@@ -88,7 +88,7 @@ impl Default for SCurveSpec {
 /// # Examples
 ///
 /// ```
-/// use arc_core::sim::reference::{Reference, SCurve, SCurveSpec};
+/// use arc_sim::reference::{Reference, SCurve, SCurveSpec};
 ///
 /// // 5 mm is too short for 1 m/s (and for 12 m/s² at 600 m/s³): pure jerk ramps.
 /// let r = SCurve::new(SCurveSpec { distance: 0.005, ..SCurveSpec::PAPER_FAST }).unwrap();

@@ -1,9 +1,10 @@
 //! The sampled-loop driver: run a controller against a plant for a duration
 //! and record a trace. Separate from the control step (which is
-//! [`crate::Controller::step`]).
+//! [`arc_core::Controller::step`]).
 
 use super::{Plant, Reference};
-use crate::{Basis, Controller, StateError};
+use arc_core::governor::GovernedController;
+use arc_core::{Basis, Controller, StateError};
 
 /// What a controller returns for one sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,6 +32,20 @@ impl<B: Basis + Send> SampledController for Controller<B> {
     }
     fn theta_hat(&self) -> &[f64] {
         Controller::theta_hat(self)
+    }
+}
+
+/// The governed loop (`arc_core::governor`): the governor shapes the reference
+/// the controller sees; θ̂ is the inner controller's.
+impl<B: Basis + Send> SampledController for GovernedController<B> {
+    fn sample(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<ControlSample, StateError> {
+        self.step(t, y, yr).map(|s| ControlSample {
+            u: s.sample.u,
+            saturated: s.sample.saturated,
+        })
+    }
+    fn theta_hat(&self) -> &[f64] {
+        self.controller().theta_hat()
     }
 }
 

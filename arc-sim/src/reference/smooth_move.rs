@@ -67,7 +67,7 @@ impl Default for SmoothMoveSpec {
 /// # Examples
 ///
 /// ```
-/// use arc_core::sim::reference::{Reference, SmoothMove, SmoothMoveSpec};
+/// use arc_sim::reference::{Reference, SmoothMove, SmoothMoveSpec};
 ///
 /// let spec = SmoothMoveSpec { order: 2, ..SmoothMoveSpec::default() };
 /// let r = SmoothMove::from_spec(spec).unwrap();
