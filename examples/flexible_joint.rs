@@ -18,7 +18,7 @@
 //! `examples/specs/flexible_joint.toml` is what
 //!
 //! ```sh
-//! cargo run --release -p arc-codegen --bin arc -- check examples/specs/flexible_joint_start.toml \
+//! cargo run --release -p arc-cli --bin arc -- check examples/specs/flexible_joint_start.toml \
 //!     --sample-time 1e-4 --suggest examples/specs/flexible_joint.toml
 //! ```
 //!
@@ -32,17 +32,17 @@
 
 use std::path::{Path, PathBuf};
 
-use arc::codegen::assist::envelope::{EnvelopeSpec, StepMove};
-use arc::codegen::assist::run::RunSettings;
-use arc::codegen::assist::verdict::{CheckPlan, Level};
-use arc::codegen::assist::{AssistOptions, Assistant};
-use arc::codegen::report::svg::{Figure, Panel, Series};
-use arc::codegen::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
-use arc::codegen::sim_cmd::ReferenceChoice;
 use arc::codegen::spec::Spec;
 use arc::core::Controller;
 use arc::sim::reference::{FadedSine, Reference, SmoothMove};
 use arc::sim::{simulate, Metrics, Plant, SimConfig, Trace};
+use arc_cli::assist::envelope::{EnvelopeSpec, StepMove};
+use arc_cli::assist::run::RunSettings;
+use arc_cli::assist::verdict::{CheckPlan, Level};
+use arc_cli::assist::{AssistOptions, Assistant};
+use arc_cli::report::svg::{Figure, Panel, Series};
+use arc_cli::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
+use arc_cli::sim_cmd::ReferenceChoice;
 
 /// The physical joint (module docs), SI units.
 #[derive(Clone, Copy, Debug)]
@@ -268,7 +268,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Level::Marginal => "MARGINAL",
                 Level::Fail => "FAIL",
             },
-            arc::codegen::assist::text::radius(check.verdict.worst_radius())
+            arc_cli::assist::text::radius(check.verdict.worst_radius())
         );
     }
     let sine = FadedSine::new(0.05, 1.0, 0.5, 4)?;

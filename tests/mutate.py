@@ -40,9 +40,9 @@ M=[
  ("emitted C step: θ̂ advanced by 2 T_s", "arc-codegen/src/emit/c.rs",
   "double next = s->theta_hat[j] + {ts} * out[{td} + j];",
   "double next = s->theta_hat[j] + 2.0 * {ts} * out[{td} + j];", ["generated_c","saturation","reference_basis"], None),
- ("Theorem 1 bound: λρ halved (min g instead of 2 min g)", "arc-codegen/src/assist/bounds.rs",
+ ("Theorem 1 bound: λρ halved (min g instead of 2 min g)", "arc-cli/src/assist/bounds.rs",
   "        let lambda = 2.0 * g_min;\n        let v_inf",
-  "        let lambda = g_min;\n        let v_inf", ["assist","theorem"], ["-p","arc-codegen","--lib","bounds"]),
+  "        let lambda = g_min;\n        let v_inf", ["assist","theorem"], ["-p","arc-cli","--lib","bounds"]),
  ("governor: θ̂ not held on saturated samples (runtime)", "arc-core/src/governor.rs",
   "        if sample.saturated {\n            // Hold θ̂",
   "        if false {\n            // Hold θ̂", ["saturation","robust_bounded"], None),
@@ -52,9 +52,9 @@ M=[
  ("bounded robust term: κ doubled", "arc-core/src/stage/robust.rs",
   "pub const BOUNDED_KAPPA: f64 = 0.300_283_106_000_777_6;",
   "pub const BOUNDED_KAPPA: f64 = 0.600_566_212_001_555_2;", ["robust_bounded","theorem_bound_bounded"], ["-p","arc-core","--lib","robust"]),
- ("sampled-loop check: the one-sample map not balanced before its eigenvalues", "arc-codegen/src/assist/linear.rs",
+ ("sampled-loop check: the one-sample map not balanced before its eigenvalues", "arc-cli/src/assist/linear.rs",
   "    balance(&mut balanced, big);",
-  "    let _ = &mut balanced;", ["synthesis::a_fast_observer","sampled_check"], ["-p","arc-codegen","--lib","linear"]),
+  "    let _ = &mut balanced;", ["synthesis::a_fast_observer","sampled_check"], ["-p","arc-cli","--lib","linear"]),
 ]
 only = sys.argv[1:] 
 out=[]

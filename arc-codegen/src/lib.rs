@@ -1,24 +1,16 @@
 //! # arc-codegen
 //!
-//! The user-facing side of ARC: the basis-expression language ([`expr`]), the
-//! spec file ([`spec`]), code generation ([`emit`]: the traced law of
-//! [`graph`] printed as Rust or C99) and the `arc` command-line tool.
+//! The user-facing languages of ARC and code generation: the basis-expression
+//! language ([`expr`]), the spec file ([`spec`]) and the emitters ([`emit`]:
+//! the traced law of [`graph`] printed as Rust or C99). Light on purpose — the
+//! proc-macros (`arc-derive`) build it; the `arc` command-line tool, the gain
+//! assistant, identification and reports are the crate `arc-cli`.
 #![warn(missing_docs)]
 
-#[cfg(feature = "assist")]
-pub mod assist;
-pub mod check;
 pub mod emit;
-pub mod eval_io;
 pub mod excerpt;
-pub mod excite;
 pub mod expr;
-pub mod gen_cmd;
-#[cfg(feature = "identify")]
-pub mod identify;
 pub use arc_graph as graph;
-pub mod report;
-pub mod sim_cmd;
 pub mod spec;
 pub use arc_graph::trace;
 

@@ -26,7 +26,7 @@ round's medians, the median over rounds and the per-round ratio to CasADi.
 With ``--callgrind`` (needs valgrind) it adds instructions per call
 (``--toggle-collect`` on the entry function: inclusive, libm included).
 
-Run from the repository root (``cargo build --release -p arc-codegen --bin
+Run from the repository root (``cargo build --release -p arc-cli --bin
 arc`` first):
 
     python3 benches/casadi/peer.py [--case motor|rho3|all] [--callgrind]
@@ -288,7 +288,7 @@ def main():
     ap.add_argument("--json", help="also write the results to this file")
     args = ap.parse_args()
     if not Path(args.arc).exists():
-        sys.exit(f"{args.arc} not found: cargo build --release -p arc-codegen --bin arc (or give --arc)")
+        sys.exit(f"{args.arc} not found: cargo build --release -p arc-cli --bin arc (or give --arc)")
     print(f"casadi {ca.__version__}; {run([args.cc, '--version']).splitlines()[0]}; "
           f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cpus")
     results = [case(c, args) for c in (CASES if args.case == "all" else [args.case])]

@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use arc::codegen::report::svg::{Figure, Panel, Series};
 use arc::sim::MotorExperiment;
+use arc_cli::report::svg::{Figure, Panel, Series};
 
 use crate::controllers::{Kind, NAMES};
 use crate::Outcome;

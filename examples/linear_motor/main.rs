@@ -41,11 +41,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use arc::codegen::report::{write_trace_csv, RunRecord};
 use arc::codegen::spec::Spec;
 use arc::sim::{
     rest_max_error, run_parallel, Metrics, MotorExperiment, MotorParams, PidGains, SimConfig, Trace,
 };
+use arc_cli::report::{write_trace_csv, RunRecord};
 
 use controllers::{build, cogging_only, pid_gains, run_on, sweep_pid, Kind, NAMES};
 

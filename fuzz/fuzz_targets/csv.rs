@@ -10,8 +10,8 @@
 
 use std::sync::OnceLock;
 
-use arc_codegen::identify::data::{Data, MAX_ROWS};
-use arc_codegen::identify::{identify, Hold, IdentifyOptions};
+use arc_cli::identify::data::{Data, MAX_ROWS};
+use arc_cli::identify::{identify, Hold, IdentifyOptions};
 use arc_codegen::spec::Spec;
 use libfuzzer_sys::fuzz_target;
 

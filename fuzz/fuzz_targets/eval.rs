@@ -10,7 +10,7 @@
 
 use std::sync::OnceLock;
 
-use arc_codegen::eval_io::{self, StreamError};
+use arc_cli::eval_io::{self, StreamError};
 use arc_codegen::spec::Spec;
 use libfuzzer_sys::fuzz_target;
 

@@ -9,7 +9,7 @@
 #![no_main]
 
 use arc_codegen::spec::Spec;
-use arc_codegen::{check, eval_io};
+use arc_cli::{check, eval_io};
 use arc_core::Controller;
 use libfuzzer_sys::fuzz_target;
 

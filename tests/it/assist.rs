@@ -3,17 +3,17 @@
 
 use std::path::Path;
 
-use arc::codegen::assist::bounds::Theorem1Bounds;
-use arc::codegen::assist::envelope::{EnvelopeSpec, StepMove};
-use arc::codegen::assist::linear::LoopModel;
-use arc::codegen::assist::run::RunSettings;
-use arc::codegen::assist::verdict::{CheckPlan, Level};
-use arc::codegen::assist::{self, AssistOptions};
-use arc::codegen::sim_cmd::ReferenceChoice;
 use arc::codegen::spec::Spec;
 use arc::core::{Controller, NoBasis, StateError};
 use arc::sim::reference::{FadedSine, Reference};
 use arc::sim::{simulate, ClassPlant, ControlSample, Plant, SampledController, SimConfig};
+use arc_cli::assist::bounds::Theorem1Bounds;
+use arc_cli::assist::envelope::{EnvelopeSpec, StepMove};
+use arc_cli::assist::linear::LoopModel;
+use arc_cli::assist::run::RunSettings;
+use arc_cli::assist::verdict::{CheckPlan, Level};
+use arc_cli::assist::{self, AssistOptions};
+use arc_cli::sim_cmd::ReferenceChoice;
 
 fn spec(name: &str) -> Spec {
     Spec::from_path(
@@ -372,8 +372,8 @@ c_theta = [0.0, 0.0, 0.0]
 /// coefficient off by one place would leave the reference at once.
 #[test]
 fn the_plant_inverse_holds_the_plant_on_the_reference() {
-    use arc::codegen::assist::envelope::ideal_input;
     use arc::sim::Plant;
+    use arc_cli::assist::envelope::ideal_input;
     let spec = Spec::parse(SERVO3).unwrap();
     let d = &spec.design;
     let theta = spec.theta_true.clone().unwrap();

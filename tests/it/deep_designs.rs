@@ -19,11 +19,11 @@
 use std::path::Path;
 
 use arc::codegen::emit::Model;
-use arc::codegen::eval_io::eval_all;
 use arc::codegen::graph::trace::TuningInputs;
 use arc::codegen::spec::Spec;
 use arc::core::law::Law;
 use arc::core::Controller;
+use arc_cli::eval_io::eval_all;
 
 use crate::common::{random_input, rel_close, Rng};
 use crate::generated::flat_input;

@@ -7,12 +7,12 @@
 
 use std::path::Path;
 
-use arc::codegen::excite::{Excitation, Excited, Signal};
-use arc::codegen::identify::{self, data::Data, Hold, IdentifyError, IdentifyOptions};
-use arc::codegen::sim_cmd::{build_reference, ReferenceChoice};
 use arc::codegen::spec::Spec;
 use arc::core::Controller;
 use arc::sim::{simulate, ClassPlant, MotorParams, SimConfig};
+use arc_cli::excite::{Excitation, Excited, Signal};
+use arc_cli::identify::{self, data::Data, Hold, IdentifyError, IdentifyOptions};
+use arc_cli::sim_cmd::{build_reference, ReferenceChoice};
 
 fn motor_spec() -> Spec {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor.toml");
@@ -161,7 +161,7 @@ fn a_true_theta_with_the_motor_plant_is_an_error_not_ignored() {
     // `--plant motor` simulates the motor with its own parameters; a
     // `--theta-true` beside it would be silently dropped, so it is refused
     // before anything runs or is written.
-    use arc::codegen::sim_cmd::{run, PlantChoice, SimOptions};
+    use arc_cli::sim_cmd::{run, PlantChoice, SimOptions};
     let opts = SimOptions {
         plant: PlantChoice::Motor,
         theta_true: Some(MotorParams::default().theta_true().to_vec()),

@@ -20,9 +20,9 @@
 
 use std::path::Path;
 
-use arc::codegen::eval_io::{eval_state, stage_input, OutputJson, StateJson};
 use arc::codegen::spec::Spec;
 use arc::core::stage::stage_jet;
+use arc_cli::eval_io::{eval_state, stage_input, OutputJson, StateJson};
 use serde_json::Value;
 
 use crate::common::rel_close;

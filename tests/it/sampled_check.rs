@@ -21,13 +21,13 @@
 //! (`ARC_PROPTEST_SCALE` multiplies them), and the test insists that both
 //! outcomes occur often enough to make the agreement mean something.
 
-use arc::codegen::assist::envelope::StepMove;
-use arc::codegen::assist::verdict::Level;
-use arc::codegen::assist::{self, AssistOptions};
 use arc::codegen::spec::{ParseOptions, Spec};
 use arc::core::Controller;
 use arc::sim::reference::{FadedSine, Reference};
 use arc::sim::{simulate, ClassPlant, SimConfig};
+use arc_cli::assist::envelope::StepMove;
+use arc_cli::assist::verdict::Level;
+use arc_cli::assist::{self, AssistOptions};
 
 use crate::assist::plan;
 use crate::common::Rng;
@@ -225,7 +225,7 @@ fn the_check_fails_exactly_where_long_runs_diverge() {
             let predicted_stable = a.verdict.level() != Level::Fail;
             let radius = a.verdict.worst_radius();
             let sine = FadedSine::new(0.05, 1.0, 0.5, rho.max(2)).unwrap();
-            let step = arc::codegen::assist::envelope::step_reference(
+            let step = arc_cli::assist::envelope::step_reference(
                 StepMove {
                     size: 0.05,
                     rise: 0.25,

@@ -4,14 +4,14 @@
 //! its own check and runs; the search is finite; the rewritten spec keeps
 //! everything but the gains.
 
-use arc::codegen::assist::spec_out::rewrite;
-use arc::codegen::assist::synth::{BISECTIONS, GRID};
-use arc::codegen::assist::verdict::Level;
-use arc::codegen::assist::{AssistOptions, Assistant};
 use arc::codegen::spec::Spec;
 use arc::core::Controller;
 use arc::sim::reference::FadedSine;
 use arc::sim::{simulate, ClassPlant, SimConfig, Trace};
+use arc_cli::assist::spec_out::rewrite;
+use arc_cli::assist::synth::{BISECTIONS, GRID};
+use arc_cli::assist::verdict::Level;
+use arc_cli::assist::{AssistOptions, Assistant};
 
 use crate::assist::{plan, SERVO3};
 
@@ -234,7 +234,7 @@ fn the_written_spec_keeps_every_other_section() {
     let src = format!("# my servo\n{SERVO3}");
     let spec = Spec::parse(&src).unwrap();
     let d = &spec.design;
-    let mut steps = arc::codegen::assist::gains::steps_of(d);
+    let mut steps = arc_cli::assist::gains::steps_of(d);
     for (i, st) in steps.iter_mut().enumerate() {
         st.g = 1234.5 + i as f64;
         st.eps1 = 0.125;

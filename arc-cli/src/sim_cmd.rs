@@ -17,7 +17,7 @@ use arc_sim::{
 use crate::excite::{Excitation, Excited, Signal};
 use crate::report::svg::{Figure, Panel, Series};
 use crate::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
-use crate::spec::Spec;
+use arc_codegen::spec::Spec;
 
 /// Which reference to follow.
 #[derive(Clone, Debug, PartialEq)]

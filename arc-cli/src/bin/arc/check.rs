@@ -6,12 +6,12 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-use arc_codegen::assist::envelope::{EnvelopeSpec, StepMove};
-use arc_codegen::assist::run::RunSettings;
-use arc_codegen::assist::verdict::CheckPlan;
-use arc_codegen::assist::{self, AssistOptions};
-use arc_codegen::check;
-use arc_codegen::sim_cmd::ReferenceChoice;
+use arc_cli::assist::envelope::{EnvelopeSpec, StepMove};
+use arc_cli::assist::run::RunSettings;
+use arc_cli::assist::verdict::CheckPlan;
+use arc_cli::assist::{self, AssistOptions};
+use arc_cli::check;
+use arc_cli::sim_cmd::ReferenceChoice;
 use arc_codegen::spec::{ParseOptions, Spec};
 
 use crate::args::CheckArgs;

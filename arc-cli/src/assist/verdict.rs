@@ -27,7 +27,7 @@ use super::condition::{digits, spread_at};
 use super::envelope::{ideal_states, on_tracking_manifold, safe_design, EnvelopeSpec};
 use super::linear::{LoopModel, Spectrum};
 use super::run::{closed_loop, ClosedLoop, RunSettings};
-use crate::spec::Spec;
+use arc_codegen::spec::Spec;
 
 /// The gain margin asked for: stable with `b × 2` and `b / 2`.
 pub const GAIN_MARGIN: f64 = 2.0;

@@ -18,7 +18,7 @@
 //!
 //! # Examples
 //! ```
-//! use arc_codegen::report::svg::{Figure, Panel, Series};
+//! use arc_cli::report::svg::{Figure, Panel, Series};
 //!
 //! let t: Vec<f64> = (0..1000).map(|i| f64::from(i) * 1e-3).collect();
 //! let e: Vec<f64> = t.iter().map(|t| 1e-5 * (-5.0 * t).exp()).collect();

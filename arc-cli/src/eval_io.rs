@@ -13,7 +13,7 @@ use arc_core::law::{Law, LawOutput};
 use arc_core::stage::StageInput;
 use arc_core::StateError;
 
-use crate::spec::Spec;
+use arc_codegen::spec::Spec;
 
 /// One state as read from JSON.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]

@@ -35,7 +35,7 @@ use super::linear::LoopModel;
 
 use super::gains::{design_with_steps, OwnedStep};
 use crate::sim_cmd::{build_reference, ReferenceChoice};
-use crate::spec::Spec;
+use arc_codegen::spec::Spec;
 
 /// A step of the envelope: a smoothstep move of `size` in `rise` seconds.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -31,7 +31,7 @@ use arc_core::filter::Zoh;
 use arc_core::theta::param_name;
 
 use crate::check::fmt_num;
-use crate::spec::Spec;
+use arc_codegen::spec::Spec;
 use data::{Data, DataError};
 use lstsq::LstsqError;
 pub use regress::Hold;

@@ -4,8 +4,8 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use arc_codegen::excite::Excitation;
-use arc_codegen::sim_cmd::{self, PlantChoice, SimOptions};
+use arc_cli::excite::Excitation;
+use arc_cli::sim_cmd::{self, PlantChoice, SimOptions};
 
 use crate::args::{ExciteKind, PlantKind, SimArgs};
 use crate::{emit, load_gated, report};

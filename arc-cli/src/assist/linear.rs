@@ -51,7 +51,7 @@ use arc_graph::{Program, ProgramBasis};
 use faer::Mat;
 
 use super::tape::eval_on;
-use crate::spec::BasisExprs;
+use arc_codegen::spec::BasisExprs;
 
 /// Dual directions: `y`, η (n), λ (n), ψ (p·n) at the largest capacities.
 pub const DIRS: usize = 1 + 2 * MAX_N + MAX_PSI;

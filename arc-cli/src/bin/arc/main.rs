@@ -21,8 +21,8 @@ use std::io::Write;
 use std::path::Path;
 use std::process::ExitCode;
 
-use arc_codegen::check as spec_check;
-use arc_codegen::sim_cmd::ReferenceChoice;
+use arc_cli::check as spec_check;
+use arc_cli::sim_cmd::ReferenceChoice;
 use arc_codegen::spec::{ParseOptions, Spec};
 use clap::Parser;
 

@@ -5,9 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::emit::{c, rust, GenError, Model};
-use crate::spec::Spec;
-use crate::trace::TuningInputs;
+use arc_codegen::emit::{c, rust, GenError, Model};
+use arc_codegen::spec::Spec;
+use arc_codegen::trace::TuningInputs;
 
 /// The target language.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -7,7 +7,7 @@ use arc_core::theorem::theorem1_condition;
 use arc_core::theta::{param_name, ParamKind};
 use arc_core::{Complex, RobustForm};
 
-use crate::spec::{ObserverGiven, Spec};
+use arc_codegen::spec::{ObserverGiven, Spec};
 
 /// The report and whether Theorem 1's condition holds everywhere.
 pub struct CheckReport {

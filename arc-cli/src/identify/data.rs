@@ -8,7 +8,7 @@
 use std::fmt;
 use std::io::BufRead;
 
-use crate::excerpt::excerpt;
+use arc_codegen::excerpt::excerpt;
 
 /// The longest line [`Data::read`] accepts (bytes).
 pub const MAX_LINE_BYTES: usize = 1 << 16;

@@ -9,7 +9,7 @@
 use toml_edit::{DocumentMut, Item, Table, Value};
 
 use super::gains::OwnedStep;
-use crate::spec::Spec;
+use arc_codegen::spec::Spec;
 
 /// `v` as a TOML float literal that reads back to exactly `v`.
 fn float(v: f64) -> Result<Value, String> {

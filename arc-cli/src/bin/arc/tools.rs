@@ -4,9 +4,9 @@ use std::io::{Read, Write};
 use std::path::Path;
 use std::process::ExitCode;
 
-use arc_codegen::eval_io;
-use arc_codegen::gen_cmd::{self, GenOptions, Lang};
-use arc_codegen::identify::{self, data::Data, Hold, IdentifyOptions};
+use arc_cli::eval_io;
+use arc_cli::gen_cmd::{self, GenOptions, Lang};
+use arc_cli::identify::{self, data::Data, Hold, IdentifyOptions};
 use arc_codegen::trace::TuningInputs;
 
 use crate::args::{EvalArgs, GenArgs, IdentifyArgs, LangKind, TuningKind};

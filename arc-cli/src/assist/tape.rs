@@ -33,7 +33,7 @@ pub fn eval_on<S: Scalar>(program: &Program, input: &[S]) -> Result<Vec<S>, Stri
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::Spec;
+    use arc_codegen::spec::Spec;
     use arc_graph::trace::{trace_law_with, TuningInputs};
     use arc_graph::ProgramBasis;
 

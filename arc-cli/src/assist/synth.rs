@@ -61,7 +61,7 @@ use super::gains::{design_with_steps, OwnedStep};
 use super::kappa::raw_at;
 use super::linear::LoopModel;
 use super::verdict::{check, initial_state, CheckPlan, EnvelopeStates, Verdict};
-use crate::spec::Spec;
+use arc_codegen::spec::Spec;
 
 /// How κ_i's budget is shared between its terms (each at its largest over
 /// the envelope): the four shares sum to 1.

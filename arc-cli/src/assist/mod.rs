@@ -28,7 +28,7 @@ use linear::LoopModel;
 use synth::{synthesise, Synthesis};
 use verdict::{check, envelope_states, nominal_theta, CheckPlan, EnvelopeStates, Verdict};
 
-use crate::spec::Spec;
+use arc_codegen::spec::Spec;
 
 /// Options of the assistant.
 #[derive(Clone, Debug, PartialEq)]

@@ -12,7 +12,7 @@ use arc_sim::{simulate, ClassPlant, ControlSample, SampledController, SimConfig}
 
 use super::envelope::EnvelopeRun;
 use super::kappa::{stats, terms_at, StepStats, Terms};
-use crate::spec::{BasisExprs, Spec};
+use arc_codegen::spec::{BasisExprs, Spec};
 
 /// Settings of a nominal run.
 #[derive(Clone, Copy, Debug, PartialEq)]
