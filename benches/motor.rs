@@ -46,7 +46,7 @@ mod support;
 #[path = "../tests/it/motor_closed_form.rs"]
 mod motor_closed_form;
 
-arc::derive::from_spec!("examples/specs/motor.toml", name = motor_gen);
+arc::derive::from_spec!("../examples/specs/motor.toml", name = motor_gen);
 
 use motor_closed_form::{
     motor_law_with, random_motor_state, MotorConstants, MotorGains, MotorState,
@@ -222,9 +222,10 @@ const ROWS: [&str; 8] = [
 const BATCH: BatchSize = BatchSize::NumIterations(64);
 
 fn motor(c: &mut Criterion) {
-    let spec =
-        Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor.toml"))
-            .expect("examples/specs/motor.toml");
+    let spec = Spec::from_path(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/specs/motor.toml"),
+    )
+    .expect("examples/specs/motor.toml");
     let ts = spec.sample_time.expect("sample_time");
     let u_max = spec.u_max.expect("u_max");
     let states: Vec<MotorState> = (1..=64).map(random_motor_state).collect();

@@ -42,11 +42,11 @@ use criterion::{BatchSize, BenchmarkGroup, Criterion};
 
 mod support;
 
-arc::derive::from_spec!("benches/specs/rho2.toml", name = rho2);
-arc::derive::from_spec!("benches/specs/rho3.toml", name = rho3);
-arc::derive::from_spec!("benches/specs/rho4.toml", name = rho4);
-arc::derive::from_spec!("benches/specs/rho5.toml", name = rho5);
-arc::derive::from_spec!("benches/specs/rho6.toml", name = rho6);
+arc::derive::from_spec!("specs/rho2.toml", name = rho2);
+arc::derive::from_spec!("specs/rho3.toml", name = rho3);
+arc::derive::from_spec!("specs/rho4.toml", name = rho4);
+arc::derive::from_spec!("specs/rho5.toml", name = rho5);
+arc::derive::from_spec!("specs/rho6.toml", name = rho6);
 
 /// Sample time of every scaling spec (s).
 const TS: f64 = 1e-3;
@@ -75,7 +75,7 @@ fn inputs<const R: usize>() -> Vec<(f64, f64, [f64; R])> {
 const BATCH: BatchSize = BatchSize::NumIterations(64);
 
 fn runtime_row<const R: usize>(group: &mut BenchmarkGroup<'_, WallTime>, rho: usize) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("benches/specs/rho{rho}.toml"));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("specs/rho{rho}.toml"));
     let spec = Spec::from_path(&path).expect("scaling spec");
     assert_eq!(spec.design.rho() + 1, R);
     assert_eq!(spec.sample_time, Some(TS));

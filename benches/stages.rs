@@ -316,9 +316,10 @@ const ROWS: [&str; 6] = [
 ];
 
 fn stages(c: &mut Criterion) {
-    let spec =
-        Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/specs/motor.toml"))
-            .expect("examples/specs/motor.toml");
+    let spec = Spec::from_path(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/specs/motor.toml"),
+    )
+    .expect("examples/specs/motor.toml");
     let (d, basis) = (&spec.design, &spec.basis);
     assert_eq!(d.uncertain().len() + 2, K, "the motor's direction count");
     let s = motor_closed_form::random_motor_state(7);

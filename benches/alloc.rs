@@ -20,7 +20,7 @@ use std::path::Path;
 use arc::codegen::spec::Spec;
 use arc::core::Controller;
 
-arc::derive::from_spec!("examples/specs/motor.toml", name = motor_gen);
+arc::derive::from_spec!("../examples/specs/motor.toml", name = motor_gen);
 
 thread_local! {
     /// Allocations made by this thread (const-initialised and without a
@@ -89,7 +89,7 @@ fn sample(k: usize) -> (f64, f64, [f64; 3]) {
 }
 
 fn spec(path: &str) -> Spec {
-    Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join(path)).expect("spec")
+    Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(path)).expect("spec")
 }
 
 #[test]

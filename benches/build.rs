@@ -1,5 +1,5 @@
-//! Build script of the root package: the generated C for the C rows of
-//! `benches/motor.rs`.
+//! Build script of `arc-benches` (benches/Cargo.toml): the generated C for
+//! the C rows of `benches/motor.rs`.
 //!
 //! Generates the motor controller of `examples/specs/motor.toml` as C99 (the
 //! code `arc gen --lang c examples/specs/motor.toml --name motor` writes) into
@@ -19,7 +19,8 @@ use std::path::{Path, PathBuf};
 use arc_codegen::emit::{c, Model};
 use arc_codegen::spec::Spec;
 
-const SPEC: &str = "examples/specs/motor.toml";
+/// The spec, relative to this package (`benches/`).
+const SPEC: &str = "../examples/specs/motor.toml";
 const NAME: &str = "motor";
 
 fn main() {
