@@ -69,6 +69,13 @@ pub use scalar::{powi_by_squaring, Scalar};
 pub use stage::RobustForm;
 pub use tuning::{Gains, StepTuning, Tuning};
 
+/// What the expansions of `arc-derive`'s macros call (not a public API): the
+/// `libm` crate, so that a crate depending on `arc` needs no `libm` of its own.
+#[doc(hidden)]
+pub mod __private {
+    pub use libm;
+}
+
 /// Number of proptest cases: `base`, or `base × ARC_PROPTEST_SCALE` when that
 /// environment variable holds a positive integer (run more locally; CI uses the base).
 #[cfg(test)]

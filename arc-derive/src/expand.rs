@@ -1,6 +1,6 @@
 //! The one expansion both macros share: trace the law with `arc-codegen` and
-//! wrap the emitted items (`arc_codegen::emit::rust::items`, what `arc gen
-//! --lang rust` writes) in a module. An option added here applies to both.
+//! wrap the emitted items (`arc_codegen::emit::rust::items_in`, what `arc gen
+//! --lang rust` writes, with `libm` reached through arc-core) in a module. An option added here applies to both.
 
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -20,7 +20,14 @@ pub(crate) struct Target<'a> {
     pub name: &'a Ident,
     /// The module's doc line when `attrs` holds none.
     pub default_doc: String,
+    /// The path of arc-core in the user's crate: the expansion calls the
+    /// elementary functions of the `libm` it re-exports
+    /// (`{arc_core}::__private::libm`), so the user needs no `libm`.
+    pub arc_core: String,
 }
+
+/// Where arc-core is when the user depends on the facade `arc`.
+pub(crate) const DEFAULT_ARC_CORE: &str = "::arc::core";
 
 /// The specialised controller module for `design` and `basis` at sample time
 /// `sample_time` (s) with the optional limit `u_max` and reference governor
@@ -68,7 +75,8 @@ pub(crate) fn expand_model<B: Basis>(
                 other => syn::Error::new_spanned(name, other.to_string()),
             }
         })?;
-    let items: TokenStream = rust::items(&model).parse().map_err(|e| {
+    let libm = format!("{}::__private::libm", target.arc_core);
+    let items: TokenStream = rust::items_in(&model, &libm).parse().map_err(|e| {
         syn::Error::new_spanned(name, format!("internal: generated code does not lex: {e}"))
     })?;
     let attrs = target.attrs;

@@ -5,8 +5,11 @@
 //! code — the same items `arc gen --lang rust` writes (see
 //! `arc_codegen::emit::rust`): consts `N`, `P`, `DIM_THETA`, `RHO`, `IN_LEN`,
 //! `OUT_LEN`, `SAMPLE_TIME`, `fn eval`, `struct Controller` with `step`. The
-//! expansion is `no_std` and needs the `libm` crate in the user's
-//! dependencies.
+//! expansion is `no_std`; it calls the elementary functions of the `libm`
+//! arc-core re-exports, at `::arc::core` — a crate that depends on the facade
+//! `arc` needs nothing else. A crate that depends on `arc-core` and
+//! `arc-derive` without `arc` passes `arc_core = ::arc_core` to
+//! [`from_spec!`] (`plant!` expects `arc`).
 //!
 //! Only the plant's *structure* is compiled in — orders, D(s), observer,
 //! basis, which parameters are known (θ_min = θ_max), the sample time. The
@@ -149,7 +152,9 @@
 //! The path is relative to the invoking crate's `CARGO_MANIFEST_DIR`, and a
 //! change to the file recompiles; `sample_time` (s) defaults to the spec's
 //! `[controller] sample_time`. Errors in the spec are reported at the path
-//! literal, with the file's line and column.
+//! literal, with the file's line and column. `arc_core = PATH` (default
+//! `::arc::core`) says where arc-core is when the crate does not depend on
+//! `arc`: `from_spec!("…", name = motor, arc_core = ::arc_core)`.
 #![warn(missing_docs)]
 
 mod ast;
@@ -182,6 +187,7 @@ fn plant_expand(input: &ast::PlantInput) -> syn::Result<proc_macro2::TokenStream
         default_doc: format!(
             " `{name}`: the controller of the plant declared here, specialised at compile time."
         ),
+        arc_core: expand::DEFAULT_ARC_CORE.to_string(),
     };
     expand::expand_model(
         &target,

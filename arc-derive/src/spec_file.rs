@@ -1,4 +1,4 @@
-//! `from_spec!("path.toml", name = IDENT [, sample_time = SECONDS] [, bake = true|false])`.
+//! `from_spec!("path.toml", name = IDENT [, sample_time = SECONDS] [, bake = true|false] [, arc_core = PATH])`.
 
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -8,7 +8,7 @@ use syn::{Ident, Lit, LitStr, Token, Visibility};
 use arc_codegen::spec::Spec;
 
 use crate::basis::literal;
-use crate::expand::{expand_model, Target};
+use crate::expand::{expand_model, Target, DEFAULT_ARC_CORE};
 
 /// The macro's arguments.
 pub(crate) struct Args {
@@ -16,6 +16,8 @@ pub(crate) struct Args {
     name: Ident,
     sample_time: Option<(Lit, f64)>,
     bake: Option<bool>,
+    /// The path of arc-core in the user's crate (default `::arc::core`).
+    arc_core: Option<syn::Path>,
 }
 
 impl Parse for Args {
@@ -29,17 +31,21 @@ impl Parse for Args {
         let mut name: Option<Ident> = None;
         let mut sample_time = None;
         let mut bake = None;
+        let mut arc_core: Option<syn::Path> = None;
         while !input.is_empty() {
             input.parse::<Token![,]>()?;
             if input.is_empty() {
                 break;
             }
             let key: Ident = input.parse()?;
-            let known = matches!(key.to_string().as_str(), "name" | "sample_time" | "bake");
+            let known = matches!(
+                key.to_string().as_str(),
+                "name" | "sample_time" | "bake" | "arc_core"
+            );
             if !known {
                 return Err(syn::Error::new(
                     key.span(),
-                    format!("unknown argument `{key}`: expected `name = IDENT`, `sample_time = SECONDS` or `bake = true|false`"),
+                    format!("unknown argument `{key}`: expected `name = IDENT`, `sample_time = SECONDS`, `bake = true|false` or `arc_core = PATH`"),
                 ));
             }
             input.parse::<Token![=]>()?;
@@ -49,6 +55,13 @@ impl Parse for Args {
                     return Err(twice());
                 }
                 name = Some(input.parse()?);
+            } else if key == "arc_core" {
+                if arc_core.is_some() {
+                    return Err(twice());
+                }
+                arc_core = Some(input.parse().map_err(|e| {
+                    syn::Error::new(e.span(), "`arc_core` takes the path of the arc-core crate (`::arc_core`; the default is `::arc::core`)")
+                })?);
             } else if key == "bake" {
                 if bake.is_some() {
                     return Err(twice());
@@ -77,6 +90,7 @@ impl Parse for Args {
             name,
             sample_time,
             bake,
+            arc_core,
         })
     }
 }
@@ -111,6 +125,10 @@ pub(crate) fn expand(args: &Args) -> syn::Result<TokenStream> {
         vis: &Visibility::Public(Default::default()),
         name,
         default_doc: format!(" `{name}`: the controller of `{rel}`, specialised at compile time."),
+        arc_core: args
+            .arc_core
+            .as_ref()
+            .map_or_else(|| DEFAULT_ARC_CORE.to_string(), |p| quote!(#p).to_string()),
     };
     // Recompile when the spec changes.
     let abs = path.display().to_string();

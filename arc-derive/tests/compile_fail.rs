@@ -1,7 +1,7 @@
 //! The macros' mistakes, one rule per file in `tests/ui/` with the expected
 //! compiler output (`.stderr`: the message and the span under the user's
 //! tokens), plus one plant that must compile and run against only this crate
-//! and `libm`. Regenerate the expected output with `TRYBUILD=overwrite cargo
+//! and `arc`. Regenerate the expected output with `TRYBUILD=overwrite cargo
 //! test -p arc-derive --test compile_fail`, then read every changed `.stderr`.
 
 #[test]

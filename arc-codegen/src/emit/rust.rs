@@ -10,8 +10,10 @@
 //!   θ_init) with `fn step(&mut self, t, y, yr: &[f64; RHO + 1]) ->
 //!   Result<f64, StepError>`: one sample, the state untouched on error.
 //!
-//! [`items`] gives the items (for the derive, which wraps them in a module);
-//! [`emit`] a formatted file for `arc gen --lang rust`.
+//! [`items_in`] gives the items (for the derive, which wraps them in a module
+//! and calls the functions through `::arc::core::__private::libm`, the
+//! `libm` arc-core re-exports, so that its users need no `libm` of their own);
+//! [`emit`] a formatted file for `arc gen --lang rust` (which calls `::libm`).
 
 use super::literal::number;
 use super::statements::{self, Spelling};
@@ -19,17 +21,22 @@ use super::Model;
 use crate::graph::trace::GainLayout;
 use arc_core::RobustForm;
 
+/// The path of the `libm` crate `arc gen --lang rust`'s module calls (a
+/// dependency of the user's crate).
+pub const STANDALONE_LIBM: &str = "::libm";
+
 /// Rust: one `libm::sincos` for a `sin`/`cos` pair (one argument reduction,
-/// the same kernels as `sin` and `cos`).
+/// the same kernels as `sin` and `cos`). `prefix` is the `libm` path and `::`.
 fn spelling<'a>(
     input: &'a dyn Fn(usize) -> String,
     output: &'a dyn Fn(usize) -> String,
+    prefix: &'a str,
 ) -> Spelling<'a> {
     Spelling {
         input,
         output,
-        function_prefix: "::libm::",
-        sincos: Some(|s, c, a| format!("({s}, {c}) = ::libm::sincos({a});")),
+        function_prefix: prefix,
+        sincos: Some(|f, s, c, a| format!("({s}, {c}) = {f}sincos({a});")),
     }
 }
 
@@ -82,14 +89,14 @@ fn law(model: &Model, sp: &Spelling<'_>, runtime: bool) -> (String, String) {
 /// With a run-time tuning: `DERIVED_LEN`, the spec's derived values and
 /// `derive`, the part of the law that depends on the tuning alone (run when
 /// the tuning is set, not at every sample).
-fn derive_items(model: &Model) -> String {
+fn derive_items(model: &Model, prefix: &str) -> String {
     let Some(derive) = &model.derive else {
         return String::new();
     };
     let plan = super::plan::plan(derive, usize::MAX, true);
     let input = |k: usize| format!("gains[{k}]");
     let output = |j: usize| format!("d[{j}]");
-    let text = statements::part(derive, &plan, 0, &spelling(&input, &output), "");
+    let text = statements::part(derive, &plan, 0, &spelling(&input, &output, prefix), "");
     format!(
         "\n/// Number of values [`derive`] computes from the flat gains.\n\
          const DERIVED_LEN: usize = {len};\n\
@@ -112,8 +119,16 @@ fn list(values: &[f64]) -> String {
 }
 
 /// The module's items as source text (no inner attributes: it can be wrapped
-/// in `mod NAME { … }` or included).
+/// in `mod NAME { … }` or included), calling the elementary functions of the
+/// crate at [`STANDALONE_LIBM`] (`::libm`).
 pub fn items(model: &Model) -> String {
+    items_in(model, STANDALONE_LIBM)
+}
+
+/// [`items`] with the elementary functions called through `libm`, the path of
+/// the `libm` crate (`::libm`, `::arc::core::__private::libm`).
+pub fn items_in(model: &Model, libm: &str) -> String {
+    let prefix = format!("{libm}::");
     let l = model.traced.layout;
     let (n, p, dim, rho) = (l.n, l.p, l.dim, l.rho);
     let phi: Vec<String> = model.phi.iter().map(|r| list(r)).collect();
@@ -147,11 +162,11 @@ pub fn items(model: &Model) -> String {
             format!("q[{}]", j - q_out)
         }
     };
-    let (mut law, parts) = law(model, &spelling(&law_input, &law_output), runtime);
+    let (mut law, parts) = law(model, &spelling(&law_input, &law_output, &prefix), runtime);
     if p == 0 {
         law.push_str("let _ = q;\n");
     }
-    let t = Tunable::new(model, runtime);
+    let t = Tunable::new(model, runtime, &prefix);
     format!(
         r#"
 /// Order n (deg A).
@@ -379,7 +394,7 @@ struct Tunable {
 }
 
 impl Tunable {
-    fn new(model: &Model, runtime: bool) -> Self {
+    fn new(model: &Model, runtime: bool, prefix: &str) -> Self {
         let bounded = model.robust == RobustForm::Bounded;
         let rate_items = if bounded {
             let table = if runtime {
@@ -619,7 +634,7 @@ impl Tuning {{
             tmax = per_param(&|j| gl.theta_max(j)),
             tinit = list(&model.theta_init),
         );
-        let items = items + &derive_items(model);
+        let items = items + &derive_items(model, prefix);
         let ctl_methods = r#"
     /// Filters at zero, θ̂ at `tuning.theta_init`, after checking `tuning`.
     pub fn with_tuning(tuning: &Tuning) -> Result<Self, TuningError> {

@@ -8,18 +8,22 @@ use super::literal::number;
 use super::plan::Plan;
 use crate::graph::{Instr, Operand, Program, Unary};
 
+/// `(prefix, s, c, a)` to the statement assigning `(sin a, cos a)` to `(s, c)`.
+pub(crate) type SinCos = fn(&str, &str, &str, &str) -> String;
+
 /// How one target language spells the straight-line code.
 pub(crate) struct Spelling<'a> {
     /// Input slot `k` (`in[3]`, `gains[2]`).
     pub input: &'a dyn Fn(usize) -> String,
     /// The place output `j` is written to (`out[0]`, `q[1]`).
     pub output: &'a dyn Fn(usize) -> String,
-    /// Prefix of the elementary functions (`""` for C's `<math.h>`, `"::libm::"`).
-    pub function_prefix: &'static str,
+    /// Prefix of the elementary functions (`""` for C's `<math.h>`,
+    /// `"::libm::"`, `"::arc::core::__private::libm::"`).
+    pub function_prefix: &'a str,
     /// The one statement assigning `(sin a, cos a)` to the places `(s, c)`,
-    /// `(s, c, a)`, where the target has one; otherwise the two calls are
-    /// printed side by side.
-    pub sincos: Option<fn(&str, &str, &str) -> String>,
+    /// `(prefix, s, c, a)`, where the target has one; otherwise the two calls
+    /// are printed side by side.
+    pub sincos: Option<SinCos>,
 }
 
 /// The statements of part `p` and the arrays they touch.
@@ -58,7 +62,7 @@ pub(crate) fn part(
                 (other, dst)
             };
             match sp.sincos {
-                Some(both) => lines.push((String::new(), both(&sin, &cos, &a))),
+                Some(both) => lines.push((String::new(), both(sp.function_prefix, &sin, &cos, &a))),
                 None => {
                     let f = sp.function_prefix;
                     lines.push((sin, format!("{f}sin({a})")));
