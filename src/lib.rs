@@ -1,8 +1,8 @@
 //! The facade over `arc-core` (re-exported as [`core`], the `no_std`
 //! controller), `arc-codegen` ([`codegen`]: spec files, the basis-expression
-//! language, the emitters), `arc-derive` ([`derive`]) and `arc-sim` ([`sim`],
-//! the closed-loop simulator). The `arc` tool is the crate `arc-cli`. The
-//! crate documentation is the README:
+//! language, the emitters), `arc-derive` ([`derive`](mod@derive)) and
+//! `arc-sim` ([`sim`], the closed-loop simulator). The `arc` tool is the crate
+//! `arc-cli`. The crate documentation is the README:
 //!
 #![warn(missing_docs)]
 #![doc = include_str!("../README.md")]
