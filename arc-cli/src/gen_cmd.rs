@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use arc_codegen::emit::rust::UnparsableRust;
 use arc_codegen::emit::{c, rust, GenError, Model};
 use arc_codegen::spec::Spec;
 use arc_codegen::trace::TuningInputs;
@@ -33,8 +34,56 @@ pub struct GenOptions {
     pub tuning: TuningInputs,
 }
 
+/// Why `arc gen` failed; the messages are the tool's `error:` lines.
+#[derive(Debug, thiserror::Error)]
+pub enum GenCmdError {
+    /// `--out` is an empty path.
+    #[error("--out: the output directory is an empty path")]
+    EmptyOut,
+    /// Neither `--sample-time` nor the spec's `[controller] sample_time`.
+    #[error("no sample time: give --sample-time TS or [controller] sample_time in the spec")]
+    NoSampleTime,
+    /// `--tuning runtime` with `--lang c`.
+    #[error("--tuning runtime is for --lang rust: the C API (NAME_eval(in, out), NAME_step) has the tuning baked in")]
+    RuntimeTuningInC,
+    /// The name taken from the spec file's stem is not usable.
+    #[error("{source} (the spec file's name {stem:?} is not usable: give --name)")]
+    StemName {
+        /// The stem, as made into a name.
+        stem: String,
+        /// Why it is not usable.
+        source: GenError,
+    },
+    /// The model was refused at the sample time given by `--sample-time`
+    /// (named as the flag).
+    #[error("{}", .0.to_string().replacen("controller.sample_time", "--sample-time", 1))]
+    FlagSampleTime(GenError),
+    /// The model was refused.
+    #[error(transparent)]
+    Model(GenError),
+    /// The emitted Rust did not parse (an internal error).
+    #[error(transparent)]
+    Emit(#[from] UnparsableRust),
+    /// The output directory could not be created.
+    #[error("cannot create {}: {source}", .path.display())]
+    CreateDir {
+        /// The directory.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A file could not be written.
+    #[error("cannot write {}: {source}", .path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
 /// The model `arc gen` prints for `spec` (read from `path`).
-pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, String> {
+pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, GenCmdError> {
     let name = match &opts.name {
         Some(n) => n.clone(),
         None => path
@@ -42,11 +91,12 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, Strin
             .map(|s| s.to_string_lossy().replace(['-', '.', ' '], "_"))
             .unwrap_or_else(|| "controller".into()),
     };
-    let ts = opts.sample_time.or(spec.sample_time).ok_or_else(|| {
-        "no sample time: give --sample-time TS or [controller] sample_time in the spec".to_string()
-    })?;
+    let ts = opts
+        .sample_time
+        .or(spec.sample_time)
+        .ok_or(GenCmdError::NoSampleTime)?;
     if opts.lang == Lang::C && opts.tuning == TuningInputs::Runtime {
-        return Err("--tuning runtime is for --lang rust: the C API (NAME_eval(in, out), NAME_step) has the tuning baked in".into());
+        return Err(GenCmdError::RuntimeTuningInC);
     }
     let origin = format!("From {} at sample time {ts:e} s.", path.display());
     Model::new_with(
@@ -63,26 +113,26 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, Strin
         None => Ok(m),
     })
     .map_err(|e| match e {
-        GenError::Name(_) if opts.name.is_none() => {
-            format!("{e} (the spec file's name {name:?} is not usable: give --name)")
-        }
+        GenError::Name(_) if opts.name.is_none() => GenCmdError::StemName {
+            stem: name.clone(),
+            source: e,
+        },
         // A sample time from the flag is named as the flag.
-        GenError::Design(_) if opts.sample_time.is_some() => {
-            e.to_string()
-                .replacen("controller.sample_time", "--sample-time", 1)
-        }
-        e => e.to_string(),
+        GenError::Design(_) if opts.sample_time.is_some() => GenCmdError::FlagSampleTime(e),
+        e => GenCmdError::Model(e),
     })
 }
 
 /// Generate and write the files; returns their paths.
-pub fn run(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Vec<PathBuf>, String> {
+pub fn run(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Vec<PathBuf>, GenCmdError> {
     if opts.out.as_os_str().is_empty() {
-        return Err("--out: the output directory is an empty path".into());
+        return Err(GenCmdError::EmptyOut);
     }
     let m = model(spec, path, opts)?;
-    std::fs::create_dir_all(&opts.out)
-        .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;
+    std::fs::create_dir_all(&opts.out).map_err(|source| GenCmdError::CreateDir {
+        path: opts.out.clone(),
+        source,
+    })?;
     let files: Vec<(PathBuf, String)> = match opts.lang {
         Lang::Rust => vec![(opts.out.join(format!("{}.rs", m.name)), rust::emit(&m)?)],
         Lang::C => {
@@ -94,7 +144,10 @@ pub fn run(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Vec<PathBuf>, 
         }
     };
     for (p, text) in &files {
-        std::fs::write(p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+        std::fs::write(p, text).map_err(|source| GenCmdError::Write {
+            path: p.clone(),
+            source,
+        })?;
     }
     Ok(files.into_iter().map(|(p, _)| p).collect())
 }
