@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 
 use arc_core::governor::GovernedController;
 use arc_core::theta::param_name;
-use arc_core::Controller;
-use arc_sim::reference::{FadedSine, Reference, SCurve, SCurveSpec, SmoothMove};
+use arc_core::{Controller, DesignError};
+use arc_sim::reference::{FadedSine, Reference, ReferenceError, SCurve, SCurveSpec, SmoothMove};
 use arc_sim::{
     simulate_into, ClassPlant, LinearMotor, Metrics, MetricsRecorder, MotorParams, Plant, Recorder,
-    SampleRecord, SampledController, SimConfig, Trace, TraceRecorder,
+    SampleRecord, SampledController, SimConfig, SimError, Trace, TraceRecorder,
 };
 
 use crate::excite::{Excitation, Excited, Signal};
@@ -139,72 +139,145 @@ pub struct SimReport {
     pub warnings: Vec<String>,
 }
 
+/// Why `arc sim` failed; the messages are the tool's `error:` lines.
+#[derive(Debug, thiserror::Error)]
+pub enum SimCmdError {
+    /// An option's value, or a combination of options (or of options and
+    /// the spec), is refused; the message names the flag.
+    #[error("{0}")]
+    Option(String),
+    /// Neither `--theta-true` nor the spec's `[simulation] theta_true`.
+    #[error("no true θ: give [simulation] theta_true in the spec or --theta-true a,b,…")]
+    NoTheta,
+    /// `--theta-true` of the wrong length.
+    #[error("--theta-true: expected {expected} entries (dim θ), found {found}")]
+    ThetaLength {
+        /// dim θ.
+        expected: usize,
+        /// Entries given.
+        found: usize,
+    },
+    /// Neither `--sample-time` nor the spec's `[controller] sample_time`.
+    #[error("no sample time: give [controller] sample_time in the spec or --sample-time")]
+    NoSampleTime,
+    /// The reference's parameters are refused.
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    /// The reference or one of its derivatives is not finite during the run.
+    #[error("the reference's derivative y_r^({order}) is {value} at t = {t} s: its amplitude and frequency (or distance, speed and acceleration) are beyond f64")]
+    NonFiniteReference {
+        /// Which derivative.
+        order: usize,
+        /// Its value.
+        value: f64,
+        /// At time (s).
+        t: f64,
+    },
+    /// The controller (or its governor) refused the design at this sample time.
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    /// The simulation's settings were refused, or the run failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The evaluation window holds no sample.
+    #[error("the evaluation window [{from}, {to}] s holds no sample (T_s = {sample_time} s): lower --eval-from")]
+    EmptyWindow {
+        /// Its start (s).
+        from: f64,
+        /// Its end (s).
+        to: f64,
+        /// The sample time (s).
+        sample_time: f64,
+    },
+    /// The output directory could not be created.
+    #[error("cannot create {}: {source}", .path.display())]
+    CreateDir {
+        /// The directory.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A report file could not be written.
+    #[error("cannot write {}: {source}", .path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}
+
+/// `SimCmdError::Write` for `path`.
+fn write_error(path: &Path) -> impl Fn(std::io::Error) -> SimCmdError + '_ {
+    move |source| SimCmdError::Write {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
 /// The reference `choice` for a plant of relative degree `rho` (ρ derivatives).
-pub fn build_reference(choice: &ReferenceChoice, rho: usize) -> Result<Box<dyn Reference>, String> {
+pub fn build_reference(
+    choice: &ReferenceChoice,
+    rho: usize,
+) -> Result<Box<dyn Reference>, ReferenceError> {
     Ok(match *choice {
         ReferenceChoice::Sine {
             amplitude,
             frequency,
             fade,
-        } => Box::new(
-            FadedSine::new(amplitude, frequency, fade, rho.max(2)).map_err(|e| e.to_string())?,
-        ),
+        } => Box::new(FadedSine::new(amplitude, frequency, fade, rho.max(2))?),
         ReferenceChoice::PointToPoint {
             distance,
             v_max,
             a_max,
             jerk,
             dwell,
-        } if rho <= 3 => Box::new(
-            SCurve::new(SCurveSpec {
-                start: 0.0,
-                distance,
-                v_max,
-                a_max,
-                jerk,
-                dwell,
-            })
-            .map_err(|e| e.to_string())?,
-        ),
+        } if rho <= 3 => Box::new(SCurve::new(SCurveSpec {
+            start: 0.0,
+            distance,
+            v_max,
+            a_max,
+            jerk,
+            dwell,
+        })?),
         ReferenceChoice::PointToPoint {
             distance,
             v_max,
             a_max,
             dwell,
             ..
-        } => Box::new(
-            SmoothMove::new(0.0, distance, v_max, a_max, dwell, rho).map_err(|e| e.to_string())?,
-        ),
+        } => Box::new(SmoothMove::new(0.0, distance, v_max, a_max, dwell, rho)?),
     })
 }
 
 /// Check the options that do not need the spec: an output directory, a
 /// positive duration and an evaluation window inside it.
-fn check_options(opts: &SimOptions) -> Result<(), String> {
+fn check_options(opts: &SimOptions) -> Result<(), SimCmdError> {
+    let refuse = |why: String| Err(SimCmdError::Option(why));
     if opts.out.as_os_str().is_empty() {
-        return Err("--out: the output directory is an empty path".into());
+        return refuse("--out: the output directory is an empty path".into());
     }
     if opts
         .record
         .as_ref()
         .is_some_and(|p| p.as_os_str().is_empty())
     {
-        return Err("--record: the file name is an empty path".into());
+        return refuse("--record: the file name is an empty path".into());
     }
     if !(opts.duration.is_finite() && opts.duration > 0.0) {
-        return Err(format!(
+        return refuse(format!(
             "--duration {}: must be a finite number of seconds > 0 (a run without samples has no error to report)",
             opts.duration
         ));
     }
     if !(opts.eval_from.is_finite() && opts.eval_from >= 0.0) {
-        return Err(format!(
+        return refuse(format!(
             "--eval-from {}: must be a finite number of seconds ≥ 0",
             opts.eval_from
         ));
     }
     if opts.eval_from >= opts.duration {
-        return Err(format!(
+        return refuse(format!(
             "--eval-from {} s is not before the end of the run (--duration {} s): the evaluation window [{}, {}] s would be empty",
             opts.eval_from, opts.duration, opts.eval_from, opts.duration
         ));
@@ -219,15 +292,16 @@ pub fn finite_reference(
     reference: &dyn Reference,
     rho: usize,
     duration: f64,
-) -> Result<(), String> {
+) -> Result<(), SimCmdError> {
     let mut yr = vec![0.0; rho + 1];
     for t in [0.0, 0.25, 0.5, 1.0].map(|f| f * duration) {
         reference.eval(t, &mut yr);
         if let Some(k) = yr.iter().position(|v| !v.is_finite()) {
-            return Err(format!(
-                "the reference's derivative y_r^({k}) is {} at t = {t} s: its amplitude and frequency (or distance, speed and acceleration) are beyond f64",
-                yr[k]
-            ));
+            return Err(SimCmdError::NonFiniteReference {
+                order: k,
+                value: yr[k],
+                t,
+            });
         }
     }
     Ok(())
@@ -240,23 +314,20 @@ struct CsvRecorder {
 }
 
 impl CsvRecorder {
-    fn create(path: &Path) -> Result<Self, String> {
+    fn create(path: &Path) -> Result<Self, SimCmdError> {
         use std::io::Write;
-        let file = std::fs::File::create(path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let file = std::fs::File::create(path).map_err(write_error(path))?;
         let mut out = std::io::BufWriter::new(file);
-        writeln!(out, "t,u,y").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        writeln!(out, "t,u,y").map_err(write_error(path))?;
         Ok(Self {
             path: path.to_path_buf(),
             out,
         })
     }
 
-    fn finish(mut self) -> Result<(), String> {
+    fn finish(mut self) -> Result<(), SimCmdError> {
         use std::io::Write;
-        self.out
-            .flush()
-            .map_err(|e| format!("cannot write {}: {e}", self.path.display()))
+        self.out.flush().map_err(write_error(&self.path))
     }
 }
 
@@ -312,7 +383,7 @@ impl Recorder for Recorders {
 /// sample to its file (at most [`MAX_RECORD_ROWS`]). The duration and sample
 /// time are bounded by [`arc_sim::MAX_SAMPLES`], the sub-steps by
 /// [`arc_sim::MAX_SUBSTEPS`].
-pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
+pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, SimCmdError> {
     check_options(opts)?;
     let d = &spec.design;
     let rho = d.rho();
@@ -320,17 +391,19 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     let theta = match opts.plant {
         PlantChoice::Motor => {
             if (d.n(), d.m(), d.p()) != (2, 0, 4) {
-                return Err(format!(
+                return Err(SimCmdError::Option(format!(
                     "--plant motor needs a spec of the motor's shape (n = 2, m = 0, p = 4), not n = {}, m = {}, p = {}",
                     d.n(),
                     d.m(),
                     d.p()
-                ));
+                )));
             }
             if opts.theta_true.is_some() {
-                return Err("--theta-true sets the class plant's θ; --plant motor simulates the \
+                return Err(SimCmdError::Option(
+                    "--theta-true sets the class plant's θ; --plant motor simulates the \
                      linear motor with its own parameters (MotorParams defaults): drop one of the two"
-                    .to_string());
+                        .to_string(),
+                ));
             }
             motor.theta_true().to_vec()
         }
@@ -338,14 +411,13 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
             .theta_true
             .clone()
             .or_else(|| spec.theta_true.clone())
-            .ok_or("no true θ: give [simulation] theta_true in the spec or --theta-true a,b,…")?,
+            .ok_or(SimCmdError::NoTheta)?,
     };
     if theta.len() != d.dim_theta() {
-        return Err(format!(
-            "--theta-true: expected {} entries (dim θ), found {}",
-            d.dim_theta(),
-            theta.len()
-        ));
+        return Err(SimCmdError::ThetaLength {
+            expected: d.dim_theta(),
+            found: theta.len(),
+        });
     }
     let mut warnings = Vec::new();
     let (lo, hi) = (d.theta_min(), d.theta_max());
@@ -362,7 +434,7 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     let ts = opts
         .sample_time
         .or(spec.sample_time)
-        .ok_or("no sample time: give [controller] sample_time in the spec or --sample-time")?;
+        .ok_or(SimCmdError::NoSampleTime)?;
     let cfg = SimConfig {
         duration: opts.duration,
         sample_time: ts,
@@ -371,12 +443,12 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         rho,
         record_every: 1,
     };
-    let samples = cfg.samples().map_err(|e| e.to_string())?;
+    let samples = cfg.samples()?;
     if opts.record.is_some() && samples > MAX_RECORD_ROWS {
-        return Err(format!(
+        return Err(SimCmdError::Option(format!(
             "--record writes every sample, and this run has {samples} (--duration {} s at T_s = {ts} s): at most {MAX_RECORD_ROWS}, what arc identify reads",
             opts.duration
-        ));
+        )));
     }
     // With an excitation the limit is applied after e(t) is added (by `Excited`).
     let ctl_limit = if opts.excite.is_some() {
@@ -384,7 +456,7 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     } else {
         spec.u_max
     };
-    let ctl = Controller::new(*d, spec.basis.clone(), ts, ctl_limit).map_err(|e| e.to_string())?;
+    let ctl = Controller::new(*d, spec.basis.clone(), ts, ctl_limit)?;
     let mut plant: Box<dyn Plant> = match opts.plant {
         // The class plant's disturbance q(y, t)ᵀc reads the run's reference.
         PlantChoice::Class => Box::new(
@@ -397,21 +469,21 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
     finite_reference(reference.as_ref(), rho, opts.duration)?;
     let mut ctl: Box<dyn SampledController> = match (&opts.excite, spec.governor) {
         (Some(_), Some(_)) => {
-            return Err(
+            return Err(SimCmdError::Option(
                 "--excite adds the excitation after the controller and applies the limit \
                         there, so the spec's reference governor (controller.governor) cannot see \
                         the saturation: drop one of the two"
                     .to_string(),
-            )
+            ))
         }
         (Some(e), None) => Box::new(Excited::new(ctl, Signal::new(e.clone()), spec.u_max)),
-        (None, Some(bandwidth)) => {
-            Box::new(GovernedController::new(ctl, bandwidth).map_err(|e| e.to_string())?)
-        }
+        (None, Some(bandwidth)) => Box::new(GovernedController::new(ctl, bandwidth)?),
         (None, None) => Box::new(ctl),
     };
-    std::fs::create_dir_all(&opts.out)
-        .map_err(|e| format!("cannot create {}: {e}", opts.out.display()))?;
+    std::fs::create_dir_all(&opts.out).map_err(|source| SimCmdError::CreateDir {
+        path: opts.out.clone(),
+        source,
+    })?;
     let every = samples.div_ceil(MAX_TRACE_ROWS).max(1);
     let mut rec = Recorders {
         metrics: MetricsRecorder::new(opts.eval_from, opts.duration),
@@ -430,13 +502,11 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, String> {
         reference.as_ref(),
         &cfg,
         &mut rec,
-    )
-    .map_err(|e| e.to_string())?;
-    let metrics = rec.metrics.metrics().ok_or_else(|| {
-        format!(
-            "the evaluation window [{}, {}] s holds no sample (T_s = {ts} s): lower --eval-from",
-            opts.eval_from, opts.duration
-        )
+    )?;
+    let metrics = rec.metrics.metrics().ok_or(SimCmdError::EmptyWindow {
+        from: opts.eval_from,
+        to: opts.duration,
+        sample_time: ts,
     })?;
     let trace = rec.trace.trace;
     let mut files = write_report(spec, opts, &trace, &metrics, &theta, ts)?;
@@ -461,11 +531,8 @@ fn write_report(
     m: &Metrics,
     theta: &[f64],
     sample_time: f64,
-) -> Result<Vec<PathBuf>, String> {
-    let at = |p: &Path| {
-        let p = p.to_path_buf();
-        move |e: std::io::Error| format!("cannot write {}: {e}", p.display())
-    };
+) -> Result<Vec<PathBuf>, SimCmdError> {
+    let at = write_error;
     let d = &spec.design;
     let dir: &Path = &opts.out;
     let plant = serde_json::json!({

@@ -171,6 +171,10 @@ fn a_true_theta_with_the_motor_plant_is_an_error_not_ignored() {
     let Err(err) = run(&motor_spec(), &opts) else {
         panic!("--theta-true with --plant motor was accepted");
     };
-    assert!(err.contains("--theta-true"), "{err}");
+    assert!(
+        matches!(err, arc_cli::sim_cmd::SimCmdError::Option(_)),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("--theta-true"), "{err}");
     assert!(!opts.out.exists());
 }

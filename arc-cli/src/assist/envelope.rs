@@ -77,7 +77,9 @@ impl EnvelopeSpec {
         };
         let mut runs = vec![EnvelopeRun {
             name: name.into(),
-            reference: build_reference(&self.reference, rho)?.into(),
+            reference: build_reference(&self.reference, rho)
+                .map_err(|e| e.to_string())?
+                .into(),
             duration: self.duration,
         }];
         if let Some(s) = self.step {
