@@ -191,7 +191,8 @@ fn an_envelope_beyond_the_actuator_limit_is_refused_up_front() {
     let a = Assistant::new(&spec, &options()).unwrap();
     let e = match a.suggest(&src) {
         Ok(r) => panic!("a synthesis was attempted:\n{}", r.text),
-        Err(e) => e,
+        Err(arc_cli::assist::AssistError::Infeasible(e)) => e,
+        Err(e) => panic!("not refused as infeasible: {e:?}"),
     };
     assert!(
         e.contains("cannot be tracked within u_max = 1e-2") && e.contains("needs |u| up to"),

@@ -111,6 +111,29 @@ fn finite_figures(d: &arc_core::Design, delta_bar: f64) -> Result<(), String> {
     }
 }
 
+/// Why the assistant could not check or synthesise; the messages are `arc
+/// check`'s `error:` lines.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum AssistError {
+    /// The options are refused (δ̄, the envelope's runs against the
+    /// simulator's limits); the message names the flag.
+    #[error("{0}")]
+    Options(String),
+    /// The loop model (the traced law, its linearisation) could not be built.
+    #[error("{0}")]
+    Model(String),
+    /// The envelope, a check run or the synthesis failed.
+    #[error("{0}")]
+    Run(String),
+    /// No gains can track the envelope within the actuator limit (see
+    /// [`infeasible`]): the reason, with the input the references need.
+    #[error("{0}")]
+    Infeasible(String),
+    /// The spec could not be rewritten with the synthesised gains.
+    #[error("{0}")]
+    Rewrite(String),
+}
+
 /// One spec under examination: the traced law and the envelope, computed once
 /// for the check and the synthesis.
 pub struct Assistant<'a> {
@@ -122,13 +145,15 @@ pub struct Assistant<'a> {
 
 impl<'a> Assistant<'a> {
     /// Trace `spec`'s law and compute its envelope.
-    pub fn new(spec: &'a Spec, options: &AssistOptions) -> Result<Self, String> {
+    pub fn new(spec: &'a Spec, options: &AssistOptions) -> Result<Self, AssistError> {
         let ts = options.plan.run.sample_time;
-        finite_figures(&spec.design, options.delta_bar)?;
-        bounded_runs(&options.plan, spec.design.rho())?;
-        let model = LoopModel::new(&spec.design, &spec.basis, ts, spec.u_max)?;
+        finite_figures(&spec.design, options.delta_bar).map_err(AssistError::Options)?;
+        bounded_runs(&options.plan, spec.design.rho()).map_err(AssistError::Options)?;
+        let model = LoopModel::new(&spec.design, &spec.basis, ts, spec.u_max)
+            .map_err(|e| AssistError::Model(e.to_string()))?;
         Ok(Self {
-            env: envelope_states(spec, &options.plan, &model)?,
+            env: envelope_states(spec, &options.plan, &model)
+                .map_err(|e| AssistError::Run(e.to_string()))?,
             model,
             spec,
             options: options.clone(),
@@ -145,26 +170,28 @@ impl<'a> Assistant<'a> {
     }
 
     /// Check the spec's own gains.
-    pub fn check(&self) -> Result<AssistReport, String> {
+    pub fn check(&self) -> Result<AssistReport, AssistError> {
         let d = &self.spec.design;
         let mut s = String::new();
         let _ = writeln!(s, "Theorem 1 (A) guarantees (eq. 57):");
         text::bounds(&mut s, d, self.options.delta_bar, self.spec.output_unit());
         let _ = writeln!(s);
         self.heading(&mut s);
-        let verdict = check(self.spec, &self.model, &self.options.plan, &self.env)?;
+        let verdict = check(self.spec, &self.model, &self.options.plan, &self.env)
+            .map_err(|e| AssistError::Run(e.to_string()))?;
         text::verdict(&mut s, &verdict, self.spec.u_max);
         Ok(AssistReport { text: s, verdict })
     }
 
     /// Synthesise gains; `src` is the spec's text, rewritten with them.
-    pub fn suggest(&self, src: &str) -> Result<SuggestReport, String> {
+    pub fn suggest(&self, src: &str) -> Result<SuggestReport, AssistError> {
         let plan = &self.options.plan;
         let ts = plan.run.sample_time;
-        if let Some(why) = infeasible(self.spec, plan)? {
-            return Err(why);
+        if let Some(why) = infeasible(self.spec, plan).map_err(AssistError::Run)? {
+            return Err(AssistError::Infeasible(why));
         }
-        let syn = synthesise(self.spec, plan, &self.env, &self.model)?;
+        let syn = synthesise(self.spec, plan, &self.env, &self.model)
+            .map_err(|e| AssistError::Run(e.to_string()))?;
         let mut s = String::new();
         let _ = writeln!(
             s,
@@ -215,7 +242,10 @@ impl<'a> Assistant<'a> {
                 envelope_flags(plan),
                 syn.omega
             );
-            Some(spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts)?)
+            Some(
+                spec_out::rewrite(src, &header, &syn.gamma, &syn.steps, ts)
+                    .map_err(|e| AssistError::Rewrite(e.to_string()))?,
+            )
         } else {
             let coupling = {
                 let (theta, _) = nominal_theta(self.spec);
@@ -342,6 +372,6 @@ pub fn infeasible(spec: &Spec, plan: &CheckPlan) -> Result<Option<String>, Strin
 }
 
 /// Check `spec`'s gains (a one-shot [`Assistant`]).
-pub fn report(spec: &Spec, o: &AssistOptions) -> Result<AssistReport, String> {
+pub fn report(spec: &Spec, o: &AssistOptions) -> Result<AssistReport, AssistError> {
     Assistant::new(spec, o)?.check()
 }

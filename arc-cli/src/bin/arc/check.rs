@@ -153,7 +153,9 @@ pub fn run(a: &CheckArgs) -> ExitCode {
             }
             Err(e) => {
                 // The sample time here is the flag's, not the spec's.
-                let e = e.replacen("controller.sample_time", "--sample-time", 1);
+                let e = e
+                    .to_string()
+                    .replacen("controller.sample_time", "--sample-time", 1);
                 report!("error: {file}: gain synthesis: {e}");
                 return ExitCode::from(1);
             }
