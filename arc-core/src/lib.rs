@@ -29,7 +29,6 @@
 //!   projection, filter advance) on the law's tape;
 //! - [`governor`]: saturation recovery (a reference governor around the loop);
 //! - [`theorem`]: Theorem 1's gain condition;
-//! - `sim` (feature `std`): plants, references, the closed-loop driver, metrics.
 //!
 //! Conventions (θ layout, filters, stages) are those of docs/design/conventions.md.
 #![cfg_attr(not(feature = "std"), no_std)]
@@ -53,8 +52,6 @@ pub mod law;
 pub mod limits;
 mod poly;
 mod scalar;
-#[cfg(feature = "std")]
-pub mod sim;
 pub mod stage;
 pub mod theorem;
 pub mod theta;
@@ -71,6 +68,13 @@ pub use poly::Complex;
 pub use scalar::{powi_by_squaring, Scalar};
 pub use stage::RobustForm;
 pub use tuning::{Gains, StepTuning, Tuning};
+
+/// What the expansions of `arc-derive`'s macros call (not a public API): the
+/// `libm` crate, so that a crate depending on `arc` needs no `libm` of its own.
+#[doc(hidden)]
+pub mod __private {
+    pub use libm;
+}
 
 /// Number of proptest cases: `base`, or `base × ARC_PROPTEST_SCALE` when that
 /// environment variable holds a positive integer (run more locally; CI uses the base).
