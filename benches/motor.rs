@@ -207,7 +207,7 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-7 * (1.0 + a.abs().max(b.abs()))
 }
 
-const ROWS: [&str; 8] = [
+const ROWS: [&str; 9] = [
     "closed_form/law",
     "specialised/law",
     "runtime/law",
@@ -215,6 +215,7 @@ const ROWS: [&str; 8] = [
     "closed_form/step",
     "specialised/step",
     "runtime/step",
+    "runtime/step_u",
     "c/step",
 ];
 
@@ -305,6 +306,12 @@ fn motor(c: &mut Criterion) {
         assert!(close(out[0], reference), "specialised law at state {i}");
         assert!(close(closed_u, reference), "closed-form law at state {i}");
         let stepped = runtime[i].clone().step(s.t, s.y, &s.yr).expect("step").u;
+        let lean = runtime[i]
+            .clone()
+            .step_u(s.t, s.y, &s.yr)
+            .expect("step_u")
+            .u;
+        assert_eq!(lean.to_bits(), stepped.to_bits(), "step_u at state {i}");
         let spec_u = { specialised[i] }.step(s.t, s.y, &s.yr).expect("step");
         let closed_u = closed
             .step(&mut { closed_states[i] }, s.t, s.y, &s.yr)
@@ -412,6 +419,23 @@ fn motor(c: &mut Criterion) {
             BATCH,
         )
     });
+    // The lean sample (the control only), like the specialised and C steps.
+    let mut i = 0;
+    group.bench_function("runtime/step_u", |b| {
+        b.iter_batched_ref(
+            || {
+                i = (i + 1) % states.len();
+                (runtime[i].clone(), states[i])
+            },
+            |(ctl, s)| {
+                black_box(
+                    ctl.step_u(black_box(s.t), black_box(s.y), black_box(&s.yr))
+                        .map(|o| o.u),
+                )
+            },
+            BATCH,
+        )
+    });
     #[cfg(arc_bench_c)]
     {
         let mut i = 0;
@@ -448,6 +472,7 @@ fn motor(c: &mut Criterion) {
             ("specialised/step", "closed_form/step", Some(1.3)),
             ("runtime/law", "specialised/law", Some(4.0)),
             ("runtime/step", "specialised/step", Some(4.0)),
+            ("runtime/step_u", "specialised/step", Some(4.0)),
             ("c/law", "specialised/law", Some(1.2)),
             ("c/step", "specialised/step", Some(1.2)),
         ],

@@ -34,7 +34,9 @@
 
 use crate::error::{DesignError, Field, StateError};
 use crate::filter::Zoh;
-use crate::law::{check_finite, check_theta_bounds, project_and_check, Law, LawOutput};
+use crate::law::{
+    check_finite, check_theta_bounds, project_and_check, project_rates, Law, LawOutput,
+};
 use crate::limits::{MAX_N, MAX_P, MAX_PSI, MAX_THETA};
 use crate::stage::StageInput;
 use crate::theta::advance_clamped;
@@ -51,6 +53,18 @@ pub struct Sample {
     pub saturated: bool,
     /// The law's outputs at this sample (before the update).
     pub law: LawOutput,
+}
+
+/// What [`Controller::step_u`] returns: the control and whether the limit
+/// acted.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Applied {
+    /// The control to apply (after the actuator limit).
+    pub u: f64,
+    /// The control the law asked for.
+    pub u_law: f64,
+    /// Whether the limit was active.
+    pub saturated: bool,
 }
 
 /// The output-feedback ARC controller with its filter and estimate states.
@@ -253,6 +267,18 @@ impl<B: Basis> Controller<B> {
     /// The law's tape at `(t, y, yr)` on the current states (no check):
     /// its outputs before the projection into `out`, `q(y, t)` into `q`.
     fn run_law(&self, t: f64, y: f64, yr: &[f64], out: &mut LawOutput, q: &mut [f64; MAX_P]) {
+        self.run_law_with(t, y, yr, |s, r| s.read_law(r, out, q));
+    }
+
+    /// The law's tape at `(t, y, yr)` on the current states (no check),
+    /// its register file handed to `read`.
+    fn run_law_with<R>(
+        &self,
+        t: f64,
+        y: f64,
+        yr: &[f64],
+        read: impl FnOnce(&Law, &[f64]) -> R,
+    ) -> R {
         let d = &self.design;
         let (n, p, dim, rho) = (d.n(), d.p(), d.dim_theta(), d.rho());
         let (eta, lambda, psi, theta) = (&self.eta, &self.lambda, &self.psi, &self.theta_hat);
@@ -266,8 +292,8 @@ impl<B: Basis> Controller<B> {
                 r[l.theta()..l.theta() + dim].copy_from_slice(&theta[..dim]);
                 r[l.yr()..=l.yr() + rho].copy_from_slice(yr);
             },
-            |s, r| s.read_law(r, out, q),
-        );
+            read,
+        )
     }
 
     /// One sample of the loop (see the module docs). On error nothing changes;
@@ -281,8 +307,56 @@ impl<B: Basis> Controller<B> {
     /// sample, [`StateError::NonFiniteLaw`] when `u`, `θ̂'` or `q(y, t)` is not
     /// finite.
     pub fn step(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<Sample, StateError> {
-        // The inputs first, then the time: the order of the generated Rust and
-        // C steps, so that a sample with several faults gets the same error.
+        self.check_sample(t, y, yr)?;
+        // The sample is built in place: a `LawOutput` is a kilobyte, and
+        // each move of it would be a copy.
+        let mut sample = Sample {
+            u: 0.0,
+            u_law: 0.0,
+            saturated: false,
+            law: LawOutput::zeros(),
+        };
+        let mut q = [0.0; MAX_P];
+        self.run_law(t, y, yr, &mut sample.law, &mut q);
+        let law = &mut sample.law;
+        project_and_check(&self.design, &self.theta_hat, law)?;
+        let (u, saturated) = self.update(t, y, law.u, &law.theta_hat_dot, &q)?;
+        sample.u_law = sample.law.u;
+        (sample.u, sample.saturated) = (u, saturated);
+        Ok(sample)
+    }
+
+    /// [`Controller::step`] for a loop that needs only the control: the same
+    /// sample, the same checks in the same order, the same state afterwards
+    /// and the same `u` to the last bit, without the law's other outputs (z,
+    /// α, φ, k_s: a kilobyte that `step` fills and returns).
+    ///
+    /// # Errors
+    /// As [`Controller::step`].
+    pub fn step_u(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<Applied, StateError> {
+        self.check_sample(t, y, yr)?;
+        let mut u_law = 0.0;
+        let mut tau = [0.0; MAX_THETA];
+        let mut q = [0.0; MAX_P];
+        self.run_law_with(t, y, yr, |s, r| {
+            s.read_update(r, &mut u_law, &mut tau, &mut q)
+        });
+        let d = &self.design;
+        let mut rates = [0.0; MAX_THETA];
+        project_rates(d, &self.theta_hat, u_law, &tau, &mut rates)?;
+        let (u, saturated) = self.update(t, y, u_law, &rates, &q)?;
+        Ok(Applied {
+            u,
+            u_law,
+            saturated,
+        })
+    }
+
+    /// The checks of a sample before the law runs: the inputs first, then the
+    /// time (the order of the generated Rust and C steps, so that a sample
+    /// with several faults gets the same error), then the state's own
+    /// (`law::check_state`'s order).
+    fn check_sample(&self, t: f64, y: f64, yr: &[f64]) -> Result<(), StateError> {
         check_finite("t", &[t])?;
         check_finite("y", &[y])?;
         check_finite("yr", yr)?;
@@ -300,39 +374,41 @@ impl<B: Basis> Controller<B> {
                 found: yr.len(),
             });
         }
-        // The state's own checks (`law::check_state`'s order).
         check_finite("eta", &self.eta[..n])?;
         check_finite("lambda", &self.lambda[..n])?;
         check_finite("psi", &self.psi[..n * p])?;
         check_finite("theta_hat", &self.theta_hat[..dim])?;
-        check_theta_bounds(d, &self.theta_hat[..dim])?;
-        // The sample is built in place: a `LawOutput` is a kilobyte, and
-        // each move of it would be a copy.
-        let mut sample = Sample {
-            u: 0.0,
-            u_law: 0.0,
-            saturated: false,
-            law: LawOutput::zeros(),
-        };
-        let mut q = [0.0; MAX_P];
-        self.run_law(t, y, yr, &mut sample.law, &mut q);
-        let law = &mut sample.law;
-        project_and_check(d, &self.theta_hat, law)?;
+        check_theta_bounds(d, &self.theta_hat[..dim])
+    }
+
+    /// The update after the law: the actuator limit, the finiteness of
+    /// `q(y, t)`, then θ̂ (clamped), η, λ (fed the applied `u`) and ψ advanced
+    /// by one sample. Returns the applied `u` and whether the limit acted.
+    fn update(
+        &mut self,
+        t: f64,
+        y: f64,
+        u_law: f64,
+        theta_hat_dot: &[f64; MAX_THETA],
+        q: &[f64; MAX_P],
+    ) -> Result<(f64, bool), StateError> {
+        let d = &self.design;
+        let (n, p, dim) = (d.n(), d.p(), d.dim_theta());
         let (u, saturated) = match self.u_max {
-            Some(max) if law.u > max => (max, true),
-            Some(max) if law.u < -max => (-max, true),
-            _ => (law.u, false),
+            Some(max) if u_law > max => (max, true),
+            Some(max) if u_law < -max => (-max, true),
+            _ => (u_law, false),
         };
-        let h = self.zoh.sample_time();
         if q[..p].iter().any(|v| !v.is_finite()) {
             return Err(StateError::NonFiniteLaw {
                 what: "basis q(y, t)",
             });
         }
+        let h = self.zoh.sample_time();
         for j in 0..dim {
             self.theta_hat[j] = advance_clamped(
                 self.theta_hat[j],
-                law.theta_hat_dot[j],
+                theta_hat_dot[j],
                 h,
                 d.theta_min[j],
                 d.theta_max[j],
@@ -344,8 +420,6 @@ impl<B: Basis> Controller<B> {
             self.zoh.advance_d(&mut self.psi[j * n..(j + 1) * n], q[j]);
         }
         self.last_t = Some(t);
-        sample.u_law = sample.law.u;
-        (sample.u, sample.saturated) = (u, saturated);
-        Ok(sample)
+        Ok((u, saturated))
     }
 }

@@ -59,7 +59,7 @@ mod tuning;
 
 pub use basis::{basis_reference, Basis, NoBasis, BASIS_REFERENCE_LEN};
 #[cfg(feature = "alloc")]
-pub use controller::{Controller, Sample};
+pub use controller::{Applied, Controller, Sample};
 pub use design::{Design, DesignSpec, ObserverSpec, RobustSpec, StepGains, StepSpec};
 pub use dual::Dual;
 pub use error::{DesignError, Field, StateError};

@@ -165,3 +165,50 @@ fn saturation_does_not_wind_up_the_lambda_filter() {
         assert!((got - unlimited[i]).abs() > 1e-3 * unlimited[i].abs());
     }
 }
+
+/// `step_u` (the lean sample: the control only) is `step` without the law's
+/// other outputs: two copies of the motor controller, one stepped with each,
+/// along a run whose y swings widely enough to saturate ±10 V on some samples
+/// and that includes refused samples (a NaN y, a time that does not
+/// increase, y = 1e300), give the same `u`, `u_law`, saturation flag, error
+/// and every state bit on every sample.
+#[test]
+fn the_lean_step_is_the_full_step_without_its_outputs() {
+    let (full, t0) = warmed_up();
+    let mut lean = full.clone();
+    let mut full = full;
+    let ts = 4e-4;
+    let (mut saturated, mut refused) = (0, 0);
+    for k in 0..600 {
+        let t = t0 + k as f64 * ts;
+        let y = 0.02 * (40.0 * t).sin();
+        let yr = [0.011 * (3.0 * t).sin(), 0.033 * (3.0 * t).cos(), 0.0];
+        let (t, y) = match k {
+            100 => (t, f64::NAN),
+            200 => (t - 10.0 * ts, y),
+            300 => (t, 1e300),
+            _ => (t, y),
+        };
+        let a = full.step(t, y, &yr);
+        let b = lean.step_u(t, y, &yr);
+        match (a, b) {
+            (Ok(a), Ok(b)) => {
+                assert_eq!(a.u.to_bits(), b.u.to_bits(), "u at sample {k}");
+                assert_eq!(a.u_law.to_bits(), b.u_law.to_bits(), "u_law at sample {k}");
+                assert_eq!(a.saturated, b.saturated, "saturation at sample {k}");
+                saturated += usize::from(a.saturated);
+            }
+            (Err(a), Err(b)) => {
+                assert_eq!(a, b, "error at sample {k}");
+                refused += 1;
+            }
+            (a, b) => panic!("sample {k}: step {a:?}, step_u {b:?}"),
+        }
+        assert_eq!(bits(&full), bits(&lean), "state after sample {k}");
+    }
+    assert_eq!(refused, 3, "the three refused samples");
+    assert!(
+        saturated > 0,
+        "no sample saturated: the comparison misses the limit"
+    );
+}

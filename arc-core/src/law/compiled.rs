@@ -248,6 +248,44 @@ impl Law {
         }
     }
 
+    /// What a sample's update needs of the law's outputs: `u`, `τ` (dim θ
+    /// entries) and `q(y, t)` (the lean read of [`crate::Controller::step_u`]).
+    #[inline]
+    pub(crate) fn read_update(
+        &self,
+        regs: &[f64],
+        u: &mut f64,
+        tau: &mut [f64; MAX_THETA],
+        q: &mut [f64; MAX_P],
+    ) {
+        match <&[f64; 256]>::try_from(regs) {
+            Ok(file) if self.tape.register_count() == 256 => {
+                self.read_update_with(|r| file[usize::from(r as u8)], u, tau, q)
+            }
+            _ => self.read_update_with(|r| regs[r as usize], u, tau, q),
+        }
+    }
+
+    /// [`Law::read_update`] with `get(r)` reading register `r`.
+    #[inline]
+    fn read_update_with(
+        &self,
+        get: impl Fn(u32) -> f64,
+        u: &mut f64,
+        tau: &mut [f64; MAX_THETA],
+        q: &mut [f64; MAX_P],
+    ) {
+        let (dim, p) = (self.layout.dim, self.layout.p);
+        let outs = self.tape.output_registers();
+        *u = get(outs[0]);
+        for (v, &r) in tau[..dim].iter_mut().zip(&outs[self.layout.tau()..]) {
+            *v = get(r);
+        }
+        for (v, &r) in q[..p].iter_mut().zip(&outs[self.at_q()..]) {
+            *v = get(r);
+        }
+    }
+
     /// [`Law::read_law`] with `get(r)` reading register `r`.
     #[inline]
     fn read_with(&self, get: impl Fn(u32) -> f64, o: &mut LawOutput, q: &mut [f64; MAX_P]) {

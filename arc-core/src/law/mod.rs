@@ -155,6 +155,19 @@ pub(crate) fn project_and_check(
     theta: &[f64],
     out: &mut LawOutput,
 ) -> Result<(), StateError> {
+    project_rates(design, theta, out.u, &out.tau, &mut out.theta_hat_dot)
+}
+
+/// `θ̂' = Proj(Γτ)` (rate-limited for the bounded robust terms) into
+/// `theta_hat_dot`, then the finiteness of `u` and `θ̂'`: the part of
+/// [`project_and_check`] a sample's update needs.
+pub(crate) fn project_rates(
+    design: &Design,
+    theta: &[f64],
+    u: f64,
+    tau: &[f64],
+    theta_hat_dot: &mut [f64],
+) -> Result<(), StateError> {
     use crate::theta::{limit_rate, project};
     use crate::RobustForm;
     let dim = design.dim_theta();
@@ -164,18 +177,18 @@ pub(crate) fn project_and_check(
             design.theta_min[j],
             design.theta_max[j],
             design.known[j],
-            design.gamma[j] * out.tau[j],
+            design.gamma[j] * tau[j],
         );
         // The bounded robust terms assume |θ̂'_j| ≤ θ̇_M,j.
-        out.theta_hat_dot[j] = match design.robust() {
+        theta_hat_dot[j] = match design.robust() {
             RobustForm::Canonical => rate,
             RobustForm::Bounded => limit_rate(rate, design.rate_max[j]),
         };
     }
-    if !out.u.is_finite() {
+    if !u.is_finite() {
         return Err(StateError::NonFiniteLaw { what: "u" });
     }
-    if out.theta_hat_dot[..dim].iter().any(|v| !v.is_finite()) {
+    if theta_hat_dot[..dim].iter().any(|v| !v.is_finite()) {
         return Err(StateError::NonFiniteLaw {
             what: "theta_hat_dot",
         });
