@@ -266,3 +266,74 @@ fn the_check_fails_exactly_where_long_runs_diverge() {
         "both outcomes must occur: {stable} stable, {unstable} unstable of {agree}"
     );
 }
+
+/// A loop that a sensor quantum locks at its actuator limit
+/// (`tests/specs/servo3_quantised.toml`): its one-sample map is stable
+/// (radius < 1) with or without the quantum, so a verdict from the spectra
+/// alone passes it both ways. The check's closed-loop runs decide: with the
+/// exact sensor the check passes and an independent 10 s run (runtime
+/// controller, class plant, RK4) tracks within 5 % of the amplitude; with a
+/// quantum of 10⁻⁵ rad the check fails, naming the lock at the limit, and the
+/// same independent run spends most of its second half saturated.
+#[test]
+fn a_loop_locked_at_the_limit_by_the_sensor_quantum_fails() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/specs/servo3_quantised.toml");
+    let spec = Spec::from_path(&path).unwrap();
+    let ts = 1e-4;
+    let d = &spec.design;
+    let long_run = |quantum: f64| {
+        let mut ctl = Controller::new(*d, spec.basis.clone(), ts, spec.u_max).unwrap();
+        let mut plant = ClassPlant::new(d, spec.theta_true.as_ref().unwrap(), spec.basis.clone());
+        let reference = FadedSine::new(0.05, 1.0, 0.5, d.rho()).unwrap();
+        let cfg = SimConfig {
+            duration: 10.0,
+            sample_time: ts,
+            substeps: 10,
+            quantum,
+            rho: d.rho(),
+            record_every: 1,
+        };
+        let tr = simulate(&mut ctl, &mut plant, &reference, &cfg).unwrap();
+        let late = tr.t.iter().position(|&t| t >= 5.0).unwrap();
+        let sat =
+            tr.saturated[late..].iter().filter(|&&s| s).count() as f64 / (tr.t.len() - late) as f64;
+        let e = tr.e[late..].iter().fold(0.0_f64, |a, e| a.max(e.abs()));
+        (sat, e)
+    };
+    for (quantum, passes) in [(0.0, true), (1e-5, false)] {
+        let mut p = plan(ts, 2.0);
+        p.run.quantum = quantum;
+        let r = assist::report(
+            &spec,
+            &AssistOptions {
+                plan: p,
+                delta_bar: 0.0,
+            },
+        )
+        .unwrap();
+        assert!(r.verdict.worst_radius() < 1.0, "{}", r.text);
+        let (sat, e) = long_run(quantum);
+        if passes {
+            assert_eq!(r.verdict.level(), Level::Pass, "{}", r.text);
+            assert!(
+                sat == 0.0 && e < 0.05 * 0.05,
+                "exact sensor: saturated {sat}, max |e| {e}"
+            );
+        } else {
+            assert_eq!(r.verdict.level(), Level::Fail, "{}", r.text);
+            assert!(
+                r.verdict
+                    .failing()
+                    .iter()
+                    .any(|f| f.contains("locked at the actuator limit")),
+                "{:?}",
+                r.verdict.failing()
+            );
+            assert!(
+                sat > 0.5,
+                "quantum {quantum}: saturated {sat} of the late run"
+            );
+        }
+    }
+}

@@ -28,7 +28,7 @@ use linear::LoopModel;
 use synth::{synthesise, Synthesis};
 use verdict::{check, envelope_states, nominal_theta, CheckPlan, EnvelopeStates, Verdict};
 
-use arc_codegen::spec::Spec;
+use arc_codegen::spec::{ParseOptions, Spec};
 
 /// Options of the assistant.
 #[derive(Clone, Debug, PartialEq)]
@@ -253,7 +253,13 @@ impl<'a> Assistant<'a> {
         let k = input_scale(c);
         let d = &self.spec.design;
         let scaled = spec_out::rescale_input(src, d.n(), d.m(), k).map_err(AssistError::Rewrite)?;
-        let spec = Spec::parse(&scaled).map_err(|e| {
+        // The gains are replaced: like `arc check --suggest`, accept first
+        // guesses whose law overflows in the new unit.
+        let options = ParseOptions {
+            allow_overflowing_gains: true,
+            ..ParseOptions::default()
+        };
+        let spec = Spec::parse_with(&scaled, options).map_err(|e| {
             AssistError::Rewrite(format!(
                 "the spec with its input in a unit {k:e} times smaller: {e}"
             ))

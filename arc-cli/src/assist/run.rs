@@ -46,10 +46,52 @@ pub struct ClosedLoop {
     pub max_abs_e: f64,
     /// `max |z_1|` over the second half of the run (after the transient).
     pub late_abs_e: f64,
+    /// The fraction of the second half's samples at the actuator limit.
+    pub late_saturated_fraction: f64,
+    /// `max |y_r|` over the run: the scale [`ClosedLoop::lost`] judges
+    /// `late_abs_e` against.
+    pub reference_scale: f64,
     /// `(t, x)` every [`RunSettings::every`] samples.
     pub states: Vec<(f64, StageInput<f64>)>,
     /// Why the run stopped early, if it did.
     pub stopped: Option<String>,
+}
+
+/// The largest `late_abs_e / reference_scale` of a run that still tracks.
+pub const TRACKING_LOST: f64 = 0.25;
+/// The largest share of the second half at the actuator limit of a run that
+/// has not locked into it.
+pub const LOCKED_AT_LIMIT: f64 = 0.5;
+
+impl ClosedLoop {
+    /// Why a run that stayed finite still fails, if it does: it locked into
+    /// the actuator limit (more than [`LOCKED_AT_LIMIT`] of its second half
+    /// saturated), or it does not track (its second half's `max |z_1|` above
+    /// [`TRACKING_LOST`] times the reference's `max |y_r|`). A loop in a
+    /// limit cycle at ±u_max, or one that a sensor quantum drives there, has
+    /// a linearisation that may look stable; its run does not.
+    pub fn lost(&self) -> Option<String> {
+        if self.stopped.is_some() {
+            return None;
+        }
+        if self.late_saturated_fraction > LOCKED_AT_LIMIT {
+            return Some(format!(
+                "{}: locked at the actuator limit ({:.1} % of the second half saturated)",
+                self.name,
+                100.0 * self.late_saturated_fraction
+            ));
+        }
+        if self.late_abs_e > TRACKING_LOST * self.reference_scale {
+            return Some(format!(
+                "{}: does not track (max |z_1| after the transient {:.4e}, {:.0} % of the reference's max |y_r| = {:.4e})",
+                self.name,
+                self.late_abs_e,
+                100.0 * self.late_abs_e / self.reference_scale,
+                self.reference_scale
+            ));
+        }
+        None
+    }
 }
 
 struct Recording<'a> {
@@ -129,13 +171,19 @@ pub fn closed_loop(
         rho,
         record_every: 1,
     };
-    let (e, stopped) = match simulate(&mut rec, &mut plant, run.reference.as_ref(), &cfg) {
-        Ok(trace) => (trace.e, None),
-        Err(err) => (Vec::new(), Some(err.to_string())),
-    };
+    let max_abs = |v: &[f64]| v.iter().fold(0.0_f64, |a, e| a.max(e.abs()));
+    let (e, late_saturated_fraction, reference_scale, stopped) =
+        match simulate(&mut rec, &mut plant, run.reference.as_ref(), &cfg) {
+            Ok(trace) => {
+                let late = &trace.saturated[trace.saturated.len() / 2..];
+                let sat = late.iter().filter(|&&s| s).count() as f64 / late.len().max(1) as f64;
+                let scale = max_abs(&trace.yr);
+                (trace.e, sat, scale, None)
+            }
+            Err(err) => (Vec::new(), 1.0, 0.0, Some(err.to_string())),
+        };
     let samples = rec.k;
     let half = e.len() / 2;
-    let max_abs = |v: &[f64]| v.iter().fold(0.0_f64, |a, e| a.max(e.abs()));
     Ok(ClosedLoop {
         name: run.name.clone(),
         samples,
@@ -153,6 +201,8 @@ pub fn closed_loop(
         } else {
             max_abs(&e[half..])
         },
+        late_saturated_fraction,
+        reference_scale,
         states: rec.states,
         stopped,
     })

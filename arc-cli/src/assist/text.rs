@@ -219,6 +219,9 @@ pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
         if let Some(e) = &cl.stopped {
             let _ = writeln!(s, "    the run diverged: {e}");
         }
+        if let Some(why) = cl.lost() {
+            let _ = writeln!(s, "    FAIL — {why}");
+        }
         for st in &cl.kappa {
             kappa(s, st);
         }
@@ -229,6 +232,9 @@ pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
         match v.level() {
             Level::Pass => "pass",
             Level::Marginal => "MARGINAL: stable at the nominal plant, without the gain margin",
+            Level::Fail
+                if v.closed.iter().any(|(_, c)| c.lost().is_some()) && v.worst_radius() < 1.0 =>
+                "FAIL: a closed-loop run does not track or is locked at the actuator limit",
             Level::Fail => "FAIL: the sampled loop is unstable",
         },
         radius(v.worst_radius())

@@ -212,7 +212,11 @@ impl Verdict {
                 Level::Pass => {}
             }
         }
-        if self.closed.iter().any(|(_, c)| c.stopped.is_some()) {
+        if self
+            .closed
+            .iter()
+            .any(|(_, c)| c.stopped.is_some() || c.lost().is_some())
+        {
             return Level::Fail;
         }
         level
@@ -232,6 +236,9 @@ impl Verdict {
         for (_, c) in &self.closed {
             if let Some(e) = &c.stopped {
                 out.push(format!("{}: the run diverged {e}", c.name));
+            }
+            if let Some(why) = c.lost() {
+                out.push(why);
             }
         }
         out
