@@ -265,3 +265,63 @@ fn sim_writes_metrics_trace_and_figures() {
     assert_ne!(code, 0);
     assert!(stderr.contains("theta_true"), "{stderr}");
 }
+
+/// `--suggest` drops the envelope's *default* step when only that step is
+/// beyond the actuator: the motor with `u_max = 0.2` V holds the 0.05 m,
+/// 1 Hz sine with at most 0.152 V and the default step (0.05 m in 0.25 s)
+/// with 0.233 V (the plant's inverse, printed by the refusal at a lower
+/// limit). The synthesis goes on with the sine, says so, and the written
+/// spec records `--step 0`; a step the user asks for is still refused.
+#[test]
+fn suggest_goes_on_without_its_own_default_step_when_only_that_is_infeasible() {
+    let src = std::fs::read_to_string(root().join("examples/specs/motor.toml"))
+        .expect("motor.toml")
+        .lines()
+        .map(|l| {
+            if l.starts_with("u_max") {
+                "u_max = 0.2".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let dir = std::env::temp_dir().join(format!("arc-default-step-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let spec = dir.join("motor_02.toml");
+    std::fs::write(&spec, src).expect("write spec");
+    let out = dir.join("out.toml");
+    let (spec_s, out_s) = (spec.to_str().unwrap(), out.to_str().unwrap());
+    let (code, stdout, stderr) = arc(
+        &["check", spec_s, "--sample-time", "4e-4", "--suggest", out_s],
+        None,
+    );
+    let all = format!("{stdout}{stderr}");
+    assert_eq!(code, 0, "{all}");
+    assert!(
+        all.contains("note: the envelope's default step")
+            && all.contains("needs |u| up to 2.3287e-1, beyond u_max = 2e-1"),
+        "{all}"
+    );
+    let written = std::fs::read_to_string(&out).expect("written spec");
+    assert!(written.contains("--step 0 "), "{written}");
+    let (code, stdout, stderr) = arc(
+        &[
+            "check",
+            spec_s,
+            "--sample-time",
+            "4e-4",
+            "--step",
+            "0.05",
+            "--suggest",
+            out_s,
+        ],
+        None,
+    );
+    assert_eq!(code, 1, "{stdout}{stderr}");
+    assert!(
+        stderr.contains("cannot be tracked within u_max"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -98,6 +98,35 @@ pub fn run(a: &CheckArgs) -> ExitCode {
         },
         delta_bar,
     };
+    // The default step is ours, not the user's: when --suggest could track
+    // the reference but not that step within u_max, go on without it.
+    let mut o = o;
+    if suggest.is_some()
+        && step.is_none()
+        && a.step_time.is_none()
+        && o.plan.envelope.step.is_some()
+    {
+        let without = CheckPlan {
+            envelope: EnvelopeSpec {
+                step: None,
+                ..o.plan.envelope.clone()
+            },
+            ..o.plan.clone()
+        };
+        if let (Ok(Some(why)), Ok(None)) = (
+            assist::infeasible(&spec, &o.plan),
+            assist::infeasible(&spec, &without),
+        ) {
+            let limit = spec.u_max.unwrap_or(f64::INFINITY);
+            let need = why
+                .split("needs |u| up to ")
+                .nth(1)
+                .and_then(|r| r.split(')').next())
+                .unwrap_or("more");
+            report!("note: the envelope's default step (the sine's amplitude, rising in {step_time:e} s) needs |u| up to {need}, beyond u_max = {limit:e}; the synthesis goes on with the sine alone (give --step H and --step-time S to include a step you need)");
+            o.plan = without;
+        }
+    }
     let assistant = match assist::Assistant::new(&spec, &o) {
         Ok(a) => a,
         Err(e) => {
