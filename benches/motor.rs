@@ -36,7 +36,7 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::SystemTime;
 
-use arc::codegen::spec::Spec;
+use arc::codegen::spec::{BasisExprs, Spec};
 use arc::core::Controller;
 use criterion::{BatchSize, Criterion};
 
@@ -403,39 +403,30 @@ fn motor(c: &mut Criterion) {
             BATCH,
         )
     });
-    let mut i = 0;
-    group.bench_function("runtime/step", |b| {
-        b.iter_batched_ref(
-            || {
-                i = (i + 1) % states.len();
-                (runtime[i].clone(), states[i])
-            },
-            |(ctl, s)| {
-                black_box(
-                    ctl.step(black_box(s.t), black_box(s.y), black_box(&s.yr))
-                        .map(|o| o.u),
-                )
-            },
-            BATCH,
-        )
-    });
-    // The lean sample (the control only), like the specialised and C steps.
-    let mut i = 0;
-    group.bench_function("runtime/step_u", |b| {
-        b.iter_batched_ref(
-            || {
-                i = (i + 1) % states.len();
-                (runtime[i].clone(), states[i])
-            },
-            |(ctl, s)| {
-                black_box(
-                    ctl.step_u(black_box(s.t), black_box(s.y), black_box(&s.yr))
-                        .map(|o| o.u),
-                )
-            },
-            BATCH,
-        )
-    });
+    // The full sample (the law's outputs returned) and the lean one (the
+    // control only, like the specialised and C steps).
+    type Stepper = fn(&mut Controller<BasisExprs>, &MotorState) -> Option<f64>;
+    let steppers: [(&str, Stepper); 2] = [
+        ("runtime/step", |c, s| {
+            c.step(s.t, s.y, &s.yr).ok().map(|o| o.u)
+        }),
+        ("runtime/step_u", |c, s| {
+            c.step_u(s.t, s.y, &s.yr).ok().map(|o| o.u)
+        }),
+    ];
+    for (name, step) in steppers {
+        let mut i = 0;
+        group.bench_function(name, |b| {
+            b.iter_batched_ref(
+                || {
+                    i = (i + 1) % states.len();
+                    (runtime[i].clone(), states[i])
+                },
+                |(ctl, s)| black_box(step(ctl, black_box(s))),
+                BATCH,
+            )
+        });
+    }
     #[cfg(arc_bench_c)]
     {
         let mut i = 0;
