@@ -178,6 +178,14 @@ pub fn report(spec: &Spec) -> CheckReport {
         )),
         spec.u_max.map_or("none".into(), fmt_num)
     );
+    if let Some(k) = spec.input_scale {
+        let _ = writeln!(
+            s,
+            "  input unit: u is {} times the actuator's (input_scale; every b entry and u_max in that unit): the actuator gets u/{}",
+            fmt_num(k),
+            fmt_num(k)
+        );
+    }
     if let Some(g) = spec.governor {
         let _ = writeln!(
             s,

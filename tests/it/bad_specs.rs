@@ -76,6 +76,7 @@ const CASES: &[(&str, &str, &str, &str, &str)] = &[
     ("output unit too long", "output_unit = \"m\"", "output_unit = \"metres per second\"", "plant.output_unit", "output_unit = \"metres"),
     ("theta_true outside its bounds", "u_max = 10.0                              # V", "u_max = 10.0\n\n[simulation]\ntheta_true = [-12.5, 0.0, 500.0, 1.0, 1.0, 0.0, 0.0]", "simulation.theta_true[2] = 500 is outside adaptation.theta_min[2]", "theta_true = [-12.5"),
     ("theta_true length", "u_max = 10.0                              # V", "u_max = 10.0\n\n[simulation]\ntheta_true = [1.0]", "simulation.theta_true", "theta_true = [1.0]"),
+    ("input scale not positive", "u_max = 10.0                              # V", "u_max = 10.0\ninput_scale = -1.0", "controller.input_scale", "input_scale = -1.0"),
     // The overflow rule: the law is not finite even at the design's nominal state.
     ("gain overflows the law", "g = 200.0", "g = 1e308", "step[1].g", "g = 1e308"),
     ("tiny eps overflows the law", "eps1 = 5e-3", "eps1 = 1e-308", "step[1].eps1", "eps1 = 1e-308"),

@@ -272,7 +272,7 @@ impl<'a> Assistant<'a> {
         r.text = format!("{note}{}", r.text);
         r.toml = r.toml.map(|t| {
             format!(
-                "# INPUT UNIT: u in this spec is {k:e} times your input (u' = {k:e}·u; every b entry ÷ {k:e}, u_max × {k:e}):\n# divide the controller's output by {k:e} before it reaches the actuator.\n{t}"
+                "# INPUT UNIT: u in this spec is {k:e} times your input (u' = {k:e}·u; every b entry ÷ {k:e}, u_max × {k:e}):\n# divide the controller's output by {k:e} before it reaches the actuator ([controller] input_scale records k).\n{t}"
             )
         });
         r.input_scale = k;

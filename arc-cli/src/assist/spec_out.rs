@@ -99,8 +99,9 @@ pub fn rewrite(
 /// `src` with its input `u` expressed in a unit `k` times smaller (`u' = k u`):
 /// the `b` entries (θ indices `n ..= n + m`) of `[adaptation] theta_min`,
 /// `theta_max`, `theta_init`, `rate_max` and `[simulation] theta_true`
-/// divided by `k`, `[controller] u_max` multiplied by `k`; the same plant,
-/// comments and every other value kept. Errors if a list entry is not a number.
+/// divided by `k`, `[controller] u_max` multiplied by `k` and `input_scale`
+/// (1 when absent) multiplied by `k`; the same plant, comments and every
+/// other value kept. Errors if a list entry is not a number.
 pub fn rescale_input(src: &str, n: usize, m: usize, k: f64) -> Result<String, String> {
     let mut doc: DocumentMut = src.parse().map_err(|e| format!("the spec as TOML: {e}"))?;
     let b = n..=n + m;
@@ -127,7 +128,18 @@ pub fn rescale_input(src: &str, n: usize, m: usize, k: f64) -> Result<String, St
     if let Some(t) = doc.get_mut("simulation").and_then(Item::as_table_mut) {
         scale_list(t, "theta_true")?;
     }
+    if doc.get("controller").is_none() {
+        doc.insert("controller", Item::Table(Table::new()));
+    }
     if let Some(t) = doc.get_mut("controller").and_then(Item::as_table_mut) {
+        // The unit factors compound: a spec already in a scaled unit keeps
+        // the product.
+        let before = t
+            .get("input_scale")
+            .and_then(Item::as_value)
+            .and_then(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
+            .unwrap_or(1.0);
+        set(t, "input_scale", float(before * k)?);
         if let Some(u) = t.get("u_max").and_then(Item::as_value) {
             let u = u
                 .as_float()
@@ -163,6 +175,10 @@ mod tests {
         assert_eq!(list("adaptation", "theta_init"), [-2.0, 0.0, 0.2, 4.0, 0.0]);
         assert_eq!(list("simulation", "theta_true"), [-2.5, 0.0, 0.3, 5.0, 0.5]);
         assert_eq!(doc["controller"]["u_max"].as_float(), Some(2400.0));
+        assert_eq!(doc["controller"]["input_scale"].as_float(), Some(100.0));
+        let twice = rescale_input(&out, 2, 1, 10.0).unwrap();
+        let doc2: toml_edit::DocumentMut = twice.parse().unwrap();
+        assert_eq!(doc2["controller"]["input_scale"].as_float(), Some(1000.0));
         assert_eq!(doc["other"]["x"].as_integer(), Some(1));
         assert!(out.starts_with("# my plant\n"), "{out}");
         assert!(out.contains("# keep"), "{out}");

@@ -101,4 +101,6 @@ pub(crate) struct ControllerTable {
     pub delta_bar: Option<Spanned<f64>>,
     /// The reference governor's bandwidth (rad/s): saturation recovery.
     pub governor: Option<Spanned<f64>>,
+    /// `k` of the spec's input unit `u' = k u` (informational).
+    pub input_scale: Option<Spanned<f64>>,
 }

@@ -86,6 +86,13 @@ pub struct Spec {
     /// `[controller] governor`: the reference governor's bandwidth (rad/s),
     /// if given (saturation recovery, `arc_core::governor`).
     pub governor: Option<f64>,
+    /// `[controller] input_scale`, if given: the spec's input `u` is `k`
+    /// times the actuator's (`u' = k u`, every `b` entry divided by `k`), as
+    /// `arc check --suggest` writes it when it changes the input unit. Nothing
+    /// in the law reads it: the controller's output is in the spec's unit,
+    /// and the actuator gets `u / k`; the reports say so. Checked: finite and
+    /// positive.
+    pub input_scale: Option<f64>,
     /// `[simulation] theta_true`, if given (checked: dim θ finite entries).
     pub theta_true: Option<Vec<f64>>,
     /// `[plant] output_unit`, if given: the unit of `y` (and of `y_r`, `e`)
@@ -397,6 +404,18 @@ impl Spec {
         let sample_time = controller.and_then(|c| c.sample_time.as_ref());
         let u_max = controller.and_then(|c| c.u_max.as_ref());
         let governor = controller.and_then(|c| c.governor.as_ref());
+        let input_scale = controller.and_then(|c| c.input_scale.as_ref());
+        if let Some(k) = input_scale {
+            let v = *k.get_ref();
+            if !(v.is_finite() && v > 0.0) {
+                return Err(errs(vec![at(
+                    src,
+                    k.span(),
+                    "controller.input_scale",
+                    format!("controller.input_scale = {v}: must be a finite number > 0, the factor k of the spec's input unit (u' = k u; the actuator gets u/k), or omitted for 1"),
+                )]));
+            }
+        }
         if let Some(g) = governor {
             let v = *g.get_ref();
             if !(v.is_finite() && v > 0.0) {
@@ -486,6 +505,7 @@ impl Spec {
             sample_time: sample_time.map(|s| *s.get_ref()),
             u_max: u_max.map(|s| *s.get_ref()),
             governor: governor.map(|s| *s.get_ref()),
+            input_scale: input_scale.map(|s| *s.get_ref()),
         })
     }
 }

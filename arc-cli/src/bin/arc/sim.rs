@@ -62,6 +62,12 @@ pub fn run(a: &SimArgs) -> ExitCode {
                 100.0 * m.saturated_fraction,
                 m.theta_hat_final
             );
+            if let Some(k) = spec.input_scale {
+                text.push_str(&format!(
+                    "note: u is in the spec's input unit, {k:e} times the actuator's ([controller] input_scale): the actuator gets u/{k:e}, here max |u|/{k:e} = {:.4}\n",
+                    m.max_abs_u / k
+                ));
+            }
             if report.trace_every > 1 {
                 text.push_str(&format!(
                     "{} samples: trace.csv and the figures keep one in {} (the metrics are over all)\n",
