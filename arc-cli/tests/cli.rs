@@ -268,10 +268,11 @@ fn sim_writes_metrics_trace_and_figures() {
 
 /// `--suggest` drops the envelope's *default* step when only that step is
 /// beyond the actuator: the motor with `u_max = 0.2` V holds the 0.05 m,
-/// 1 Hz sine with at most 0.152 V and the default step (0.05 m in 0.25 s)
-/// with 0.233 V (the plant's inverse, printed by the refusal at a lower
-/// limit). The synthesis goes on with the sine, says so, and the written
-/// spec records `--step 0`; a step the user asks for is still refused.
+/// 1 Hz sine within the limit but not the default step (0.05 m in 0.25 s;
+/// the refusal at a lower limit prints the inputs the plant's inverse needs:
+/// 0.15 V and 0.23 V). The synthesis goes on with the sine, says so, and the
+/// written spec records `--step 0`; a step the user asks for (`--step`, or
+/// only `--step-time`) is still refused.
 #[test]
 fn suggest_goes_on_without_its_own_default_step_when_only_that_is_infeasible() {
     let src = std::fs::read_to_string(root().join("examples/specs/motor.toml"))
@@ -300,28 +301,22 @@ fn suggest_goes_on_without_its_own_default_step_when_only_that_is_infeasible() {
     assert_eq!(code, 0, "{all}");
     assert!(
         all.contains("note: the envelope's default step")
-            && all.contains("needs |u| up to 2.3287e-1, beyond u_max = 2e-1"),
+            && all.contains(
+                ", beyond u_max = 2e-1; the check and the synthesis go on with the sine alone"
+            ),
         "{all}"
     );
     let written = std::fs::read_to_string(&out).expect("written spec");
     assert!(written.contains("--step 0 "), "{written}");
-    let (code, stdout, stderr) = arc(
-        &[
-            "check",
-            spec_s,
-            "--sample-time",
-            "4e-4",
-            "--step",
-            "0.05",
-            "--suggest",
-            out_s,
-        ],
-        None,
-    );
-    assert_eq!(code, 1, "{stdout}{stderr}");
-    assert!(
-        stderr.contains("cannot be tracked within u_max"),
-        "{stderr}"
-    );
+    for asked in [["--step", "0.05"], ["--step-time", "0.25"]] {
+        let mut args = vec!["check", spec_s, "--sample-time", "4e-4", "--suggest", out_s];
+        args.extend(asked);
+        let (code, stdout, stderr) = arc(&args, None);
+        assert_eq!(code, 1, "{asked:?}: {stdout}{stderr}");
+        assert!(
+            stderr.contains("cannot be tracked within u_max"),
+            "{asked:?}: {stderr}"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

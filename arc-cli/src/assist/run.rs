@@ -67,9 +67,10 @@ impl ClosedLoop {
     /// Why a run that stayed finite still fails, if it does: it locked into
     /// the actuator limit (more than [`LOCKED_AT_LIMIT`] of its second half
     /// saturated), or it does not track (its second half's `max |z_1|` above
-    /// [`TRACKING_LOST`] times the reference's `max |y_r|`). A loop in a
-    /// limit cycle at ±u_max, or one that a sensor quantum drives there, has
-    /// a linearisation that may look stable; its run does not.
+    /// [`TRACKING_LOST`] times the reference's `max |y_r|`, when that is not
+    /// 0). A loop in a limit cycle at ±u_max, or one that a sensor quantum
+    /// drives there, has a linearisation that may look stable; its run does
+    /// not.
     pub fn lost(&self) -> Option<String> {
         if self.stopped.is_some() {
             return None;
@@ -81,7 +82,8 @@ impl ClosedLoop {
                 100.0 * self.late_saturated_fraction
             ));
         }
-        if self.late_abs_e > TRACKING_LOST * self.reference_scale {
+        // A reference at rest has no scale to judge a tracking error by.
+        if self.reference_scale > 0.0 && self.late_abs_e > TRACKING_LOST * self.reference_scale {
             return Some(format!(
                 "{}: does not track (max |z_1| after the transient {:.4e}, {:.0} % of the reference's max |y_r| = {:.4e})",
                 self.name,
@@ -206,4 +208,52 @@ pub fn closed_loop(
         states: rec.states,
         stopped,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ClosedLoop;
+
+    /// A finite run with the given late error, late saturation and reference
+    /// scale (everything else inert).
+    fn run(late_abs_e: f64, late_saturated_fraction: f64, reference_scale: f64) -> ClosedLoop {
+        ClosedLoop {
+            name: "sine".into(),
+            samples: 100,
+            kappa: Vec::new(),
+            saturated_fraction: late_saturated_fraction / 2.0,
+            max_abs_u: 1.0,
+            max_abs_alpha: Vec::new(),
+            max_abs_e: late_abs_e,
+            late_abs_e,
+            late_saturated_fraction,
+            reference_scale,
+            states: Vec::new(),
+            stopped: None,
+        }
+    }
+
+    /// The two rules at their thresholds (¼ of max |y_r|, half the second
+    /// half saturated), and a reference at rest, which has no scale.
+    #[test]
+    fn a_run_is_lost_when_locked_or_not_tracking() {
+        assert_eq!(run(0.2, 0.0, 1.0).lost(), None);
+        assert!(run(0.3, 0.0, 1.0)
+            .lost()
+            .unwrap()
+            .contains("does not track"));
+        assert_eq!(run(0.0, 0.5, 1.0).lost(), None);
+        assert!(run(0.0, 0.6, 1.0)
+            .lost()
+            .unwrap()
+            .contains("locked at the actuator limit"));
+        assert_eq!(run(1e-12, 0.0, 0.0).lost(), None);
+        let mut stopped = run(1.0, 1.0, 1.0);
+        stopped.stopped = Some("at t = 1 s".into());
+        assert_eq!(
+            stopped.lost(),
+            None,
+            "a stopped run fails as diverged, not as lost"
+        );
+    }
 }

@@ -160,7 +160,7 @@ mod tests {
     /// rescale does not know) as written.
     #[test]
     fn the_b_entries_and_u_max_follow_the_input_unit() {
-        let src = "# my plant\n[adaptation]\ntheta_min = [-3.0, 0, 10.0, 200, -1.0] # keep\ntheta_init = [-2.0, 0.0, 20.0, 400.0, 0.0]\n[controller]\nu_max = 24\n[simulation]\ntheta_true = [-2.5, 0.0, 30.0, 500.0, 0.5]\n[other]\nx = 1\n";
+        let src = "# my plant\n[adaptation]\ntheta_min = [-3.0, 0, 10.0, 200, -1.0] # keep\ntheta_init = [-2.0, 0.0, 20.0, 400.0, 0.0]\ntheta_max = [-1.0, 0.0, 30.0, 600.0, 1.0]\nrate_max = [1.0, 0.0, 50.0, 70.0, 2.0]\n[controller]\nu_max = 24\n[simulation]\ntheta_true = [-2.5, 0.0, 30.0, 500.0, 0.5]\n[other]\nx = 1\n";
         let out = rescale_input(src, 2, 1, 100.0).unwrap();
         let doc: toml_edit::DocumentMut = out.parse().unwrap();
         let list = |t: &str, k: &str| -> Vec<f64> {
@@ -173,6 +173,8 @@ mod tests {
         };
         assert_eq!(list("adaptation", "theta_min"), [-3.0, 0.0, 0.1, 2.0, -1.0]);
         assert_eq!(list("adaptation", "theta_init"), [-2.0, 0.0, 0.2, 4.0, 0.0]);
+        assert_eq!(list("adaptation", "theta_max"), [-1.0, 0.0, 0.3, 6.0, 1.0]);
+        assert_eq!(list("adaptation", "rate_max"), [1.0, 0.0, 0.5, 0.7, 2.0]);
         assert_eq!(list("simulation", "theta_true"), [-2.5, 0.0, 0.3, 5.0, 0.5]);
         assert_eq!(doc["controller"]["u_max"].as_float(), Some(2400.0));
         assert_eq!(doc["controller"]["input_scale"].as_float(), Some(100.0));

@@ -123,7 +123,7 @@ pub fn run(a: &CheckArgs) -> ExitCode {
                 .nth(1)
                 .and_then(|r| r.split(')').next())
                 .unwrap_or("more");
-            report!("note: the envelope's default step (the sine's amplitude, rising in {step_time:e} s) needs |u| up to {need}, beyond u_max = {limit:e}; the synthesis goes on with the sine alone (give --step H and --step-time S to include a step you need)");
+            report!("note: the envelope's default step (the sine's amplitude, rising in {step_time:e} s) needs |u| up to {need}, beyond u_max = {limit:e}; the check and the synthesis go on with the sine alone (give --step H and --step-time S to include a step you need)");
             o.plan = without;
         }
     }
