@@ -10,6 +10,8 @@ use arc_codegen::emit::{c, rust, GenError, Model};
 use arc_codegen::spec::Spec;
 use arc_codegen::trace::TuningInputs;
 
+use crate::file_error::{create_dir, write_error, FileError};
+
 /// The target language.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Lang {
@@ -64,22 +66,9 @@ pub enum GenCmdError {
     /// The emitted Rust did not parse (an internal error).
     #[error(transparent)]
     Emit(#[from] UnparsableRust),
-    /// The output directory could not be created.
-    #[error("cannot create {}: {source}", .path.display())]
-    CreateDir {
-        /// The directory.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// A file could not be written.
-    #[error("cannot write {}: {source}", .path.display())]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
+    /// A directory or file could not be created or written.
+    #[error(transparent)]
+    File(#[from] FileError),
 }
 
 /// The model `arc gen` prints for `spec` (read from `path`).
@@ -129,10 +118,7 @@ pub fn run(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Vec<PathBuf>, 
         return Err(GenCmdError::EmptyOut);
     }
     let m = model(spec, path, opts)?;
-    std::fs::create_dir_all(&opts.out).map_err(|source| GenCmdError::CreateDir {
-        path: opts.out.clone(),
-        source,
-    })?;
+    create_dir(&opts.out)?;
     let files: Vec<(PathBuf, String)> = match opts.lang {
         Lang::Rust => vec![(opts.out.join(format!("{}.rs", m.name)), rust::emit(&m)?)],
         Lang::C => {
@@ -144,10 +130,7 @@ pub fn run(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Vec<PathBuf>, 
         }
     };
     for (p, text) in &files {
-        std::fs::write(p, text).map_err(|source| GenCmdError::Write {
-            path: p.clone(),
-            source,
-        })?;
+        std::fs::write(p, text).map_err(write_error(p))?;
     }
     Ok(files.into_iter().map(|(p, _)| p).collect())
 }

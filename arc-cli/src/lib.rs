@@ -15,6 +15,7 @@ pub mod assist;
 pub mod check;
 pub mod eval_io;
 pub mod excite;
+pub mod file_error;
 pub mod gen_cmd;
 pub mod identify;
 pub mod report;

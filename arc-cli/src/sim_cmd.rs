@@ -15,6 +15,7 @@ use arc_sim::{
 };
 
 use crate::excite::{Excitation, Excited, Signal};
+use crate::file_error::{create_dir, write_error, FileError};
 use crate::report::svg::{Figure, Panel, Series};
 use crate::report::{write_metrics, write_trace_csv, MetricsFile, RunRecord};
 use arc_codegen::spec::Spec;
@@ -189,30 +190,9 @@ pub enum SimCmdError {
         /// The sample time (s).
         sample_time: f64,
     },
-    /// The output directory could not be created.
-    #[error("cannot create {}: {source}", .path.display())]
-    CreateDir {
-        /// The directory.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// A report file could not be written.
-    #[error("cannot write {}: {source}", .path.display())]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-}
-
-/// `SimCmdError::Write` for `path`.
-fn write_error(path: &Path) -> impl Fn(std::io::Error) -> SimCmdError + '_ {
-    move |source| SimCmdError::Write {
-        path: path.to_path_buf(),
-        source,
-    }
+    /// A directory or file could not be created or written.
+    #[error(transparent)]
+    File(#[from] FileError),
 }
 
 /// The reference `choice` for a plant of relative degree `rho` (ρ derivatives).
@@ -327,7 +307,8 @@ impl CsvRecorder {
 
     fn finish(mut self) -> Result<(), SimCmdError> {
         use std::io::Write;
-        self.out.flush().map_err(write_error(&self.path))
+        self.out.flush().map_err(write_error(&self.path))?;
+        Ok(())
     }
 }
 
@@ -480,10 +461,7 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, SimCmdError> {
         (None, Some(bandwidth)) => Box::new(GovernedController::new(ctl, bandwidth)?),
         (None, None) => Box::new(ctl),
     };
-    std::fs::create_dir_all(&opts.out).map_err(|source| SimCmdError::CreateDir {
-        path: opts.out.clone(),
-        source,
-    })?;
+    create_dir(&opts.out)?;
     let every = samples.div_ceil(MAX_TRACE_ROWS).max(1);
     let mut rec = Recorders {
         metrics: MetricsRecorder::new(opts.eval_from, opts.duration),

@@ -455,8 +455,27 @@ fn why_nothing_passes(log: &[synth::Screened], coupling: f64, ts: f64) -> String
 /// reason it would not name. Only for the structures whose inverse is a
 /// closed form (`m = 0`, `D(s) = d_0`); `None` otherwise.
 pub fn infeasible(spec: &Spec, plan: &CheckPlan) -> Result<Option<String>, String> {
-    let Some(limit) = spec.u_max else {
+    let over = beyond_the_limit(spec, plan)?;
+    if over.is_empty() {
         return Ok(None);
+    }
+    let limit = spec.u_max.unwrap_or(f64::INFINITY);
+    let runs: Vec<String> = over
+        .iter()
+        .map(|(name, u)| format!("{name} needs |u| up to {u:.4e}"))
+        .collect();
+    Ok(Some(format!(
+        "the reference envelope cannot be tracked within u_max = {limit:e}: the plant with its nominal θ, held exactly on the reference, needs more ({}) — no gains change the input a reference needs. Lower the reference (--amplitude, --frequency; --step H for a smaller step or --step-time S for a slower one, --step 0 for none) or raise [controller] u_max",
+        runs.join("; ")
+    )))
+}
+
+/// The envelope's runs (by name) whose ideal input
+/// ([`envelope::ideal_input_max`]) exceeds `u_max`, with that input; empty
+/// without a limit or without a closed-form inverse ([`infeasible`]).
+pub fn beyond_the_limit(spec: &Spec, plan: &CheckPlan) -> Result<Vec<(String, f64)>, String> {
+    let Some(limit) = spec.u_max else {
+        return Ok(Vec::new());
     };
     let (theta, _) = nominal_theta(spec);
     let ts = plan.run.sample_time;
@@ -464,17 +483,11 @@ pub fn infeasible(spec: &Spec, plan: &CheckPlan) -> Result<Option<String>, Strin
     for run in plan.envelope.runs(spec.design.rho())? {
         if let Some(u) = envelope::ideal_input_max(spec, &run, ts, &theta) {
             if u > limit {
-                over.push(format!("{} needs |u| up to {u:.4e}", run.name));
+                over.push((run.name, u));
             }
         }
     }
-    if over.is_empty() {
-        return Ok(None);
-    }
-    Ok(Some(format!(
-        "the reference envelope cannot be tracked within u_max = {limit:e}: the plant with its nominal θ, held exactly on the reference, needs more ({}) — no gains change the input a reference needs. Lower the reference (--amplitude, --frequency; --step H for a smaller step or --step-time S for a slower one, --step 0 for none) or raise [controller] u_max",
-        over.join("; ")
-    )))
+    Ok(over)
 }
 
 /// Check `spec`'s gains (a one-shot [`Assistant`]).

@@ -106,25 +106,13 @@ pub fn run(a: &CheckArgs) -> ExitCode {
         && a.step_time.is_none()
         && o.plan.envelope.step.is_some()
     {
-        let without = CheckPlan {
-            envelope: EnvelopeSpec {
-                step: None,
-                ..o.plan.envelope.clone()
-            },
-            ..o.plan.clone()
-        };
-        if let (Ok(Some(why)), Ok(None)) = (
-            assist::infeasible(&spec, &o.plan),
-            assist::infeasible(&spec, &without),
-        ) {
-            let limit = spec.u_max.unwrap_or(f64::INFINITY);
-            let need = why
-                .split("needs |u| up to ")
-                .nth(1)
-                .and_then(|r| r.split(')').next())
-                .unwrap_or("more");
-            report!("note: the envelope's default step (the sine's amplitude, rising in {step_time:e} s) needs |u| up to {need}, beyond u_max = {limit:e}; the check and the synthesis go on with the sine alone (give --step H and --step-time S to include a step you need)");
-            o.plan = without;
+        // Only the step is beyond the limit: the step run alone is over it.
+        if let Ok([(name, need)]) = assist::beyond_the_limit(&spec, &o.plan).as_deref() {
+            if name == "step" {
+                let limit = spec.u_max.unwrap_or(f64::INFINITY);
+                report!("note: the envelope's default step (the sine's amplitude, rising in {step_time:e} s) needs |u| up to {need:.4e}, beyond u_max = {limit:e}; the check and the synthesis go on with the sine alone (give --step H and --step-time S to include a step you need)");
+                o.plan.envelope.step = None;
+            }
         }
     }
     let assistant = match assist::Assistant::new(&spec, &o) {
