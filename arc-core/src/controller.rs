@@ -67,17 +67,50 @@ pub struct Applied {
     pub saturated: bool,
 }
 
+/// Entries of [`Controller`]'s state array: η, λ, ψ and θ̂ at their capacities.
+const MAX_STATE: usize = 2 * MAX_N + MAX_PSI + MAX_THETA;
+
+/// Where η, λ, ψ and θ̂ sit in the state array (the order of the law's
+/// inputs after `t` and `y`: `[η (n), λ (n), ψ (p rows of n), θ̂ (dim θ)]`).
+#[derive(Clone, Copy, Debug)]
+struct Slots {
+    n: usize,
+    p: usize,
+    dim: usize,
+    rho: usize,
+}
+
+impl Slots {
+    fn of(d: &Design) -> Self {
+        Self {
+            n: d.n(),
+            p: d.p(),
+            dim: d.dim_theta(),
+            rho: d.rho(),
+        }
+    }
+    /// End of the filters (η, λ, ψ), where θ̂ starts.
+    fn theta(&self) -> usize {
+        (2 + self.p) * self.n
+    }
+    /// Entries in use.
+    fn len(&self) -> usize {
+        self.theta() + self.dim
+    }
+}
+
 /// The output-feedback ARC controller with its filter and estimate states.
 #[derive(Clone, Debug)]
 pub struct Controller<B> {
-    design: Design,
     basis: B,
     zoh: Zoh,
     u_max: Option<f64>,
-    eta: [f64; MAX_N],
-    lambda: [f64; MAX_N],
-    psi: [f64; MAX_PSI],
-    theta_hat: [f64; MAX_THETA],
+    slots: Slots,
+    /// η, λ, ψ and θ̂ in one array, in the order of the law's inputs
+    /// ([`Slots`]): a sample writes them into the tape's input registers
+    /// with one copy and checks their finiteness with one scan. Entries
+    /// past [`Slots::len`] stay zero.
+    state: [f64; MAX_STATE],
     /// Time of the last accepted sample (`None` before the first).
     last_t: Option<f64>,
     /// The law, traced and lowered once.
@@ -117,27 +150,27 @@ impl<B: Basis> Controller<B> {
                 return Err(DesignError::UMax { value });
             }
         }
-        let mut theta_hat = [0.0; MAX_THETA];
-        theta_hat[..design.dim_theta()].copy_from_slice(design.theta_init());
+        let slots = Slots::of(&design);
+        let mut state = [0.0; MAX_STATE];
+        state[slots.theta()..slots.len()].copy_from_slice(design.theta_init());
         let zoh = Zoh::new(&design, sample_time)?;
         let law = Law::new(&design, &basis)?;
         Ok(Self {
             zoh,
             law,
-            design,
             basis,
             u_max,
-            eta: [0.0; MAX_N],
-            lambda: [0.0; MAX_N],
-            psi: [0.0; MAX_PSI],
-            theta_hat,
+            slots,
+            state,
             last_t: None,
         })
     }
 
     /// The design.
     pub fn design(&self) -> &Design {
-        &self.design
+        // The law's copy: one design per controller keeps it (and its clones)
+        // small.
+        self.law.design()
     }
     /// The basis.
     pub fn basis(&self) -> &B {
@@ -154,19 +187,19 @@ impl<B: Basis> Controller<B> {
     }
     /// The current estimate θ̂.
     pub fn theta_hat(&self) -> &[f64] {
-        &self.theta_hat[..self.design.dim_theta()]
+        &self.state[self.slots.theta()..self.slots.len()]
     }
     /// η.
     pub fn eta(&self) -> &[f64] {
-        &self.eta[..self.design.n()]
+        &self.state[..self.slots.n]
     }
     /// λ.
     pub fn lambda(&self) -> &[f64] {
-        &self.lambda[..self.design.n()]
+        &self.state[self.slots.n..2 * self.slots.n]
     }
     /// ψ, row by row (ψ_j is `psi()[j*n..(j+1)*n]`).
     pub fn psi(&self) -> &[f64] {
-        &self.psi[..self.design.n() * self.design.p()]
+        &self.state[2 * self.slots.n..self.slots.theta()]
     }
 
     /// The time of the last accepted sample (`None` before the first); the next
@@ -192,7 +225,7 @@ impl<B: Basis> Controller<B> {
         psi: &[f64],
         theta_hat: &[f64],
     ) -> Result<(), StateError> {
-        let d = &self.design;
+        let d = self.law.design();
         let (n, np, dim) = (d.n(), d.n() * d.p(), d.dim_theta());
         let len = |field: &'static str, v: &[f64], expected: usize| {
             if v.len() != expected {
@@ -209,16 +242,17 @@ impl<B: Basis> Controller<B> {
         len("psi", psi, np)?;
         len("theta_hat", theta_hat, dim)?;
         check_theta_bounds(d, theta_hat)?;
-        self.eta[..n].copy_from_slice(eta);
-        self.lambda[..n].copy_from_slice(lambda);
-        self.psi[..np].copy_from_slice(psi);
-        self.theta_hat[..dim].copy_from_slice(theta_hat);
+        let th = self.slots.theta();
+        self.state[..n].copy_from_slice(eta);
+        self.state[n..2 * n].copy_from_slice(lambda);
+        self.state[2 * n..th].copy_from_slice(psi);
+        self.state[th..th + dim].copy_from_slice(theta_hat);
         Ok(())
     }
 
     /// The stage input at `(t, y, yr)` from the current states.
     pub fn stage_input(&self, t: f64, y: f64, yr: &[f64]) -> Result<StageInput<f64>, StateError> {
-        let rho = self.design.rho();
+        let rho = self.design().rho();
         if yr.len() != rho + 1 {
             return Err(StateError::Length {
                 field: "yr",
@@ -229,10 +263,11 @@ impl<B: Basis> Controller<B> {
         let mut x = StageInput::zeros();
         x.t = t;
         x.y = y;
-        x.eta = self.eta;
-        x.lambda = self.lambda;
-        x.psi = self.psi;
-        x.theta = self.theta_hat;
+        let n = self.slots.n;
+        x.eta[..n].copy_from_slice(self.eta());
+        x.lambda[..n].copy_from_slice(self.lambda());
+        x.psi[..self.psi().len()].copy_from_slice(self.psi());
+        x.theta[..self.slots.dim].copy_from_slice(self.theta_hat());
         x.yr[..=rho].copy_from_slice(yr);
         Ok(x)
     }
@@ -240,8 +275,8 @@ impl<B: Basis> Controller<B> {
     /// The law at `(t, y, yr)` without advancing anything (the checks of
     /// [`crate::law::check_state`], in its order, on the current states).
     pub fn law(&self, t: f64, y: f64, yr: &[f64]) -> Result<LawOutput, StateError> {
-        let d = &self.design;
-        let (n, p, dim, rho) = (d.n(), d.p(), d.dim_theta(), d.rho());
+        let d = self.law.design();
+        let rho = self.slots.rho;
         if yr.len() != rho + 1 {
             return Err(StateError::Length {
                 field: "yr",
@@ -251,16 +286,15 @@ impl<B: Basis> Controller<B> {
         }
         check_finite("t", &[t])?;
         check_finite("y", &[y])?;
-        check_finite("eta", &self.eta[..n])?;
-        check_finite("lambda", &self.lambda[..n])?;
-        check_finite("psi", &self.psi[..n * p])?;
-        check_finite("theta_hat", &self.theta_hat[..dim])?;
+        if !all_finite(&self.state[..self.slots.len()]) {
+            self.check_state_finite()?;
+        }
         check_finite("yr", yr)?;
-        check_theta_bounds(d, &self.theta_hat[..dim])?;
+        check_theta_bounds(d, self.theta_hat())?;
         let mut out = LawOutput::zeros();
         let mut q = [0.0; MAX_P];
         self.run_law(t, y, yr, &mut out, &mut q);
-        project_and_check(d, &self.theta_hat, &mut out)?;
+        project_and_check(d, self.theta_hat(), &mut out)?;
         Ok(out)
     }
 
@@ -279,18 +313,15 @@ impl<B: Basis> Controller<B> {
         yr: &[f64],
         read: impl FnOnce(&Law, &[f64]) -> R,
     ) -> R {
-        let d = &self.design;
-        let (n, p, dim, rho) = (d.n(), d.p(), d.dim_theta(), d.rho());
-        let (eta, lambda, psi, theta) = (&self.eta, &self.lambda, &self.psi, &self.theta_hat);
+        // The state is the law's inputs after t and y, in their order.
+        let state = &self.state[..self.slots.len()];
         self.law.run(
-            |l, r| {
-                r[0] = t;
-                r[1] = y;
-                r[l.eta()..l.eta() + n].copy_from_slice(&eta[..n]);
-                r[l.lambda()..l.lambda() + n].copy_from_slice(&lambda[..n]);
-                r[l.psi()..l.psi() + p * n].copy_from_slice(&psi[..p * n]);
-                r[l.theta()..l.theta() + dim].copy_from_slice(&theta[..dim]);
-                r[l.yr()..=l.yr() + rho].copy_from_slice(yr);
+            |_, r| {
+                let (ty, rest) = r.split_at_mut(2);
+                ty.copy_from_slice(&[t, y]);
+                let (s, rest) = rest.split_at_mut(state.len());
+                s.copy_from_slice(state);
+                rest[..yr.len()].copy_from_slice(yr);
             },
             read,
         )
@@ -319,7 +350,7 @@ impl<B: Basis> Controller<B> {
         let mut q = [0.0; MAX_P];
         self.run_law(t, y, yr, &mut sample.law, &mut q);
         let law = &mut sample.law;
-        project_and_check(&self.design, &self.theta_hat, law)?;
+        project_and_check(self.design(), self.theta_hat(), law)?;
         let (u, saturated) = self.update(t, y, law.u, &law.theta_hat_dot, &q)?;
         sample.u_law = sample.law.u;
         (sample.u, sample.saturated) = (u, saturated);
@@ -341,9 +372,9 @@ impl<B: Basis> Controller<B> {
         self.run_law_with(t, y, yr, |s, r| {
             s.read_update(r, &mut u_law, &mut tau, &mut q)
         });
-        let d = &self.design;
+        let d = self.law.design();
         let mut rates = [0.0; MAX_THETA];
-        project_rates(d, &self.theta_hat, u_law, &tau, &mut rates)?;
+        project_rates(d, self.theta_hat(), u_law, &tau, &mut rates)?;
         let (u, saturated) = self.update(t, y, u_law, &rates, &q)?;
         Ok(Applied {
             u,
@@ -365,8 +396,7 @@ impl<B: Basis> Controller<B> {
                 return Err(StateError::TimeNotIncreasing { t, previous });
             }
         }
-        let d = &self.design;
-        let (n, p, dim, rho) = (d.n(), d.p(), d.dim_theta(), d.rho());
+        let rho = self.slots.rho;
         if yr.len() != rho + 1 {
             return Err(StateError::Length {
                 field: "yr",
@@ -374,11 +404,32 @@ impl<B: Basis> Controller<B> {
                 found: yr.len(),
             });
         }
-        check_finite("eta", &self.eta[..n])?;
-        check_finite("lambda", &self.lambda[..n])?;
-        check_finite("psi", &self.psi[..n * p])?;
-        check_finite("theta_hat", &self.theta_hat[..dim])?;
-        check_theta_bounds(d, &self.theta_hat[..dim])
+        // One branch-free scan each for the common case; the checks that
+        // name the entry only when one fails.
+        if !all_finite(&self.state[..self.slots.len()]) {
+            self.check_state_finite()?;
+        }
+        let d = self.law.design();
+        let theta = self.theta_hat();
+        let inside = theta
+            .iter()
+            .zip(&d.theta_min[..theta.len()])
+            .zip(&d.theta_max[..theta.len()])
+            .fold(true, |ok, ((&v, &min), &max)| ok & !(v < min || v > max));
+        if inside {
+            Ok(())
+        } else {
+            check_theta_bounds(d, theta)
+        }
+    }
+
+    /// The finiteness checks of η, λ, ψ and θ̂, in that order, naming the
+    /// first non-finite entry.
+    fn check_state_finite(&self) -> Result<(), StateError> {
+        check_finite("eta", self.eta())?;
+        check_finite("lambda", self.lambda())?;
+        check_finite("psi", self.psi())?;
+        check_finite("theta_hat", self.theta_hat())
     }
 
     /// The update after the law: the actuator limit, the finiteness of
@@ -392,34 +443,33 @@ impl<B: Basis> Controller<B> {
         theta_hat_dot: &[f64; MAX_THETA],
         q: &[f64; MAX_P],
     ) -> Result<(f64, bool), StateError> {
-        let d = &self.design;
-        let (n, p, dim) = (d.n(), d.p(), d.dim_theta());
+        let d = self.law.design();
+        let (p, dim) = (self.slots.p, self.slots.dim);
         let (u, saturated) = match self.u_max {
             Some(max) if u_law > max => (max, true),
             Some(max) if u_law < -max => (-max, true),
             _ => (u_law, false),
         };
-        if q[..p].iter().any(|v| !v.is_finite()) {
+        if !all_finite(&q[..p]) {
             return Err(StateError::NonFiniteLaw {
                 what: "basis q(y, t)",
             });
         }
         let h = self.zoh.sample_time();
-        for j in 0..dim {
-            self.theta_hat[j] = advance_clamped(
-                self.theta_hat[j],
-                theta_hat_dot[j],
-                h,
-                d.theta_min[j],
-                d.theta_max[j],
-            );
+        let (filters, theta) = self.state[..self.slots.len()].split_at_mut(self.slots.theta());
+        let bounds = d.theta_min[..dim].iter().zip(&d.theta_max[..dim]);
+        for ((v, &rate), (&min, &max)) in theta.iter_mut().zip(theta_hat_dot).zip(bounds) {
+            *v = advance_clamped(*v, rate, h, min, max);
         }
-        self.zoh.advance_en(&mut self.eta[..n], y);
-        self.zoh.advance_en(&mut self.lambda[..n], u);
-        for j in 0..p {
-            self.zoh.advance_d(&mut self.psi[j * n..(j + 1) * n], q[j]);
-        }
+        self.zoh.advance_filters(filters, y, u, &q[..p]);
         self.last_t = Some(t);
         Ok((u, saturated))
     }
+}
+
+/// Whether every entry is finite: one pass with no early exit, which the
+/// compiler can vectorise.
+#[inline]
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
 }

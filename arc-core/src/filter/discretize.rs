@@ -125,6 +125,70 @@ impl Zoh {
     pub fn advance_d(&self, x: &mut [f64], q: f64) {
         self.advance(x, q, &self.gamma_d);
     }
+
+    /// Advance every filter of the sampled loop by one sample: `filters`
+    /// holds `[η (n), λ (n), ψ_1 (n), …, ψ_p (n)]` (the order of the law's
+    /// inputs), fed `y`, `u` and `q_1 … q_p`. The same operations in the same
+    /// order as [`Zoh::advance_en`] and [`Zoh::advance_d`] (so the same bits),
+    /// with `n` a constant of the code: each advance is a few unrolled
+    /// products instead of two loops over a runtime `n`.
+    ///
+    /// # Panics
+    /// If `filters` has fewer than `(2 + p)·n` entries or `q` fewer than `p`.
+    #[inline]
+    pub fn advance_filters(&self, filters: &mut [f64], y: f64, u: f64, q: &[f64]) {
+        macro_rules! by_n {
+            ($($n:literal)*) => {
+                match self.n {
+                    $($n => self.advance_filters_n::<$n>(filters, y, u, q),)*
+                    _ => self.advance_filters_any(filters, y, u, q),
+                }
+            };
+        }
+        by_n!(1 2 3 4 5 6 7 8)
+    }
+
+    /// [`Zoh::advance_filters`] for `n = N`.
+    #[inline]
+    fn advance_filters_n<const N: usize>(&self, filters: &mut [f64], y: f64, u: f64, q: &[f64]) {
+        let (eta, rest) = filters
+            .split_first_chunk_mut::<N>()
+            .expect("η has n entries");
+        let (lambda, psi) = rest.split_first_chunk_mut::<N>().expect("λ has n entries");
+        self.advance_fixed(eta, y, &self.gamma_en);
+        self.advance_fixed(lambda, u, &self.gamma_en);
+        for (row, &qj) in psi.chunks_exact_mut(N).zip(q) {
+            let row: &mut [f64; N] = row.try_into().expect("a chunk of n");
+            self.advance_fixed(row, qj, &self.gamma_d);
+        }
+    }
+
+    /// [`Zoh::advance_filters`] for any `n` (the loops of [`Zoh::advance_en`]).
+    fn advance_filters_any(&self, filters: &mut [f64], y: f64, u: f64, q: &[f64]) {
+        let n = self.n;
+        let (eta, rest) = filters.split_at_mut(n);
+        let (lambda, psi) = rest.split_at_mut(n);
+        self.advance_en(eta, y);
+        self.advance_en(lambda, u);
+        for (row, &qj) in psi.chunks_exact_mut(n).zip(q) {
+            self.advance_d(row, qj);
+        }
+    }
+
+    /// `x ← Φ x + g w` for `n = N` (the sums of [`Zoh::advance_en`], in
+    /// its order).
+    #[inline(always)]
+    fn advance_fixed<const N: usize>(&self, x: &mut [f64; N], w: f64, g: &[f64; MAX_N]) {
+        let mut next = [0.0; N];
+        for i in 0..N {
+            let mut acc = g[i] * w;
+            for j in 0..N {
+                acc += self.phi[i][j] * x[j];
+            }
+            next[i] = acc;
+        }
+        *x = next;
+    }
 }
 
 #[cfg(test)]

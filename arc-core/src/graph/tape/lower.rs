@@ -22,7 +22,7 @@ use alloc::string::String;
 use alloc::vec;
 use alloc::vec::Vec;
 
-use super::{Code, Ops, Tape, CODES, SMALL};
+use super::{pairs, Code, Ops, Tape, CODES, SMALL};
 use crate::graph::program::{check_leaf, check_output, mark_live};
 use crate::graph::{Graph, Id, Node, Sym};
 
@@ -305,11 +305,16 @@ pub(crate) fn lower(
         }
     }
     let outputs = outputs.iter().map(|&o| place(o, &temp_reg)).collect();
-    let ops = if registers <= SMALL {
+    let (ops, words) = if registers <= SMALL {
         // Every index is below 256.
-        Ops::Small(ops.iter().map(|o| o.map(|r| r as u8)).collect())
+        let small: Vec<[u8; 4]> = ops.iter().map(|o| o.map(|r| r as u8)).collect();
+        let codes = runs
+            .iter()
+            .flat_map(|&(code, len)| core::iter::repeat_n(code, len as usize));
+        let words = pairs::words(codes.zip(small.iter().copied()));
+        (Ops::Small(small), words)
     } else {
-        Ops::Wide(ops)
+        (Ops::Wide(ops), Vec::new())
     };
     Tape {
         inputs,
@@ -318,6 +323,7 @@ pub(crate) fn lower(
         ops,
         runs,
         outputs,
+        words,
     }
 }
 

@@ -13,12 +13,16 @@
 //!
 //! **Runs.** The operations are reordered (respecting every dependency) into
 //! *runs* of one operation code — all the products that are ready, then all
-//! the sums, … — and the interpreter dispatches once per run, then loops
-//! over the run's operand quadruples with no data-dependent branch. Dispatching
-//! per operation mispredicts about every other one; the law's graph is wide
-//! (every tangent component is independent of its siblings), so the runs are
-//! long. A tape with at most 256 registers stores its operands as bytes and
-//! indexes a fixed 256-entry register file, which needs no bounds checks.
+//! the sums, … A tape of more than 256 registers is interpreted run by run:
+//! one dispatch per run, then a loop over the run's operand quadruples with
+//! no data-dependent branch.
+//!
+//! **Words.** A tape with at most 256 registers stores its operands as bytes
+//! and indexes a fixed 256-entry register file, which needs no bounds
+//! checks, and is interpreted two operations at a time (module `pairs`): the
+//! law's runs are short (the motor: 113 operations in 45 runs), and a pair
+//! costs one jump-table dispatch where a run costs about twenty
+//! instructions of bookkeeping.
 //!
 //! **Bits.** Each operation is the program's own IEEE operation on the same
 //! operands (a fused one, the program's two in their order), and reordering independent operations changes no result: a
@@ -30,6 +34,7 @@
 //! [`Tape::inputs`] slots.
 
 mod lower;
+mod pairs;
 mod run;
 
 use alloc::vec;
@@ -147,6 +152,10 @@ pub struct Tape {
     runs: Vec<(Code, u32)>,
     /// The register of each output.
     outputs: Vec<u32>,
+    /// A [`Ops::Small`] tape's operations as the words of its fast path
+    /// (the same operations in the same order, two per word: module `pairs`);
+    /// empty for a [`Ops::Wide`] one.
+    words: Vec<pairs::Word>,
 }
 
 impl Tape {
@@ -237,6 +246,7 @@ impl Tape {
             Ops::Wide(o) => o.len() * 16,
         };
         ops + self.runs.len() * core::mem::size_of::<(Code, u32)>()
+            + self.words.len() * core::mem::size_of::<pairs::Word>()
             + self.constants.len() * core::mem::size_of::<f64>()
             + self.outputs.len() * core::mem::size_of::<u32>()
     }
@@ -265,11 +275,11 @@ impl Tape {
     #[inline]
     pub fn run(&self, regs: &mut [f64]) {
         match &self.ops {
-            Ops::Small(ops) => {
+            Ops::Small(_) => {
                 let file: &mut [f64; SMALL] = (&mut regs[..SMALL])
                     .try_into()
                     .expect("a register file of 256 entries");
-                run::small(&self.runs, ops, file);
+                pairs::run(&self.words, file);
             }
             Ops::Wide(ops) => run::wide(&self.runs, ops, &mut regs[..self.registers]),
         }

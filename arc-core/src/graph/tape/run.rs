@@ -1,7 +1,7 @@
 //! The interpreters: one dispatch per run, then a branch-free loop over the
 //! run's operand quadruples (see the [module docs](super)).
 
-use super::{Code, Ops, Tape, SMALL};
+use super::{Code, Ops, Tape};
 use crate::Scalar;
 
 /// One run of `code` over `ops`, registers indexed by `$ix` in `$regs`.
@@ -59,17 +59,6 @@ macro_rules! run_of {
     }};
 }
 
-/// A tape of byte-sized registers on its fixed 256-entry file: every index
-/// is in bounds by its type.
-pub(super) fn small(runs: &[(Code, u32)], ops: &[[u8; 4]], regs: &mut [f64; SMALL]) {
-    let mut rest = ops;
-    for &(code, len) in runs {
-        let (run, tail) = rest.split_at(len as usize);
-        rest = tail;
-        run_of!(code, run, &mut *regs, |r: u8| r as usize, functions_small);
-    }
-}
-
 /// A tape of `u32` registers.
 pub(super) fn wide(runs: &[(Code, u32)], ops: &[[u32; 4]], regs: &mut [f64]) {
     let mut rest = ops;
@@ -96,17 +85,8 @@ pub(super) fn generic<S: Scalar>(tape: &Tape, regs: &mut [S]) {
     }
 }
 
-/// A run of elementary functions on a byte-register tape, out of the
+/// A run of elementary functions on a `u32`-register tape, out of the
 /// arithmetic's way (the dispatch loop keeps its registers).
-#[inline(never)]
-fn functions_small(code: Code, ops: &[[u8; 4]], regs: &mut [f64; SMALL]) {
-    for &[a, _, _, d] in ops {
-        let a = regs[usize::from(a)];
-        regs[usize::from(d)] = code.apply(a, a, a);
-    }
-}
-
-/// [`functions_small`] on a `u32`-register tape.
 #[inline(never)]
 fn functions_wide(code: Code, ops: &[[u32; 4]], regs: &mut [f64]) {
     for &[a, _, _, d] in ops {
