@@ -18,10 +18,10 @@
 //! interpreters, [`super::run`]) is what makes the law's tape cheap: its
 //! runs are short (113 operations in 45 runs for the motor), and a run costs
 //! about twenty instructions of bookkeeping on top of its operations; a
-//! word costs five. Measured on the motor's tape (113 operations): runs
-//! 2030 instructions and 95 ns per evaluation, pairs through a table of
-//! function pointers 1300 and 95 ns, pairs through the `match` 1230 and
-//! 83 ns; one word per operation (with the previous result kept in a
+//! word costs five. Measured on the motor's tape (113 operations, a warm
+//! loop): runs about 2030 instructions and 95 ns per evaluation, pairs
+//! through a table of function pointers about 1300 and 95 ns, pairs
+//! through the `match` about 1500 and 83 ns; one word per operation (with the previous result kept in a
 //! register, along a schedule that follows the dependency chains) was
 //! slower at 163 ns: the evaluation is bound by its dispatches, not by the
 //! latency of its chains.
