@@ -88,6 +88,22 @@ fn sample(k: usize) -> (f64, f64, [f64; 3]) {
     (t, yr[0] + 1e-4 * (3.0 * t).sin(), yr)
 }
 
+/// One warm-up sample, then the allocations of samples `1..=N` of
+/// [`sample`] through `step` (which returns the sample's `u`), and the sum
+/// of those `u`.
+fn samples_allocations(mut step: impl FnMut(f64, f64, &[f64; 3]) -> f64) -> (u64, f64) {
+    let (t, y, yr) = sample(0);
+    step(t, y, &yr);
+    allocations_in(|| {
+        let mut acc = 0.0;
+        for k in 1..=N {
+            let (t, y, yr) = sample(k);
+            acc += step(t, y, &yr);
+        }
+        acc
+    })
+}
+
 fn spec(path: &str) -> Spec {
     Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(path)).expect("spec")
 }
@@ -108,18 +124,10 @@ fn counter_counts() {
 fn runtime_step_does_not_allocate() {
     let spec = spec("examples/specs/motor.toml");
     let mut ctl = Controller::new(spec.design, spec.basis, 4e-4, spec.u_max).expect("controller");
-    let (t, y, yr) = sample(0);
-    ctl.step(t, y, &yr).expect("warm-up sample");
-    let (n, u_sum) = allocations_in(|| {
-        let mut acc = 0.0;
-        for k in 1..=N {
-            let (t, y, yr) = sample(k);
-            acc += ctl
-                .step(black_box(t), black_box(y), black_box(&yr))
-                .expect("sample")
-                .u;
-        }
-        acc
+    let (n, u_sum) = samples_allocations(|t, y, yr| {
+        ctl.step(black_box(t), black_box(y), black_box(yr))
+            .expect("sample")
+            .u
     });
     assert!(u_sum.is_finite());
     assert_eq!(n, 0, "{N} runtime control samples allocated {n} times");
@@ -136,9 +144,30 @@ fn runtime_step_does_not_allocate() {
     assert_eq!(n, 0, "{N} runtime law evaluations allocated {n} times");
 
     // A refused sample builds its error without allocating either.
+    let (_, _, yr) = sample(0);
     let (n, refused) = allocations_in(|| ctl.step(0.0, black_box(f64::NAN), &yr).is_err());
     assert!(refused);
     assert_eq!(n, 0, "a refused runtime sample allocated {n} times");
+}
+
+#[test]
+fn runtime_step_with_the_estimator_does_not_allocate() {
+    // The flagship's ARC1: the least-squares estimator runs in every sample.
+    let spec = spec("examples/specs/motor-friction.toml");
+    let est = spec
+        .estimator
+        .clone()
+        .expect("ARC1's spec has an estimator");
+    let mut ctl = Controller::new(spec.design, spec.basis, 4e-4, spec.u_max)
+        .and_then(|c| c.with_estimator(&est.spec()))
+        .expect("controller");
+    let (n, u_sum) = samples_allocations(|t, y, yr| {
+        ctl.step_u(black_box(t), black_box(y), black_box(yr))
+            .expect("sample")
+            .u
+    });
+    assert!(u_sum.is_finite());
+    assert_eq!(n, 0, "{N} samples with the estimator allocated {n} times");
 }
 
 #[test]

@@ -186,6 +186,22 @@ pub fn report(spec: &Spec) -> CheckReport {
             fmt_num(k)
         );
     }
+    if let Some(e) = &spec.estimator {
+        let pulled = e.pull.iter().filter(|&&v| v > 0.0).count();
+        let sigma = e.pull.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let _ = writeln!(
+            s,
+            "  estimator: least squares beside the direct adaptation (forgetting time {}, p0 = {}, p_max = {}), pulling {pulled} parameters at σ ≤ {} 1/s; the scans below hold θ̂ fixed, and the bound (57) does not include the pull",
+            if e.forgetting_time.is_finite() {
+                format!("{} s", fmt_num(e.forgetting_time))
+            } else {
+                "none".to_string()
+            },
+            fmt_num(e.p0),
+            fmt_num(e.p_max),
+            fmt_num(sigma)
+        );
+    }
     if let Some(g) = spec.governor {
         let _ = writeln!(
             s,

@@ -438,6 +438,10 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, SimCmdError> {
         spec.u_max
     };
     let ctl = Controller::new(*d, spec.basis.clone(), ts, ctl_limit)?;
+    let ctl = match &spec.estimator {
+        Some(e) => ctl.with_estimator(&e.spec())?,
+        None => ctl,
+    };
     let mut plant: Box<dyn Plant> = match opts.plant {
         // The class plant's disturbance q(y, t)ᵀc reads the run's reference.
         PlantChoice::Class => Box::new(

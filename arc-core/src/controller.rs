@@ -33,6 +33,7 @@
 //! too (only a time-varying basis reads `t`).
 
 use crate::error::{DesignError, Field, StateError};
+use crate::estimator::{Estimator, EstimatorSpec};
 use crate::filter::Zoh;
 use crate::law::{
     check_finite, check_theta_bounds, project_and_check, project_rates, Law, LawOutput,
@@ -82,6 +83,11 @@ pub struct Controller<B> {
     last_t: Option<f64>,
     /// The law, traced and lowered once.
     law: Law,
+    /// The indirect estimate beside the direct adaptation, if one is set
+    /// ([`Controller::with_estimator`]), with a scratch copy the sample
+    /// writes the next state into (committed only when the sample is
+    /// accepted).
+    estimator: Option<(Estimator, Estimator)>,
 }
 
 impl<B: Basis> Controller<B> {
@@ -132,7 +138,27 @@ impl<B: Basis> Controller<B> {
             psi: [0.0; MAX_PSI],
             theta_hat,
             last_t: None,
+            estimator: None,
         })
+    }
+
+    /// The same controller with an indirect least-squares estimate beside the
+    /// direct adaptation ([`crate::estimator`]): each accepted sample then
+    /// also updates the estimate from the output regression at the state
+    /// *before* the filters advance, and pulls θ̂ toward it after the direct
+    /// update. Starts at `θ_ls = θ_init`.
+    ///
+    /// # Errors
+    /// As [`Estimator::new`].
+    pub fn with_estimator(mut self, spec: &EstimatorSpec<'_>) -> Result<Self, DesignError> {
+        let e = Estimator::new(&self.design, self.zoh.sample_time(), spec)?;
+        self.estimator = Some((e.clone(), e));
+        Ok(self)
+    }
+
+    /// The estimator, if one is set.
+    pub fn estimator(&self) -> Option<&Estimator> {
+        self.estimator.as_ref().map(|(e, _)| e)
     }
 
     /// The design.
@@ -404,6 +430,16 @@ impl<B: Basis> Controller<B> {
                 what: "basis q(y, t)",
             });
         }
+        if let Some((current, next)) = &mut self.estimator {
+            let mut x = StageInput::zeros();
+            x.t = t;
+            x.y = y;
+            x.eta = self.eta;
+            x.lambda = self.lambda;
+            x.psi = self.psi;
+            x.theta = self.theta_hat;
+            current.advance_into(d, &x, y, next)?;
+        }
         let h = self.zoh.sample_time();
         for j in 0..dim {
             self.theta_hat[j] = advance_clamped(
@@ -418,6 +454,10 @@ impl<B: Basis> Controller<B> {
         self.zoh.advance_en(&mut self.lambda[..n], u);
         for j in 0..p {
             self.zoh.advance_d(&mut self.psi[j * n..(j + 1) * n], q[j]);
+        }
+        if let Some((current, next)) = &mut self.estimator {
+            core::mem::swap(current, next);
+            current.pull(d, &mut self.theta_hat[..dim]);
         }
         self.last_t = Some(t);
         Ok((u, saturated))

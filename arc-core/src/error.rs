@@ -54,6 +54,16 @@ pub enum Field {
     RateMax,
     /// `controller.governor`
     Governor,
+    /// `estimator.forgetting_time`
+    ForgettingTime,
+    /// `estimator.p0`
+    P0,
+    /// `estimator.p_max`
+    PMax,
+    /// `estimator.rate`
+    EstimatorRate,
+    /// `estimator.pull`
+    Pull,
 }
 
 impl fmt::Display for Field {
@@ -81,6 +91,11 @@ impl fmt::Display for Field {
             Field::DeltaBar => f.write_str("controller.delta_bar"),
             Field::RateMax => f.write_str("adaptation.rate_max"),
             Field::Governor => f.write_str("controller.governor"),
+            Field::ForgettingTime => f.write_str("estimator.forgetting_time"),
+            Field::P0 => f.write_str("estimator.p0"),
+            Field::PMax => f.write_str("estimator.p_max"),
+            Field::EstimatorRate => f.write_str("estimator.rate"),
+            Field::Pull => f.write_str("estimator.pull"),
         }
     }
 }
@@ -353,6 +368,19 @@ pub enum DesignError {
         /// The given value.
         value: f64,
     },
+    /// An estimator with the bounded robust terms, whose rate limit the
+    /// estimator's pull would exceed.
+    #[error("estimator: the bounded robust terms (controller.robust = \"bounded\") assume |θ̂'| ≤ θ̇_M, which the estimator's pull does not keep; use the canonical terms with an estimator")]
+    EstimatorWithBounded,
+    /// An estimator covariance scale whose `P` entries would overflow when
+    /// the update multiplies two of them.
+    #[error("{field} = {value:e}: with the widest parameter range θ_M the covariance P = {field}·θ_M² is so large that the update's products of P entries overflow f64; choose a value for which ({field}·θ_M²)² stays finite")]
+    CovarianceOverflow {
+        /// `estimator.p0` or `estimator.p_max`.
+        field: Field,
+        /// The given value.
+        value: f64,
+    },
     /// Actuator limit not positive.
     #[error(
         "{} = {value}: must be a finite number > 0 (or omitted for no limit)",
@@ -398,6 +426,8 @@ impl DesignError {
             Governor { .. } => (Field::Governor, None),
             RateMaxUnused => (Field::RateMax, None),
             RateMaxZero { index, .. } => (Field::RateMax, Some(index)),
+            EstimatorWithBounded => (Field::Pull, None),
+            CovarianceOverflow { field, .. } => (field, None),
         }
     }
 }

@@ -43,6 +43,7 @@ mod controller;
 mod design;
 pub mod dual;
 mod error;
+pub mod estimator;
 pub mod filter;
 #[cfg(feature = "alloc")]
 pub mod governor;

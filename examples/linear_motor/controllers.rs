@@ -2,15 +2,16 @@
 //!
 //! | row | controller |
 //! |---|---|
-//! | `ARC1` | `motor-friction.toml`: cogging, friction `tanh(ẏ_r/V_S)` and a constant load, all adapted |
-//! | `ARC1_cogging` | the same gains with the paper's basis only (cogging; friction and load left to the robust terms) |
-//! | `ARC2` | ARC1's law with Γ = 0 on every disturbance amplitude (cogging, friction, load): only a1, b0 adapted — the paper's ARC2 ("without cogging compensation") extended to the new basis |
+//! | `ARC1` | `motor-friction.toml`: cogging, friction `tanh(ẏ_r/V_S)` and a constant load, all adapted, with the spec's least-squares estimator pulling θ̂ toward its estimate ([`with_estimator`]) |
+//! | `ARC1_direct` | the same law without the estimator: the direct adaptation alone |
+//! | `ARC1_cogging` | ARC1 (with its estimator) with the paper's basis only (cogging; friction and load left to the robust terms) |
+//! | `ARC2` | ARC1's law with Γ = 0 and no pull on every disturbance amplitude (cogging, friction, load): only a1, b0 adapted (directly and by the estimator) — the paper's ARC2 ("without cogging compensation") extended to the new basis |
 //! | `DRC` | ARC1's law with Γ = 0 throughout: the deterministic robust controller |
 //! | `PID` | PID + the nominal model's feed-forward, ω and ω_i chosen per experiment by [`sweep_pid`] |
 //! | `ARC1_paper_gains` | `motor-paper.toml`: the paper's printed gains (saturate at 2.5 kHz) |
 
 use arc::codegen::spec::{BasisExprs, Spec};
-use arc::core::{Controller, Design};
+use arc::core::{Basis, Controller, Design};
 use arc::sim::{
     run_parallel, simulate, LinearMotor, Metrics, MotorExperiment, Pid, PidGains,
     SampledController, SimConfig,
@@ -20,6 +21,7 @@ use arc::sim::{
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Kind {
     Arc1,
+    Arc1Direct,
     Arc1Cogging,
     Arc2,
     Drc,
@@ -31,6 +33,7 @@ impl Kind {
     pub fn name(self) -> &'static str {
         match self {
             Kind::Arc1 => "ARC1",
+            Kind::Arc1Direct => "ARC1_direct",
             Kind::Arc1Cogging => "ARC1_cogging",
             Kind::Arc2 => "ARC2",
             Kind::Drc => "DRC",
@@ -59,9 +62,31 @@ pub fn cogging_only(spec: &Spec) -> (Design, BasisExprs) {
     (design, basis)
 }
 
+/// `controller` with the spec's `[estimator]` (its lists cut to the
+/// controller's dim θ), pulling θ̂_j only where `pulled(j)`; `controller`
+/// itself when the spec has no estimator.
+pub fn with_estimator<B: Basis>(
+    spec: &Spec,
+    controller: Controller<B>,
+    pulled: impl Fn(usize) -> bool,
+) -> Controller<B> {
+    let Some(settings) = &spec.estimator else {
+        return controller;
+    };
+    let settings = settings.restricted(controller.design().dim_theta(), pulled);
+    controller
+        .with_estimator(&settings.spec())
+        .expect("the spec's estimator is valid at 2.5 kHz")
+}
+
 /// An ARC controller at the motor's 2.5 kHz with the ±10 V limit.
+pub fn controller(design: Design, basis: BasisExprs) -> Controller<BasisExprs> {
+    Controller::new(design, basis, 4e-4, Some(10.0)).expect("valid controller")
+}
+
+/// [`controller`], boxed.
 fn arc(design: Design, basis: BasisExprs) -> Box<dyn SampledController> {
-    Box::new(Controller::new(design, basis, 4e-4, Some(10.0)).expect("valid controller"))
+    Box::new(controller(design, basis))
 }
 
 /// The controller `kind` (the PID with `pid` gains).
@@ -70,17 +95,24 @@ pub fn build(kind: Kind, arc1: &Spec, paper: &Spec, pid: PidGains) -> Box<dyn Sa
     let mut gamma = d.gamma().to_vec();
     let first_c = d.n() + d.m() + 1;
     match kind {
-        Kind::Arc1 => arc(*d, arc1.basis.clone()),
+        Kind::Arc1 => Box::new(with_estimator(
+            arc1,
+            controller(*d, arc1.basis.clone()),
+            |_| true,
+        )),
+        Kind::Arc1Direct => arc(*d, arc1.basis.clone()),
         Kind::Arc1Cogging => {
             let (design, basis) = cogging_only(arc1);
-            arc(design, basis)
+            Box::new(with_estimator(arc1, controller(design, basis), |_| true))
         }
         Kind::Arc2 => {
             gamma[first_c..].fill(0.0);
-            arc(
-                d.with_gamma(&gamma).expect("ARC2 rates"),
-                arc1.basis.clone(),
-            )
+            let design = d.with_gamma(&gamma).expect("ARC2 rates");
+            Box::new(with_estimator(
+                arc1,
+                controller(design, arc1.basis.clone()),
+                |j| j < first_c,
+            ))
         }
         Kind::Drc => {
             gamma.fill(0.0);

@@ -8,11 +8,17 @@
 //!   `tanh(ẏ_r/V_S)`, and a constant load, all adapted. The friction and load
 //!   are the largest forces the paper's basis leaves to the robust terms; a
 //!   basis may read the reference because `y_r` is a known function of time.
-//! - **ARC1_cogging**: the same gains with the paper's basis only — the step
-//!   the friction and load functions make.
-//! - **ARC2**: ARC1's law with Γ = 0 on every disturbance amplitude (cogging,
-//!   friction, load stay at θ̂(0) = 0; only a1, b0 adapted), the paper's
-//!   ARC2 extended to the new basis; **DRC**: Γ = 0 throughout.
+//!   ARC1 also runs the spec's `[estimator]`: recursive least squares on the
+//!   K-filters' output regression, θ̂ pulled toward its fit
+//!   (`arc::core::estimator`), which takes b̂0 to the truth where the direct
+//!   adaptation alone leaves it where it starts.
+//! - **ARC1_direct**: the same law without the estimator.
+//! - **ARC1_cogging**: ARC1 (with its estimator) with the paper's basis only
+//!   — the step the friction and load functions make.
+//! - **ARC2**: ARC1's law with Γ = 0 and no pull on every disturbance
+//!   amplitude (cogging, friction, load stay at θ̂(0) = 0; only a1, b0
+//!   adapted, directly and by the estimator), the paper's ARC2 extended to
+//!   the new basis; **DRC**: Γ = 0 throughout, no estimator.
 //! - **PID** with the nominal model's feed-forward, its bandwidth ω and
 //!   integral corner ω_i chosen *per experiment* by a sweep (best RMS error
 //!   after the transient over a 10 × 7 grid, runs that saturate excluded;
@@ -78,7 +84,7 @@ fn run(job: &Job, arc1: &Spec, paper: &Spec) -> Outcome {
     let metrics = Metrics::of(&trace, e.eval_from(), e.duration());
     let full = e.plant().theta_true_friction_load();
     let theta_true = match job.kind {
-        Kind::Arc1 | Kind::Arc2 | Kind::Drc => full.to_vec(),
+        Kind::Arc1 | Kind::Arc1Direct | Kind::Arc2 | Kind::Drc => full.to_vec(),
         Kind::Arc1Cogging | Kind::Arc1Paper => full[..7].to_vec(),
         Kind::Pid => Vec::new(),
     };
@@ -175,6 +181,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let pid = pid_gains(&arc1, points[*best].omega, points[*best].omega_i);
         for kind in [
             Kind::Arc1,
+            Kind::Arc1Direct,
             Kind::Arc1Cogging,
             Kind::Arc2,
             Kind::Drc,
@@ -239,7 +246,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             let d = match o.kind {
                 Kind::Arc1Cogging => Some(&cog_design),
-                Kind::Arc1 | Kind::Arc2 | Kind::Drc => Some(&arc1.design),
+                Kind::Arc1 | Kind::Arc1Direct | Kind::Arc2 | Kind::Drc => Some(&arc1.design),
                 Kind::Arc1Paper => Some(&paper.design),
                 Kind::Pid => None,
             };

@@ -76,6 +76,11 @@ const CASES: &[(&str, &str, &str, &str, &str)] = &[
     ("output unit too long", "output_unit = \"m\"", "output_unit = \"metres per second\"", "plant.output_unit", "output_unit = \"metres"),
     ("theta_true outside its bounds", "u_max = 10.0                              # V", "u_max = 10.0\n\n[simulation]\ntheta_true = [-12.5, 0.0, 500.0, 1.0, 1.0, 0.0, 0.0]", "simulation.theta_true[2] = 500 is outside adaptation.theta_min[2]", "theta_true = [-12.5"),
     ("theta_true length", "u_max = 10.0                              # V", "u_max = 10.0\n\n[simulation]\ntheta_true = [1.0]", "simulation.theta_true", "theta_true = [1.0]"),
+    ("estimator p0 not positive", "u_max = 10.0                              # V", "u_max = 10.0\n\n[estimator]\nforgetting_time = 2.0\np0 = 0.0\np_max = 1e5\nrate = [1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]\npull = [1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]", "estimator.p0", "p0 = 0.0"),
+    ("estimator pull length", "u_max = 10.0                              # V", "u_max = 10.0\n\n[estimator]\np0 = 1e12\np_max = 1e5\nrate = [1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]\npull = [1.0, 0.0, 1.0]", "estimator.pull", "pull = [1.0, 0.0, 1.0]"),
+    ("estimator rate negative", "u_max = 10.0                              # V", "u_max = 10.0\n\n[estimator]\np0 = 1e12\np_max = 1e5\nrate = [1.0, 0.0, -1.0, 1.0, 1.0, 1.0, 1.0]\npull = [1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]", "estimator.rate[2]", "rate = [1.0, 0.0, -1.0"),
+    ("estimator forgets within a sample", "u_max = 10.0                              # V", "u_max = 10.0\n\n[estimator]\nforgetting_time = 1e-4\np0 = 1e12\np_max = 1e5\nrate = [1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]\npull = [1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]", "estimator.forgetting_time", "forgetting_time = 1e-4"),
+    ("estimator covariance overflows", "u_max = 10.0                              # V", "u_max = 10.0\n\n[estimator]\np0 = 1e300\np_max = 1e5\nrate = [1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]\npull = [1.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0]", "estimator.p0", "p0 = 1e300"),
     ("input scale not positive", "u_max = 10.0                              # V", "u_max = 10.0\ninput_scale = -1.0", "controller.input_scale", "input_scale = -1.0"),
     // The overflow rule: the law is not finite even at the design's nominal state.
     ("gain overflows the law", "g = 200.0", "g = 1e308", "step[1].g", "g = 1e308"),

@@ -4,14 +4,17 @@
 //! linear_motor`, runs 8–20 s). Errors count after the 2 s transient.
 //!
 //! What holds, and is asserted: ARC1 (`motor-friction.toml`: cogging,
-//! friction in ẏ_r and a constant load, all adapted) beats ARC2 (the same law,
-//! Γ = 0 on every disturbance amplitude) and the paper's basis alone on all
-//! four experiments; meets the sine targets (max ≤ 8 µm, RMS ≤ 2 µm) and
-//! rests within 2 µm on both point-to-point runs; rests 3× closer than the
-//! PID tuned for that experiment; and stays stable with a 1.25× longer sample
-//! time and a 1.6× larger plant gain (b0 at its bound). What does not hold —
-//! max and RMS below the tuned PID's on every experiment — is the subject of
-//! the flagship's docs and is not asserted.
+//! friction in ẏ_r and a constant load, all adapted, with the spec's
+//! least-squares estimator) beats ARC2 (the same law, Γ = 0 and no pull on
+//! every disturbance amplitude) and the paper's basis alone on all four
+//! experiments; meets the sine targets (max ≤ 8 µm, RMS ≤ 2 µm) and rests
+//! within 2 µm on both point-to-point runs; is below the PID tuned for that
+//! experiment in max and RMS error on the unloaded sine and both
+//! point-to-point runs, and rests 3× closer on the latter; brings b̂0 within
+//! 10 % by t = 5 s, which the direct law alone does not; and stays stable with
+//! a 1.25× longer sample time and a 1.6× larger plant gain (b0 at its bound).
+//! What does not hold — ARC1 below the tuned PID on the loaded sine — is the
+//! subject of the flagship's docs and is not asserted.
 
 use std::path::Path;
 
@@ -22,11 +25,14 @@ use arc::sim::{
     Pid, PidGains, SampledController, SimConfig,
 };
 
-/// The shortened runs (s): long enough for the transient and, for P2P, at
-/// least two dwells after it.
+/// The runs (s): the sines and the fast moves shortened (long enough for the
+/// transient and, for P2P, at least two dwells after it); the slow moves at
+/// the main job's 20 s, over which the estimate has settled (over the first
+/// 10 s ARC1's RMS error is within 2 % of the tuned PID's, over 20 s 12 %
+/// below).
 fn duration(e: MotorExperiment) -> f64 {
     match e {
-        MotorExperiment::P2pSlow => 10.0,
+        MotorExperiment::P2pSlow => e.duration(),
         _ => 6.0,
     }
 }
@@ -38,7 +44,10 @@ fn arc1() -> Spec {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Which {
+    /// The spec's law with its estimator.
     Arc1,
+    /// The same law without the estimator (the direct adaptation alone).
+    Direct,
     /// ARC1's gains with the paper's four cogging functions only.
     Cogging,
     /// Γ = 0 on the disturbance amplitudes.
@@ -50,6 +59,8 @@ struct Run {
     metrics: Metrics,
     /// Largest |e| over the dwells after the transient (m); 0 for the sines.
     rest: f64,
+    /// b̂0 (θ̂ entry 2) at the first sample at or after t = 5 s.
+    b0_at_5s: f64,
 }
 
 fn run(
@@ -61,20 +72,38 @@ fn run(
 ) -> Result<Run, String> {
     let d = &spec.design;
     let first_c = d.n() + d.m() + 1;
+    let estimator = spec
+        .estimator
+        .as_ref()
+        .expect("ARC1's spec has an estimator");
+    // The spec's estimator, pulling θ̂_j where `pulled(j)`.
+    let estimated = |c: Controller<BasisExprs>, pulled: &dyn Fn(usize) -> bool| {
+        let s = estimator.restricted(c.design().dim_theta(), pulled);
+        Box::new(c.with_estimator(&s.spec()).unwrap())
+    };
     let mut ctl: Box<dyn SampledController> = match which {
-        Which::Arc1 => Box::new(Controller::new(*d, spec.basis.clone(), ts, Some(10.0)).unwrap()),
+        Which::Arc1 => estimated(
+            Controller::new(*d, spec.basis.clone(), ts, Some(10.0)).unwrap(),
+            &|_| true,
+        ),
+        Which::Direct => Box::new(Controller::new(*d, spec.basis.clone(), ts, Some(10.0)).unwrap()),
         Which::Arc2 => {
             let mut gamma = d.gamma().to_vec();
             gamma[first_c..].fill(0.0);
             let d2 = d.with_gamma(&gamma).unwrap();
-            Box::new(Controller::new(d2, spec.basis.clone(), ts, Some(10.0)).unwrap())
+            estimated(
+                Controller::new(d2, spec.basis.clone(), ts, Some(10.0)).unwrap(),
+                &|j| j < first_c,
+            )
         }
         Which::Cogging => {
             let basis = BasisExprs {
                 exprs: spec.basis.exprs[..4].to_vec(),
             };
             let d4 = d.first_disturbances(4).unwrap();
-            Box::new(Controller::new(d4, basis, ts, Some(10.0)).unwrap())
+            estimated(Controller::new(d4, basis, ts, Some(10.0)).unwrap(), &|_| {
+                true
+            })
         }
         Which::Pid(w, wi) => {
             let init = d.theta_init();
@@ -97,14 +126,20 @@ fn run(
         .map_err(|err| format!("{} {which:?}: {err}", e.name()))?;
     let t0 = e.eval_from();
     let dwells: Vec<_> = e.dwells(t1).into_iter().filter(|d| d.0 >= t0).collect();
+    let k = trace.t.iter().position(|&t| t >= 5.0).unwrap_or(0);
     Ok(Run {
         metrics: Metrics::of(&trace, t0, t1),
         rest: rest_max_error(&trace, &dwells),
+        b0_at_5s: trace
+            .theta_hat
+            .get(k)
+            .and_then(|th| th.get(2).copied())
+            .unwrap_or(f64::NAN),
     })
 }
 
 /// `text` (motor-friction.toml) with the last two basis functions and the
-/// last two entries of every θ list dropped.
+/// last two entries of every θ list (the estimator's too) dropped.
 fn cogging_only(text: &str) -> String {
     let mut out = String::new();
     let mut in_basis = false;
@@ -130,6 +165,8 @@ fn cogging_only(text: &str) -> String {
             "c_phi",
             "c_theta",
             "theta_true",
+            "rate",
+            "pull",
         ]
         .iter()
         .any(|k| l.starts_with(k));
@@ -170,6 +207,9 @@ fn the_cogging_only_design_is_the_spec_without_the_friction_and_load_entries() {
         assert_eq!(a.c_theta, b.c_theta);
     }
     assert_eq!(by_hand.basis.exprs, arc1().basis.exprs[..4]);
+    // The estimator's lists are cut alike.
+    let full = arc1().estimator.expect("ARC1's estimator");
+    assert_eq!(by_hand.estimator, Some(full.restricted(7, |_| true)));
 }
 
 #[test]
@@ -219,9 +259,10 @@ fn arc1_beats_arc2_and_the_paper_basis_and_meets_its_targets() {
 }
 
 #[test]
-fn arc1_rests_closer_than_the_tuned_pid() {
+fn arc1_beats_the_tuned_pid_on_three_experiments_and_rests_closer() {
     // The PID's bandwidth ω and integral corner ω_i by a small sweep around
     // the main job's choices (best RMS on that experiment, this run length).
+    // Loaded sine: not asserted (the flagship's docs say why ARC1 loses it).
     let spec = arc1();
     let grid = [
         (450.0, 360.0),
@@ -230,7 +271,11 @@ fn arc1_rests_closer_than_the_tuned_pid() {
         (600.0, 480.0),
         (800.0, 400.0),
     ];
-    for e in [MotorExperiment::P2pFast, MotorExperiment::P2pSlow] {
+    for e in [
+        MotorExperiment::Sine,
+        MotorExperiment::P2pFast,
+        MotorExperiment::P2pSlow,
+    ] {
         let pids = run_parallel(&grid, |&(w, wi)| {
             run(&spec, Which::Pid(w, wi), e, 4e-4, e.plant()).ok()
         });
@@ -241,33 +286,56 @@ fn arc1_rests_closer_than_the_tuned_pid() {
             .min_by(|a, b| a.metrics.rms_error.total_cmp(&b.metrics.rms_error))
             .expect("a stable PID");
         let a1 = run(&spec, Which::Arc1, e, 4e-4, e.plant()).unwrap();
+        let um = |r: &Run| (r.metrics.max_error * 1e6, r.metrics.rms_error * 1e6);
+        let ((m1, r1), (mp, rp)) = (um(&a1), um(best));
         eprintln!(
-            "{:<10} rest: ARC1 {:.2} µm, tuned PID {:.2} µm (max {:.2} vs {:.2} µm)",
+            "{:<10} ARC1 {m1:.2}/{r1:.2} µm, tuned PID {mp:.2}/{rp:.2} µm; rest {:.2} vs {:.2} µm",
             e.name(),
             a1.rest * 1e6,
             best.rest * 1e6,
-            a1.metrics.max_error * 1e6,
-            best.metrics.max_error * 1e6
         );
-        assert!(
-            3.0 * a1.rest < best.rest,
-            "{}: rest error not 3× below the PID's",
-            e.name()
-        );
-        if e == MotorExperiment::P2pSlow {
+        assert!(m1 < mp && r1 < rp, "{}: ARC1 not below the PID", e.name());
+        if e.moves().is_some() {
             assert!(
-                a1.metrics.max_error < best.metrics.max_error,
-                "p2p_slow max error"
+                3.0 * a1.rest < best.rest,
+                "{}: rest error not 3× below the PID's",
+                e.name()
             );
         }
     }
 }
 
 #[test]
+fn the_estimator_brings_b0_within_10_percent_where_the_direct_law_does_not() {
+    // On the sine, b0 = 50 and b̂0(0) = 25. The direct adaptation learns from
+    // tracking errors at the encoder quantum and leaves b̂0 near its start;
+    // with the estimator it is within 10 % by t = 5 s (the target).
+    let spec = arc1();
+    let e = MotorExperiment::Sine;
+    let runs = run_parallel(&[Which::Arc1, Which::Direct], |&w| {
+        run(&spec, w, e, 4e-4, e.plant())
+    });
+    let truth = e.plant().b0;
+    let err = |r: &Result<Run, String>| {
+        let r = r.as_ref().unwrap_or_else(|err| panic!("{err}"));
+        (r.b0_at_5s - truth).abs() / truth
+    };
+    let (with, without) = (err(&runs[0]), err(&runs[1]));
+    eprintln!(
+        "b̂0 at 5 s: {:+.1} % with the estimator, {:+.1} % without",
+        100.0 * with,
+        100.0 * without
+    );
+    assert!(with < 0.10, "with the estimator: {:.1} %", 100.0 * with);
+    assert!(without > 0.3, "without: {:.1} %", 100.0 * without);
+}
+
+#[test]
 fn arc1_is_stable_with_margin() {
     // The sampled loop survives a 1.25× longer sample time (2.5 → 2 kHz) and
-    // a 1.6× larger input gain (b0 = 80, the bound of θ, a1 scaled alike): no
-    // sample saturates and the error stays bounded.
+    // a 1.6× larger input gain (b0 = 80, the bound of θ, a1 scaled alike),
+    // where the estimator takes b̂0 toward 80: no sample saturates and the
+    // error stays bounded.
     let spec = arc1();
     let mut heavy = MotorParams::default();
     heavy.b0 *= 1.6;
@@ -276,7 +344,10 @@ fn arc1_is_stable_with_margin() {
         (MotorExperiment::Sine, 5e-4, MotorParams::default()),
         (MotorExperiment::P2pFast, 5e-4, MotorParams::default()),
         (MotorExperiment::Sine, 4e-4, heavy.clone()),
-        (MotorExperiment::P2pFast, 4e-4, heavy),
+        (MotorExperiment::P2pFast, 4e-4, heavy.clone()),
+        // The slow moves at the bound: their estimate of b0 rises late,
+        // where g_1 = 400 was already unstable (20 µm, growing).
+        (MotorExperiment::P2pSlow, 4e-4, heavy),
     ];
     let runs = run_parallel(&cases, |(e, ts, p)| {
         run(&spec, Which::Arc1, *e, *ts, p.clone())

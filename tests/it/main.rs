@@ -7,6 +7,7 @@ mod common;
 mod deep_designs;
 mod derived_plant;
 mod engine;
+mod estimator;
 mod filters;
 mod flagship;
 mod generated;

@@ -20,6 +20,23 @@ pub(crate) struct SpecFile {
     pub controller: Option<Spanned<ControllerTable>>,
     #[serde(default)]
     pub simulation: Option<Spanned<SimulationTable>>,
+    #[serde(default)]
+    pub estimator: Option<Spanned<EstimatorTable>>,
+}
+
+/// `[estimator]` (optional): the indirect least-squares estimate beside the
+/// direct adaptation (`arc_core::estimator`), run by the runtime controller.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct EstimatorTable {
+    /// T_f (s), or omitted for no forgetting.
+    pub forgetting_time: Option<Spanned<f64>>,
+    pub p0: Spanned<f64>,
+    pub p_max: Spanned<f64>,
+    /// dim θ entries, units of θ per second.
+    pub rate: Spanned<Vec<f64>>,
+    /// dim θ entries, 1/s.
+    pub pull: Spanned<Vec<f64>>,
 }
 
 /// `[simulation]` (optional): the true plant for `arc sim`.

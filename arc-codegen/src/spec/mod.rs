@@ -8,11 +8,13 @@
 //! are reported together.
 
 mod error;
+mod estimator;
 mod file;
 pub mod nominal;
 mod robust;
 
 pub use error::{SpecError, SpecErrors};
+pub use estimator::EstimatorSettings;
 
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -98,6 +100,10 @@ pub struct Spec {
     /// `[plant] output_unit`, if given: the unit of `y` (and of `y_r`, `e`)
     /// the reports name; checked: 1 to [`MAX_UNIT_CHARS`] printable characters.
     pub output_unit: Option<String>,
+    /// `[estimator]`, if given: the indirect least-squares estimate the
+    /// runtime controller runs beside the direct adaptation (validated
+    /// against the design and, when given, the sample time).
+    pub estimator: Option<EstimatorSettings>,
 }
 
 /// The TOML reader's type names in the spec's words (`usize` is "a whole
@@ -494,7 +500,10 @@ impl Spec {
                 Some(v.clone())
             }
         };
+        let estimator = estimator::parse(src, &file, &design, sample_time.map(|s| *s.get_ref()))
+            .map_err(|e| errs(vec![e]))?;
         Ok(Spec {
+            estimator,
             theta_true,
             output_unit,
             design,

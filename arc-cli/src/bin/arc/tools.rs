@@ -89,6 +89,11 @@ pub fn gen(a: &GenArgs) -> ExitCode {
         Ok(s) => s,
         Err(code) => return code,
     };
+    if spec.estimator.is_some() {
+        report!(
+            "note: {spec_path}: the [estimator] table is not generated: the generated controller runs the direct adaptation only (the estimator runs with arc sim and arc_core::Controller::with_estimator)"
+        );
+    }
     match gen_cmd::run(&spec, Path::new(spec_path), &o) {
         Ok(files) => {
             let text: String = files
