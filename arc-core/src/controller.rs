@@ -33,6 +33,7 @@
 //! too (only a time-varying basis reads `t`).
 
 use crate::error::{DesignError, Field, StateError};
+use crate::estimator::{Estimator, EstimatorSpec};
 use crate::filter::Zoh;
 use crate::law::{
     check_finite, check_theta_bounds, project_and_check, project_rates, Law, LawOutput,
@@ -115,6 +116,11 @@ pub struct Controller<B> {
     last_t: Option<f64>,
     /// The law, traced and lowered once.
     law: Law,
+    /// The indirect estimate beside the direct adaptation, if one is set
+    /// ([`Controller::with_estimator`]), with a scratch copy the sample
+    /// writes the next state into (committed only when the sample is
+    /// accepted).
+    estimator: Option<(Estimator, Estimator)>,
 }
 
 impl<B: Basis> Controller<B> {
@@ -163,7 +169,27 @@ impl<B: Basis> Controller<B> {
             slots,
             state,
             last_t: None,
+            estimator: None,
         })
+    }
+
+    /// The same controller with an indirect least-squares estimate beside the
+    /// direct adaptation ([`crate::estimator`]): each accepted sample then
+    /// also updates the estimate from the output regression at the state
+    /// *before* the filters advance, and pulls θ̂ toward it after the direct
+    /// update. Starts at `θ_ls = θ_init`.
+    ///
+    /// # Errors
+    /// As [`Estimator::new`].
+    pub fn with_estimator(mut self, spec: &EstimatorSpec<'_>) -> Result<Self, DesignError> {
+        let e = Estimator::new(self.law.design(), self.zoh.sample_time(), spec)?;
+        self.estimator = Some((e.clone(), e));
+        Ok(self)
+    }
+
+    /// The estimator, if one is set.
+    pub fn estimator(&self) -> Option<&Estimator> {
+        self.estimator.as_ref().map(|(e, _)| e)
     }
 
     /// The design.
@@ -260,6 +286,14 @@ impl<B: Basis> Controller<B> {
                 found: yr.len(),
             });
         }
+        let mut x = self.state_input(t, y);
+        x.yr[..=rho].copy_from_slice(yr);
+        Ok(x)
+    }
+
+    /// The stage input at `(t, y)` from the current states, the reference
+    /// entries zero (what the estimator's output regression reads).
+    fn state_input(&self, t: f64, y: f64) -> StageInput<f64> {
         let mut x = StageInput::zeros();
         x.t = t;
         x.y = y;
@@ -268,8 +302,7 @@ impl<B: Basis> Controller<B> {
         x.lambda[..n].copy_from_slice(self.lambda());
         x.psi[..self.psi().len()].copy_from_slice(self.psi());
         x.theta[..self.slots.dim].copy_from_slice(self.theta_hat());
-        x.yr[..=rho].copy_from_slice(yr);
-        Ok(x)
+        x
     }
 
     /// The law at `(t, y, yr)` without advancing anything (the checks of
@@ -455,6 +488,12 @@ impl<B: Basis> Controller<B> {
                 what: "basis q(y, t)",
             });
         }
+        if self.estimator.is_some() {
+            let x = self.state_input(t, y);
+            if let Some((current, next)) = &mut self.estimator {
+                current.advance_into(self.law.design(), &x, y, next)?;
+            }
+        }
         let h = self.zoh.sample_time();
         let (filters, theta) = self.state[..self.slots.len()].split_at_mut(self.slots.theta());
         let bounds = d.theta_min[..dim].iter().zip(&d.theta_max[..dim]);
@@ -462,6 +501,10 @@ impl<B: Basis> Controller<B> {
             *v = advance_clamped(*v, rate, h, min, max);
         }
         self.zoh.advance_filters(filters, y, u, &q[..p]);
+        if let Some((current, next)) = &mut self.estimator {
+            core::mem::swap(current, next);
+            current.pull(d, theta);
+        }
         self.last_t = Some(t);
         Ok((u, saturated))
     }
