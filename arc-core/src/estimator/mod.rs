@@ -60,7 +60,7 @@
 //! prints (eq. 57) does not include it. Asymptotic tracking (guarantee B)
 //! is not claimed with an estimator. The bounded robust terms, which assume
 //! `|θ̂'| ≤ θ̇_M`, are refused with an estimator
-//! ([`DesignError::EstimatorWithBounded`]).
+//! ([`crate::DesignError::EstimatorWithBounded`]).
 //!
 //! The estimator is run by the runtime controller
 //! ([`crate::Controller::with_estimator`]); the generated Rust and C and the

@@ -161,6 +161,7 @@ pub(crate) fn project_and_check(
 /// `θ̂' = Proj(Γτ)` (rate-limited for the bounded robust terms) into
 /// `theta_hat_dot`, then the finiteness of `u` and `θ̂'`: the part of
 /// [`project_and_check`] a sample's update needs.
+#[cfg_attr(not(feature = "alloc"), allow(dead_code))] // the controller's (alloc)
 pub(crate) fn project_rates(
     design: &Design,
     theta: &[f64],
