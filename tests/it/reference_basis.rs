@@ -152,10 +152,16 @@ fn generated_steps_follow_the_runtime_with_a_reference_basis() {
     let scale: Vec<f64> = (0..rows[0].1.len())
         .map(|j| rows.iter().fold(0.0f64, |m, r| m.max(r.1[j].abs())))
         .collect();
+    // Not bit for bit in closed loop: the two steps round their sums in the
+    // last bit differently from sample 3 on, and each controller's own u
+    // feeds its own λ filter for 3000 samples. Measured with ARC1's gains
+    // (g_1 = 350, the fast load adaptation): at most 2.0e-12 of the field's
+    // scale (u, at sample 2703, in the fast moves), ~1e-13 elsewhere; hence
+    // 1e-11, as for the C step below.
     for (k, (g, w)) in rows.iter().enumerate() {
         for (j, (a, b)) in g.iter().zip(w).enumerate() {
             assert!(
-                rel_close(*a, *b, 1e-12, scale[j]),
+                rel_close(*a, *b, 1e-11, scale[j]),
                 "sample {k}, field {j}: specialised {a} vs runtime {b}"
             );
         }
