@@ -187,11 +187,20 @@ pub fn report(spec: &Spec) -> CheckReport {
         );
     }
     if let Some(e) = &spec.estimator {
-        let pulled = e.pull.iter().filter(|&&v| v > 0.0).count();
-        let sigma = e.pull.iter().fold(0.0_f64, |a, &b| a.max(b));
+        // What the estimator acts on: uncertain parameters with a rate (the
+        // others are not estimated) and a pull.
+        let d = &spec.design;
+        let acting: Vec<usize> = d
+            .uncertain()
+            .iter()
+            .copied()
+            .filter(|&r| e.rate[r] > 0.0 && e.pull[r] > 0.0)
+            .collect();
+        let pulled = acting.len();
+        let sigma = acting.iter().fold(0.0_f64, |a, &r| a.max(e.pull[r]));
         let _ = writeln!(
             s,
-            "  estimator: least squares beside the direct adaptation (forgetting time {}, p0 = {}, p_max = {}), pulling {pulled} parameters at σ ≤ {} 1/s; the scans below hold θ̂ fixed, and the bound (57) does not include the pull",
+            "  estimator: least squares beside the direct adaptation (forgetting time {}, p0 = {}, p_max = {}), pulling {pulled} parameters at σ ≤ {} 1/s; the sampled-loop scans hold θ̂ fixed, and the bound (57) does not include the pull (arc_core::estimator says what it adds)",
             if e.forgetting_time.is_finite() {
                 format!("{} s", fmt_num(e.forgetting_time))
             } else {

@@ -76,6 +76,9 @@ pub struct SimOptions {
     /// Report progress on standard error (every 10 % of runs of more than
     /// [`PROGRESS_FROM`] samples).
     pub progress: bool,
+    /// Run the spec's `[estimator]` when it has one (`false`: the direct law
+    /// alone).
+    pub estimator: bool,
 }
 
 /// The most rows `trace.csv` and the figures get: longer runs keep every m-th
@@ -119,6 +122,7 @@ impl Default for SimOptions {
             record: None,
             plant: PlantChoice::Class,
             progress: false,
+            estimator: true,
         }
     }
 }
@@ -439,8 +443,8 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, SimCmdError> {
     };
     let ctl = Controller::new(*d, spec.basis.clone(), ts, ctl_limit)?;
     let ctl = match &spec.estimator {
-        Some(e) => ctl.with_estimator(&e.spec())?,
-        None => ctl,
+        Some(e) if opts.estimator => ctl.with_estimator(&e.spec())?,
+        _ => ctl,
     };
     let mut plant: Box<dyn Plant> = match opts.plant {
         // The class plant's disturbance q(y, t)ᵀc reads the run's reference.

@@ -13,6 +13,8 @@ use serde_json::Value;
 // seconds, and the streamed `arc eval`.
 #[path = "cli/bounds.rs"]
 mod bounds;
+#[path = "cli/estimator.rs"]
+mod estimator;
 #[path = "cli/eval_stream.rs"]
 mod eval_stream;
 #[path = "cli/gen.rs"]

@@ -243,7 +243,9 @@ impl<B: Basis> Controller<B> {
     /// Set the filter states and θ̂ (for example to resume from a saved state).
     /// Lengths must be `n`, `n`, `p·n` and `dim θ`; θ̂ must lie in its bounds and
     /// every value must be finite. On error nothing changes. The last sample
-    /// time is kept (see [`Controller::reset_time`]).
+    /// time is kept (see [`Controller::reset_time`]). An estimator keeps its
+    /// estimate and covariance but forgets the previous output, so that the
+    /// next half-sample output does not average across the jump.
     pub fn set_state(
         &mut self,
         eta: &[f64],
@@ -273,6 +275,10 @@ impl<B: Basis> Controller<B> {
         self.state[n..2 * n].copy_from_slice(lambda);
         self.state[2 * n..th].copy_from_slice(psi);
         self.state[th..th + dim].copy_from_slice(theta_hat);
+        if let Some((current, next)) = &mut self.estimator {
+            current.forget_previous_output();
+            next.forget_previous_output();
+        }
         Ok(())
     }
 
@@ -369,7 +375,10 @@ impl<B: Basis> Controller<B> {
     /// [`StateError::Length`] for a `yr` without `ρ + 1` entries,
     /// [`StateError::TimeNotIncreasing`] when `t` is not after the last accepted
     /// sample, [`StateError::NonFiniteLaw`] when `u`, `θ̂'` or `q(y, t)` is not
-    /// finite.
+    /// finite, or (`"estimator"`, with an estimator) when the estimator's
+    /// prediction error or new state is not. A refusal that persists stops the
+    /// loop whatever raised it: a controller without the estimator runs the
+    /// direct law alone.
     pub fn step(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<Sample, StateError> {
         self.check_sample(t, y, yr)?;
         // The sample is built in place: a `LawOutput` is a kilobyte, and

@@ -372,6 +372,28 @@ pub enum DesignError {
     /// estimator's pull would exceed.
     #[error("estimator: the bounded robust terms (controller.robust = \"bounded\") assume |θ̂'| ≤ θ̇_M, which the estimator's pull does not keep; use the canonical terms with an estimator")]
     EstimatorWithBounded,
+    /// A forgetting time that is not above the sample time.
+    #[error("{} = {value}: must be a number of seconds above the sample time T_s = {sample_time} s (the forgetting factor λ = 1 − T_s/T_f must lie in (0, 1)), or omitted for no forgetting", Field::ForgettingTime)]
+    ForgettingTime {
+        /// The given `T_f` (s).
+        value: f64,
+        /// The sample time it was checked at (s).
+        sample_time: f64,
+    },
+    /// A pull that would move θ̂ past the estimate within one sample.
+    #[error("{}[{index}] = {value}: T_s·σ = {step} exceeds 1 at T_s = {sample_time} s, so the pull would overshoot the estimate within one sample; σ must be at most 1/T_s = {max} 1/s", Field::Pull)]
+    PullTooFast {
+        /// Parameter index.
+        index: usize,
+        /// The given σ (1/s).
+        value: f64,
+        /// `T_s·σ`.
+        step: f64,
+        /// The sample time (s).
+        sample_time: f64,
+        /// `1/T_s`.
+        max: f64,
+    },
     /// An estimator covariance scale whose `P` entries would overflow when
     /// the update multiplies two of them.
     #[error("{field} = {value:e}: with the widest parameter range θ_M the covariance P = {field}·θ_M² is so large that the update's products of P entries overflow f64; choose a value for which ({field}·θ_M²)² stays finite")]
@@ -426,7 +448,9 @@ impl DesignError {
             Governor { .. } => (Field::Governor, None),
             RateMaxUnused => (Field::RateMax, None),
             RateMaxZero { index, .. } => (Field::RateMax, Some(index)),
-            EstimatorWithBounded => (Field::Pull, None),
+            EstimatorWithBounded => (Field::Robust, None),
+            ForgettingTime { .. } => (Field::ForgettingTime, None),
+            PullTooFast { index, .. } => (Field::Pull, Some(index)),
             CovarianceOverflow { field, .. } => (field, None),
         }
     }

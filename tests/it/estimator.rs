@@ -149,3 +149,78 @@ fn a_refused_sample_leaves_the_estimator_untouched() {
     ctl.step(5.0 * 4e-4, 1e-3, &yr).unwrap();
     assert_ne!(ctl.estimator().unwrap(), &before);
 }
+
+#[test]
+fn a_sample_refused_after_the_law_leaves_the_estimator_untouched() {
+    // A refusal that comes after check_sample passes: the basis exp(y)
+    // overflows at y = 800, so the law (which reads q through ψ') is not
+    // finite (tests/it/nonfinite_basis.rs). The estimator would run later in
+    // the same sample; it must not have moved.
+    let spec =
+        Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/it/exp_basis.toml"))
+            .expect("exp_basis.toml");
+    let ts = spec.sample_time.expect("sample time");
+    let (rate, pull) = ([1.0, 1.0, 1.0, 0.0, 1.0], [5.0, 5.0, 5.0, 0.0, 5.0]);
+    let est = arc::core::estimator::EstimatorSpec {
+        forgetting_time: 2.0,
+        p0: 10.0,
+        p_max: 10.0,
+        rate: &rate,
+        pull: &pull,
+    };
+    let mut ctl = Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max)
+        .unwrap()
+        .with_estimator(&est)
+        .unwrap();
+    let yr = [0.5, 0.0, 0.0];
+    for k in 0..20 {
+        ctl.step(k as f64 * ts, 0.01 * k as f64, &yr).unwrap();
+    }
+    let (before, state) = (ctl.estimator().unwrap().clone(), format!("{ctl:?}"));
+    let t = 20.0 * ts;
+    assert!(matches!(
+        ctl.step_u(t, 800.0, &yr),
+        Err(StateError::NonFiniteLaw { .. })
+    ));
+    assert_eq!(ctl.estimator().unwrap(), &before);
+    assert_eq!(
+        format!("{ctl:?}"),
+        state,
+        "the whole controller is unchanged"
+    );
+    ctl.step(t, 0.2, &yr).unwrap();
+    assert_ne!(ctl.estimator().unwrap(), &before);
+}
+
+#[test]
+fn restoring_a_state_forgets_the_previous_output() {
+    // After set_state the next half-sample output is the sample's own y (the
+    // estimator's y_(k−1), visible in its Debug form, is gone), while the
+    // estimate and covariance are kept.
+    let spec = arc1();
+    let est = spec.estimator.as_ref().unwrap();
+    let mut ctl = Controller::new(spec.design, spec.basis.clone(), 4e-4, Some(10.0))
+        .unwrap()
+        .with_estimator(&est.spec())
+        .unwrap();
+    let yr = [1e-3, 1e-2, 0.1];
+    for k in 0..5 {
+        ctl.step(k as f64 * 4e-4, 1e-4 * k as f64, &yr).unwrap();
+    }
+    let before = ctl.estimator().unwrap().clone();
+    assert!(
+        format!("{before:?}").contains("y_prev: Some(0.0004)"),
+        "{before:?}"
+    );
+    let (eta, lambda, psi) = (
+        ctl.eta().to_vec(),
+        ctl.lambda().to_vec(),
+        ctl.psi().to_vec(),
+    );
+    let theta = ctl.theta_hat().to_vec();
+    ctl.set_state(&eta, &lambda, &psi, &theta).unwrap();
+    let after = ctl.estimator().unwrap();
+    assert!(format!("{after:?}").contains("y_prev: None"), "{after:?}");
+    assert_eq!(after.estimate(&spec.design), before.estimate(&spec.design));
+    assert_eq!(after.covariance(2, 2), before.covariance(2, 2));
+}

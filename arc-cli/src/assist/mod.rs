@@ -266,7 +266,7 @@ impl<'a> Assistant<'a> {
         })?;
         let mut r = Assistant::new(&spec, &self.options)?.suggest_as_written(&scaled)?;
         let note = format!(
-            "Input unit: √(b_m b̂_m)·T_s = {c:.3} — the z_1–z_2 coupling, which no gain moves, is too fast for T_s in your input's unit. The synthesis uses the same plant with u in a unit {k:e} times smaller (u' = {k:e}·u: every b entry of theta_min, theta_max, theta_init, rate_max and theta_true ÷ {k:e}, u_max × {k:e}; √(b_m b̂_m)·T_s = {:.3}), and the written spec is in that unit. Divide the controller's output by {k:e} before it reaches the actuator.\n",
+            "Input unit: √(b_m b̂_m)·T_s = {c:.3} — the z_1–z_2 coupling, which no gain moves, is too fast for T_s in your input's unit. The synthesis uses the same plant with u in a unit {k:e} times smaller (u' = {k:e}·u: every b entry of theta_min, theta_max, theta_init, rate_max, theta_true and estimator.rate ÷ {k:e}, u_max × {k:e}; √(b_m b̂_m)·T_s = {:.3}), and the written spec is in that unit. Divide the controller's output by {k:e} before it reaches the actuator.\n",
             c / k
         );
         r.text = format!("{note}{}", r.text);

@@ -98,8 +98,9 @@ pub fn rewrite(
 
 /// `src` with its input `u` expressed in a unit `k` times smaller (`u' = k u`):
 /// the `b` entries (θ indices `n ..= n + m`) of `[adaptation] theta_min`,
-/// `theta_max`, `theta_init`, `rate_max` and `[simulation] theta_true`
-/// divided by `k`, `[controller] u_max` multiplied by `k` and `input_scale`
+/// `theta_max`, `theta_init`, `rate_max`, `[simulation] theta_true` and
+/// `[estimator] rate` (θ per second) divided by `k` (`estimator.p0`,
+/// `p_max` and `pull` keep their values: `P(0) = p0·θ_M²` follows θ_M), `[controller] u_max` multiplied by `k` and `input_scale`
 /// (1 when absent) multiplied by `k`; the same plant, comments and every
 /// other value kept. Errors if a list entry is not a number.
 pub fn rescale_input(src: &str, n: usize, m: usize, k: f64) -> Result<String, String> {
@@ -127,6 +128,9 @@ pub fn rescale_input(src: &str, n: usize, m: usize, k: f64) -> Result<String, St
     }
     if let Some(t) = doc.get_mut("simulation").and_then(Item::as_table_mut) {
         scale_list(t, "theta_true")?;
+    }
+    if let Some(t) = doc.get_mut("estimator").and_then(Item::as_table_mut) {
+        scale_list(t, "rate")?;
     }
     if doc.get("controller").is_none() {
         doc.insert("controller", Item::Table(Table::new()));
@@ -160,7 +164,7 @@ mod tests {
     /// rescale does not know) as written.
     #[test]
     fn the_b_entries_and_u_max_follow_the_input_unit() {
-        let src = "# my plant\n[adaptation]\ntheta_min = [-3.0, 0, 10.0, 200, -1.0] # keep\ntheta_init = [-2.0, 0.0, 20.0, 400.0, 0.0]\ntheta_max = [-1.0, 0.0, 30.0, 600.0, 1.0]\nrate_max = [1.0, 0.0, 50.0, 70.0, 2.0]\n[controller]\nu_max = 24\n[simulation]\ntheta_true = [-2.5, 0.0, 30.0, 500.0, 0.5]\n[other]\nx = 1\n";
+        let src = "# my plant\n[adaptation]\ntheta_min = [-3.0, 0, 10.0, 200, -1.0] # keep\ntheta_init = [-2.0, 0.0, 20.0, 400.0, 0.0]\ntheta_max = [-1.0, 0.0, 30.0, 600.0, 1.0]\nrate_max = [1.0, 0.0, 50.0, 70.0, 2.0]\n[controller]\nu_max = 24\n[simulation]\ntheta_true = [-2.5, 0.0, 30.0, 500.0, 0.5]\n[estimator]\np0 = 1.0\np_max = 1.0\nrate = [2.0, 0.0, 20.0, 400.0, 2.0]\npull = [5.0, 0.0, 5.0, 5.0, 5.0]\n[other]\nx = 1\n";
         let out = rescale_input(src, 2, 1, 100.0).unwrap();
         let doc: toml_edit::DocumentMut = out.parse().unwrap();
         let list = |t: &str, k: &str| -> Vec<f64> {
@@ -176,6 +180,9 @@ mod tests {
         assert_eq!(list("adaptation", "theta_max"), [-1.0, 0.0, 0.3, 6.0, 1.0]);
         assert_eq!(list("adaptation", "rate_max"), [1.0, 0.0, 0.5, 0.7, 2.0]);
         assert_eq!(list("simulation", "theta_true"), [-2.5, 0.0, 0.3, 5.0, 0.5]);
+        assert_eq!(list("estimator", "rate"), [2.0, 0.0, 0.2, 4.0, 2.0]);
+        assert_eq!(list("estimator", "pull"), [5.0, 0.0, 5.0, 5.0, 5.0]);
+        assert_eq!(doc["estimator"]["p0"].as_float(), Some(1.0));
         assert_eq!(doc["controller"]["u_max"].as_float(), Some(2400.0));
         assert_eq!(doc["controller"]["input_scale"].as_float(), Some(100.0));
         let twice = rescale_input(&out, 2, 1, 10.0).unwrap();

@@ -65,8 +65,9 @@ impl EstimatorSettings {
 }
 
 /// The table's settings, checked by [`Estimator::new`] at the spec's sample
-/// time (or, without one, at the smallest positive time, so that only
-/// `T_f > T_s` is left to the controller); an error points at its key.
+/// time (or, without one, at the smallest positive time, so that `T_f > T_s`
+/// and `T_s σ ≤ 1` are left to whoever picks the sample time: `arc check
+/// --sample-time`, `arc sim`, the controller); an error points at its key.
 pub(super) fn parse(
     src: &str,
     file: &SpecFile,
@@ -106,13 +107,11 @@ pub(super) fn parse(
                 DesignError::EstimatorWithBounded => "estimator".to_string(),
                 _ => e.location().0.to_string(),
             };
-            let message = match e {
-                DesignError::NotPositive {
-                    field: Field::ForgettingTime,
-                    ..
-                } => format!(
-                    "estimator.forgetting_time = {}: must be a number of seconds above the sample time ({ts} s), or omitted for no forgetting",
-                    settings.forgetting_time
+            let message = match (e, sample_time) {
+                // Checked at the smallest positive time: T_f itself is not
+                // a positive number of seconds.
+                (DesignError::ForgettingTime { value, .. }, None) => format!(
+                    "estimator.forgetting_time = {value}: must be a number of seconds > 0 (and above the sample time the controller runs at), or omitted for no forgetting"
                 ),
                 _ => e.to_string(),
             };

@@ -35,8 +35,10 @@ impl Estimator {
     /// starting at `θ_ls = θ_init`, `P = p0·diag(θ_M,r²)`.
     ///
     /// # Errors
-    /// [`DesignError::NotPositive`] for a forgetting time that is not above
-    /// `sample_time` or a `p0`, `p_max` that is not a finite number > 0;
+    /// [`DesignError::ForgettingTime`] for a forgetting time that is not
+    /// above `sample_time`; [`DesignError::NotPositive`] for a `p0`, `p_max`
+    /// that is not a finite number > 0; [`DesignError::PullTooFast`] for a
+    /// `T_s σ_r > 1` on an uncertain parameter;
     /// [`DesignError::CovarianceOverflow`] when the square of `p0 θ_M,r²` or
     /// `p_max θ_M,r²` overflows (the update multiplies covariance entries); [`DesignError::ListLength`],
     /// [`DesignError::NonFinite`] and [`DesignError::Negative`] for `rate`
@@ -57,9 +59,9 @@ impl Estimator {
         }
         let t_f = spec.forgetting_time;
         if t_f.is_nan() || t_f <= sample_time {
-            return Err(DesignError::NotPositive {
-                field: Field::ForgettingTime,
-                value: t_f - sample_time,
+            return Err(DesignError::ForgettingTime {
+                value: t_f,
+                sample_time,
             });
         }
         for (field, value) in [(Field::P0, spec.p0), (Field::PMax, spec.p_max)] {
@@ -93,6 +95,18 @@ impl Estimator {
         };
         list(Field::EstimatorRate, spec.rate)?;
         list(Field::Pull, spec.pull)?;
+        for &r in design.uncertain() {
+            let step = sample_time * spec.pull[r];
+            if step > 1.0 {
+                return Err(DesignError::PullTooFast {
+                    index: r,
+                    value: spec.pull[r],
+                    step,
+                    sample_time,
+                    max: 1.0 / sample_time,
+                });
+            }
+        }
         let mut e = Estimator {
             lambda: if t_f.is_infinite() {
                 1.0
@@ -122,7 +136,7 @@ impl Estimator {
             e.p_init[r] = init;
             e.p_cap[r] = cap;
             e.step_max[r] = sample_time * spec.rate[r];
-            e.pull_step[r] = (sample_time * spec.pull[r]).min(1.0);
+            e.pull_step[r] = sample_time * spec.pull[r];
             e.p[r][r] = init;
         }
         Ok(e)
@@ -146,8 +160,9 @@ impl Estimator {
     /// the sample's output `y` (see the module docs). `self` is unchanged.
     ///
     /// # Errors
-    /// [`StateError::NonFiniteLaw`] (`"estimator"`) when the prediction error
-    /// or the new estimate is not finite; `next` is then unspecified.
+    /// [`StateError::NonFiniteLaw`] (`"estimator"`) when the prediction error,
+    /// the new estimate or a new covariance diagonal entry is not finite;
+    /// `next` is then unspecified.
     pub fn advance_into(
         &self,
         design: &Design,
@@ -208,7 +223,9 @@ impl Estimator {
                 next.p[r][s] *= scale[r] * scale[s];
             }
         }
-        if next.theta[..dim].iter().any(|v| !v.is_finite()) {
+        if next.theta[..dim].iter().any(|v| !v.is_finite())
+            || (0..dim).any(|r| !next.p[r][r].is_finite())
+        {
             return Err(StateError::NonFiniteLaw { what: "estimator" });
         }
         next.y_prev = Some(y);
@@ -222,6 +239,13 @@ impl Estimator {
             let moved = theta_hat[r] + self.pull_step[r] * (self.theta[r] - theta_hat[r]);
             theta_hat[r] = moved.clamp(design.theta_min()[r], design.theta_max()[r]);
         }
+    }
+
+    /// Forget `y_(k−1)`: the next sample's half-sample output is its own
+    /// `y` (after the filters were set to a state the outputs do not
+    /// continue from, say).
+    pub fn forget_previous_output(&mut self) {
+        self.y_prev = None;
     }
 
     /// `P ← P(0)`.
@@ -405,7 +429,12 @@ mod tests {
         let start = high.covariance(0, 0);
         let mut next = high.clone();
         high.advance_into(&d, &x, 0.0, &mut next).unwrap();
-        assert_eq!(next.covariance(0, 0), start);
+        // (P/λ)·(√(λP/(P/λ)))² is P up to rounding.
+        let got = next.covariance(0, 0);
+        assert!(
+            (got - start).abs() <= 4.0 * f64::EPSILON * start,
+            "{got} vs {start}"
+        );
     }
 
     #[test]
@@ -432,7 +461,21 @@ mod tests {
         let d = design();
         let e = |s: EstimatorSpec<'_>| Estimator::new(&d, 0.01, &s).unwrap_err();
         let f = |s: EstimatorSpec<'_>| e(s).location();
-        assert_eq!(f(spec(0.01, 1.0, 1.0)).0, Field::ForgettingTime);
+        assert_eq!(
+            e(spec(0.01, 1.0, 1.0)),
+            DesignError::ForgettingTime {
+                value: 0.01,
+                sample_time: 0.01
+            }
+        );
+        let fast = [1.0, 0.0, 101.0, 1.0];
+        assert_eq!(
+            f(EstimatorSpec {
+                pull: &fast,
+                ..spec(1.0, 1.0, 1.0)
+            }),
+            (Field::Pull, Some(2))
+        );
         assert_eq!(f(spec(f64::NAN, 1.0, 1.0)).0, Field::ForgettingTime);
         assert_eq!(f(spec(1.0, 0.0, 1.0)).0, Field::P0);
         assert_eq!(f(spec(1.0, 1.0, f64::INFINITY)).0, Field::PMax);

@@ -50,17 +50,22 @@
 //! - **The rate limit** bounds how fast the estimate, and with it the pull,
 //!   can move.
 //!
-//! **What Theorem 1 then says.** θ̂ stays in its box, so every robust term
-//! keeps its meaning and the transient part of the bound (guarantee A) is
-//! unchanged in form. The pull is an extra `θ̂'` term, bounded by
-//! `σ_r θ_M,r`, that the canonical terms were not sized for: in step `i` it
-//! enters as `−(∂α_(i−1)/∂θ̂) σ (θ_ls − θ̂)`, which the `C_θ` part of `k_is`
-//! attenuates like the `Γτ` term but which adds a residual of order
-//! `Σ_r (σ_r θ_M,r)²/(4 C_θi,r²)` to the final bound; the bound `arc check`
-//! prints (eq. 57) does not include it. Asymptotic tracking (guarantee B)
-//! is not claimed with an estimator. The bounded robust terms, which assume
-//! `|θ̂'| ≤ θ̇_M`, are refused with an estimator
-//! ([`crate::DesignError::EstimatorWithBounded`]).
+//! **What Theorem 1 then says.** θ̂ stays in its box (every update is
+//! clamped), so every robust term keeps its meaning. The pull is an extra
+//! term of `θ̂'` the canonical design was not sized for: in step `i` it
+//! enters `ż_i` as `−Σ_r (∂α_(i−1)/∂θ̂_r) σ_r (θ_ls,r − θ̂_r)`, bounded by
+//! `Σ_r |∂α_(i−1)/∂θ̂_r| σ_r θ_M,r`. The `C_θ` part of `k_is`,
+//! `Σ_r (∂α_(i−1)/∂θ̂_r C_θi,r)² z_i²`, is what attenuates `θ̂'` terms, and
+//! Theorem 1's gain condition `c_φ,r² ≥ (ρ/4) Σ_j 1/c_θj,r²` already spends
+//! all of it on the `Γτ` term. With slack — the condition met with a factor
+//! `1 + s` — a fraction `κ = s/(1 + s)` of it can take the pull (Young's
+//! inequality) at a residual `Σ_i Σ_r (σ_r θ_M,r)²/(4κ C_θi,r²)` added to
+//! the final bound: `(1 + s)/s` times the naive `Σ (σθ_M)²/(4C_θ²)`, about
+//! 100 times with the flagship's 1 % slack. Without slack the proof does not
+//! cover the pull. The bound `arc check` prints (eq. 57) includes neither,
+//! and asymptotic tracking (guarantee B) is not claimed with an estimator.
+//! The bounded robust terms, which assume `|θ̂'| ≤ θ̇_M`, are refused with an
+//! estimator ([`crate::DesignError::EstimatorWithBounded`]).
 //!
 //! The estimator is run by the runtime controller
 //! ([`crate::Controller::with_estimator`]); the generated Rust and C and the
@@ -76,8 +81,11 @@ pub struct EstimatorSpec<'a> {
     /// `T_f > 0` (s): the forgetting time, `λ = 1 − T_s/T_f`; `f64::INFINITY`
     /// for none. Must exceed `T_s`.
     pub forgetting_time: f64,
-    /// `p0 > 0`: `P(0) = p0·diag(θ_M,r²)`. Its unit is 1/(unit of ω⁽¹⁾)²: a
-    /// fast first convergence wants `p0 θ_M,r² |ω⁽¹⁾_r|² ≫ 1`.
+    /// `p0 > 0`: `P(0) = p0·diag(θ_M,r²)`, in 1/(unit of ω⁽¹⁾)². The product
+    /// `p0 θ_M,r² |ω⁽¹⁾_r|²` sets how hard the first samples move the fit:
+    /// ≫ 1 converges within a few samples but trusts the first, badly
+    /// tracked ones, and the pull hands their wild fits to θ̂; ~1–10 is the
+    /// safer start (see the spec guide).
     pub p0: f64,
     /// `p_max > 0`: the forgetting keeps `P_rr ≤ p_max θ_M,r²` (windup guard).
     pub p_max: f64,
@@ -87,7 +95,9 @@ pub struct EstimatorSpec<'a> {
     /// a basis function meant for the direct adaptation alone does not
     /// disturb the regression's other estimates).
     pub rate: &'a [f64],
-    /// `σ_r ≥ 0` (1/s, dim θ entries): how fast θ̂_r is pulled toward
-    /// `θ_ls,r`; 0 leaves θ̂_r to the direct adaptation alone.
+    /// `σ_r ≥ 0` (1/s, dim θ entries, `T_s σ_r ≤ 1`): how fast θ̂_r is
+    /// pulled toward `θ_ls,r`; 0 leaves θ̂_r to the direct adaptation alone.
+    /// Ignored on known parameters and on parameters with `rate_r = 0` (not
+    /// estimated, so there is nothing to pull toward).
     pub pull: &'a [f64],
 }

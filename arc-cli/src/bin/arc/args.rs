@@ -190,6 +190,9 @@ pub struct SimArgs {
     /// Write t,u,y (applied u, measured y) of every sample to FILE.csv, for `arc identify`.
     #[arg(long, value_name = "FILE.csv")]
     pub record: Option<String>,
+    /// Run the direct law alone, without the spec's [estimator].
+    #[arg(long)]
+    pub no_estimator: bool,
     /// The reference.
     #[command(flatten)]
     pub reference: ReferenceArgs,

@@ -58,6 +58,15 @@ pub fn run(a: &CheckArgs) -> ExitCode {
     let Some(sample_time) = ts else {
         return ExitCode::SUCCESS;
     };
+    // The estimator's rules that read the sample time (T_f > T_s, T_s σ ≤ 1)
+    // at the one the check runs at: `arc sim` would refuse it there.
+    if let Some(e) = &spec.estimator {
+        if let Err(err) = arc_core::estimator::Estimator::new(&spec.design, sample_time, &e.spec())
+        {
+            report!("error: {file}: at --sample-time {sample_time}: {err}");
+            return ExitCode::from(1);
+        }
+    }
     let reference = refs.choice();
     // Default: with a sine, a step of its amplitude rising in a quarter
     // period (as steep as the sine); the moves of p2p are steps already.

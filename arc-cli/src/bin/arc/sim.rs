@@ -48,11 +48,17 @@ pub fn run(a: &SimArgs) -> ExitCode {
     });
     o.reference = refs.choice();
     o.progress = true;
+    o.estimator = !a.no_estimator;
     match sim_cmd::run(&spec, &o) {
         Ok(report) => {
             let m = &report.metrics;
             let unit = spec.output_unit();
-            let mut text = format!(
+            let mut text = match (&spec.estimator, o.estimator) {
+                (Some(_), true) => "estimator: on (the spec's [estimator]: θ̂ pulled toward its least-squares fit; --no-estimator runs the direct law alone)\n".to_string(),
+                (Some(_), false) => "estimator: off (--no-estimator: the direct law alone)\n".to_string(),
+                (None, _) => String::new(),
+            };
+            text += &format!(
                 "max |e| = {:.6e} {unit}, RMS e = {:.6e} {unit} over [{}, {}] s; max |u| = {:.4}; saturated {:.1}%\nfinal θ̂ = {:?}\n",
                 m.max_error,
                 m.rms_error,
