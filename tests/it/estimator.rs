@@ -126,10 +126,11 @@ fn the_half_sample_output_removes_the_lag_bias_of_the_velocity_parameter() {
     }
 }
 
-#[test]
-fn a_refused_sample_leaves_the_estimator_untouched() {
+/// ARC1 with its estimator after five samples (`y` rising by 0.1 mm per
+/// sample at a fixed reference `yr`), with its spec and that `yr`.
+fn warmed_up() -> (Spec, Controller<arc::codegen::spec::BasisExprs>, [f64; 3]) {
     let spec = arc1();
-    let est = spec.estimator.as_ref().unwrap();
+    let est = spec.estimator.clone().unwrap();
     let mut ctl = Controller::new(spec.design, spec.basis.clone(), 4e-4, Some(10.0))
         .unwrap()
         .with_estimator(&est.spec())
@@ -138,6 +139,12 @@ fn a_refused_sample_leaves_the_estimator_untouched() {
     for k in 0..5 {
         ctl.step(k as f64 * 4e-4, 1e-4 * k as f64, &yr).unwrap();
     }
+    (spec, ctl, yr)
+}
+
+#[test]
+fn a_refused_sample_leaves_the_estimator_untouched() {
+    let (_, mut ctl, yr) = warmed_up();
     let before = ctl.estimator().unwrap().clone();
     let theta_before = ctl.theta_hat().to_vec();
     // Time not increasing: refused before anything moves.
@@ -197,16 +204,7 @@ fn restoring_a_state_forgets_the_previous_output() {
     // After set_state the next half-sample output is the sample's own y (the
     // estimator's y_(k−1), visible in its Debug form, is gone), while the
     // estimate and covariance are kept.
-    let spec = arc1();
-    let est = spec.estimator.as_ref().unwrap();
-    let mut ctl = Controller::new(spec.design, spec.basis.clone(), 4e-4, Some(10.0))
-        .unwrap()
-        .with_estimator(&est.spec())
-        .unwrap();
-    let yr = [1e-3, 1e-2, 0.1];
-    for k in 0..5 {
-        ctl.step(k as f64 * 4e-4, 1e-4 * k as f64, &yr).unwrap();
-    }
+    let (spec, mut ctl, _) = warmed_up();
     let before = ctl.estimator().unwrap().clone();
     assert!(
         format!("{before:?}").contains("y_prev: Some(0.0004)"),
