@@ -123,7 +123,8 @@ fn counter_counts() {
 #[test]
 fn runtime_step_does_not_allocate() {
     let spec = spec("examples/specs/motor.toml");
-    let mut ctl = Controller::new(spec.design, spec.basis, 4e-4, spec.u_max).expect("controller");
+    let mut ctl =
+        Controller::new(spec.design, spec.basis.clone(), 4e-4, spec.u_max).expect("controller");
     let (n, u_sum) = samples_allocations(|t, y, yr| {
         ctl.step(black_box(t), black_box(y), black_box(yr))
             .expect("sample")
@@ -142,6 +143,16 @@ fn runtime_step_does_not_allocate() {
         }
     });
     assert_eq!(n, 0, "{N} runtime law evaluations allocated {n} times");
+
+    let mut ctl = Controller::new(spec.design, spec.basis, 4e-4, spec.u_max).expect("controller");
+    let mut slot = arc::core::Sample::zeros();
+    let (n, u_sum) = samples_allocations(|t, y, yr| {
+        ctl.step_into(black_box(t), black_box(y), black_box(yr), &mut slot)
+            .expect("sample");
+        slot.u
+    });
+    assert!(u_sum.is_finite());
+    assert_eq!(n, 0, "{N} runtime samples into a slot allocated {n} times");
 
     // A refused sample builds its error without allocating either.
     let (_, _, yr) = sample(0);

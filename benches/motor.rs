@@ -9,7 +9,9 @@
 //!
 //! | row | what |
 //! |---|---|
-//! | `runtime/step`, `runtime/law` | [`arc::core::Controller`] built from the spec at run time (the recursion traced at construction, its derivatives by tangents on the graph, lowered to a register tape) |
+//! | `runtime/step`, `runtime/law` | [`arc::core::Controller`] built from the spec at run time (the recursion traced at construction, its derivatives by tangents on the graph, lowered to a register tape); `step` is `Controller::step_into`, the whole sample with the law's outputs written into one reused `Sample` |
+//! | `runtime/step_ret` | `Controller::step`: the same sample returned by value (a `Sample` of a kilobyte zeroed and returned per call) |
+//! | `runtime/step_u` | `Controller::step_u`: the same sample returning only the control, like the specialised and C steps |
 //! | `specialised/step`, `specialised/law` | `arc::derive::from_spec!`: the traced law as straight-line Rust |
 //! | `c/step`, `c/law` | the same spec through `arc gen --lang c` (build.rs), compiled with `cc -O3`, called through FFI |
 //! | `closed_form/law` | the hand-derived, hand-optimised law of `docs/design/motor-closed-form.md` (`tests/it/motor_closed_form.rs`): the flops the law needs |
@@ -37,7 +39,7 @@ use std::path::Path;
 use std::time::SystemTime;
 
 use arc::codegen::spec::{BasisExprs, Spec};
-use arc::core::Controller;
+use arc::core::{Controller, Sample};
 use criterion::{BatchSize, Criterion};
 
 mod support;
@@ -207,7 +209,7 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-7 * (1.0 + a.abs().max(b.abs()))
 }
 
-const ROWS: [&str; 9] = [
+const ROWS: [&str; 10] = [
     "closed_form/law",
     "specialised/law",
     "runtime/law",
@@ -215,6 +217,7 @@ const ROWS: [&str; 9] = [
     "closed_form/step",
     "specialised/step",
     "runtime/step",
+    "runtime/step_ret",
     "runtime/step_u",
     "c/step",
 ];
@@ -306,6 +309,16 @@ fn motor(c: &mut Criterion) {
         assert!(close(out[0], reference), "specialised law at state {i}");
         assert!(close(closed_u, reference), "closed-form law at state {i}");
         let stepped = runtime[i].clone().step(s.t, s.y, &s.yr).expect("step").u;
+        let mut slot = Sample::zeros();
+        runtime[i]
+            .clone()
+            .step_into(s.t, s.y, &s.yr, &mut slot)
+            .expect("step_into");
+        assert_eq!(
+            slot.u.to_bits(),
+            stepped.to_bits(),
+            "step_into at state {i}"
+        );
         let lean = runtime[i]
             .clone()
             .step_u(s.t, s.y, &s.yr)
@@ -403,26 +416,32 @@ fn motor(c: &mut Criterion) {
             BATCH,
         )
     });
-    // The full sample (the law's outputs returned) and the lean one (the
-    // control only, like the specialised and C steps).
-    type Stepper = fn(&mut Controller<BasisExprs>, &MotorState) -> Option<f64>;
-    let steppers: [(&str, Stepper); 2] = [
-        ("runtime/step", |c, s| {
+    // The full sample into a reused `Sample` (`step_into`, what a loop that
+    // reads the law's outputs is told to use), the same returned by value
+    // (`step`: a kilobyte zeroed and returned per call), and the lean one
+    // (`step_u`: the control only, like the specialised and C steps).
+    type Stepper = fn(&mut Controller<BasisExprs>, &MotorState, &mut Sample) -> Option<f64>;
+    let steppers: [(&str, Stepper); 3] = [
+        ("runtime/step", |c, s, slot| {
+            c.step_into(s.t, s.y, &s.yr, slot).ok().map(|()| slot.u)
+        }),
+        ("runtime/step_ret", |c, s, _| {
             c.step(s.t, s.y, &s.yr).ok().map(|o| o.u)
         }),
-        ("runtime/step_u", |c, s| {
+        ("runtime/step_u", |c, s, _| {
             c.step_u(s.t, s.y, &s.yr).ok().map(|o| o.u)
         }),
     ];
     for (name, step) in steppers {
         let mut i = 0;
+        let mut slot = Sample::zeros();
         group.bench_function(name, |b| {
             b.iter_batched_ref(
                 || {
                     i = (i + 1) % states.len();
                     (runtime[i].clone(), states[i])
                 },
-                |(ctl, s)| black_box(step(ctl, black_box(s))),
+                |(ctl, s)| black_box(step(ctl, black_box(s), &mut slot)),
                 BATCH,
             )
         });
@@ -463,6 +482,7 @@ fn motor(c: &mut Criterion) {
             ("specialised/step", "closed_form/step", Some(1.3)),
             ("runtime/law", "specialised/law", Some(4.0)),
             ("runtime/step", "specialised/step", Some(4.0)),
+            ("runtime/step_ret", "specialised/step", None),
             ("runtime/step_u", "specialised/step", Some(4.0)),
             ("c/law", "specialised/law", Some(1.2)),
             ("c/step", "specialised/step", Some(1.2)),

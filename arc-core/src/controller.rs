@@ -32,6 +32,9 @@
 //! advance by exactly `T_s` per accepted sample, so `t` should advance by `T_s`
 //! too (only a time-varying basis reads `t`).
 
+use alloc::boxed::Box;
+use alloc::sync::Arc;
+
 use crate::error::{DesignError, Field, StateError};
 use crate::estimator::{Estimator, EstimatorSpec};
 use crate::filter::Zoh;
@@ -54,6 +57,18 @@ pub struct Sample {
     pub saturated: bool,
     /// The law's outputs at this sample (before the update).
     pub law: LawOutput,
+}
+
+impl Sample {
+    /// All zeros (not saturated): a slot for [`Controller::step_into`].
+    pub fn zeros() -> Self {
+        Self {
+            u: 0.0,
+            u_law: 0.0,
+            saturated: false,
+            law: LawOutput::zeros(),
+        }
+    }
 }
 
 /// What [`Controller::step_u`] returns: the control and whether the limit
@@ -104,7 +119,9 @@ impl Slots {
 #[derive(Clone, Debug)]
 pub struct Controller<B> {
     basis: B,
-    zoh: Zoh,
+    /// The filters' discretisation, shared by clones (read-only, as the
+    /// law's design and tape: see [`Law`]).
+    zoh: Arc<Zoh>,
     u_max: Option<f64>,
     slots: Slots,
     /// η, λ, ψ and θ̂ in one array, in the order of the law's inputs
@@ -119,8 +136,8 @@ pub struct Controller<B> {
     /// The indirect estimate beside the direct adaptation, if one is set
     /// ([`Controller::with_estimator`]), with a scratch copy the sample
     /// writes the next state into (committed only when the sample is
-    /// accepted).
-    estimator: Option<(Estimator, Estimator)>,
+    /// accepted); boxed, so that a controller without one stays small.
+    estimator: Option<Box<(Estimator, Estimator)>>,
 }
 
 impl<B: Basis> Controller<B> {
@@ -159,7 +176,7 @@ impl<B: Basis> Controller<B> {
         let slots = Slots::of(&design);
         let mut state = [0.0; MAX_STATE];
         state[slots.theta()..slots.len()].copy_from_slice(design.theta_init());
-        let zoh = Zoh::new(&design, sample_time)?;
+        let zoh = Arc::new(Zoh::new(&design, sample_time)?);
         let law = Law::new(&design, &basis)?;
         Ok(Self {
             zoh,
@@ -183,13 +200,13 @@ impl<B: Basis> Controller<B> {
     /// As [`Estimator::new`].
     pub fn with_estimator(mut self, spec: &EstimatorSpec<'_>) -> Result<Self, DesignError> {
         let e = Estimator::new(self.law.design(), self.zoh.sample_time(), spec)?;
-        self.estimator = Some((e.clone(), e));
+        self.estimator = Some(Box::new((e.clone(), e)));
         Ok(self)
     }
 
     /// The estimator, if one is set.
     pub fn estimator(&self) -> Option<&Estimator> {
-        self.estimator.as_ref().map(|(e, _)| e)
+        self.estimator.as_deref().map(|(e, _)| e)
     }
 
     /// The design.
@@ -364,6 +381,12 @@ impl<B: Basis> Controller<B> {
     /// the caller should then hold the previous control or apply a safe value
     /// (module docs, *Refused samples*).
     ///
+    /// Returns the sample by value: a [`LawOutput`] is a kilobyte, zeroed
+    /// and filled on every call. A loop that reads the law's outputs every
+    /// sample should keep one [`Sample`] and call [`Controller::step_into`]
+    /// (the same sample, bit for bit, without the zeroing and the copy);
+    /// one that needs only the control, [`Controller::step_u`].
+    ///
     /// # Errors
     /// [`StateError::NonFinite`] for a non-finite `t`, `y` or `yr` entry,
     /// [`StateError::Length`] for a `yr` without `ρ + 1` entries,
@@ -371,15 +394,30 @@ impl<B: Basis> Controller<B> {
     /// sample, [`StateError::NonFiniteLaw`] when `u`, `θ̂'` or `q(y, t)` is not
     /// finite.
     pub fn step(&mut self, t: f64, y: f64, yr: &[f64]) -> Result<Sample, StateError> {
+        let mut sample = Sample::zeros();
+        self.step_into(t, y, yr, &mut sample)?;
+        Ok(sample)
+    }
+
+    /// [`Controller::step`] into the caller's `sample`: the same checks in
+    /// the same order, the same state afterwards and the same outputs to the
+    /// last bit. Writes `u`, `u_law`, `saturated` and the law's outputs up
+    /// to ρ and dim θ; the entries past them are left as they were (zero in
+    /// a [`Sample::zeros`] that only this controller writes), so a loop that
+    /// reuses one `Sample` reads exactly what `step` would return. On error
+    /// the controller is unchanged, and `sample` holds unspecified values
+    /// (the refused sample's law outputs, in part).
+    ///
+    /// # Errors
+    /// As [`Controller::step`].
+    pub fn step_into(
+        &mut self,
+        t: f64,
+        y: f64,
+        yr: &[f64],
+        sample: &mut Sample,
+    ) -> Result<(), StateError> {
         self.check_sample(t, y, yr)?;
-        // The sample is built in place: a `LawOutput` is a kilobyte, and
-        // each move of it would be a copy.
-        let mut sample = Sample {
-            u: 0.0,
-            u_law: 0.0,
-            saturated: false,
-            law: LawOutput::zeros(),
-        };
         let mut q = [0.0; MAX_P];
         self.run_law(t, y, yr, &mut sample.law, &mut q);
         let law = &mut sample.law;
@@ -387,13 +425,14 @@ impl<B: Basis> Controller<B> {
         let (u, saturated) = self.update(t, y, law.u, &law.theta_hat_dot, &q)?;
         sample.u_law = sample.law.u;
         (sample.u, sample.saturated) = (u, saturated);
-        Ok(sample)
+        Ok(())
     }
 
     /// [`Controller::step`] for a loop that needs only the control: the same
     /// sample, the same checks in the same order, the same state afterwards
     /// and the same `u` to the last bit, without the law's other outputs (z,
-    /// α, φ, k_s: a kilobyte that `step` fills and returns).
+    /// α, φ, k_s: a kilobyte that `step` fills and returns, and that
+    /// `step_into` fills in part).
     ///
     /// # Errors
     /// As [`Controller::step`].
@@ -490,7 +529,7 @@ impl<B: Basis> Controller<B> {
         }
         if self.estimator.is_some() {
             let x = self.state_input(t, y);
-            if let Some((current, next)) = &mut self.estimator {
+            if let Some((current, next)) = self.estimator.as_deref_mut() {
                 current.advance_into(self.law.design(), &x, y, next)?;
             }
         }
@@ -501,7 +540,7 @@ impl<B: Basis> Controller<B> {
             *v = advance_clamped(*v, rate, h, min, max);
         }
         self.zoh.advance_filters(filters, y, u, &q[..p]);
-        if let Some((current, next)) = &mut self.estimator {
+        if let Some((current, next)) = self.estimator.as_deref_mut() {
             core::mem::swap(current, next);
             current.pull(d, theta);
         }

@@ -167,7 +167,8 @@ fn saturation_does_not_wind_up_the_lambda_filter() {
 }
 
 /// `step_u` (the lean sample: the control only) is `step` without the law's
-/// other outputs: two copies of the motor controller, one stepped with each,
+/// other outputs, and `step_into` (into one reused `Sample`) is `step`: three
+/// copies of the motor controller, one stepped with each,
 /// along a run whose y swings widely enough to saturate ±10 V on some samples
 /// and that includes refused samples (a NaN y, a time that does not
 /// increase, y = 1e300), give the same `u`, `u_law`, saturation flag, error
@@ -176,6 +177,8 @@ fn saturation_does_not_wind_up_the_lambda_filter() {
 fn the_lean_step_is_the_full_step_without_its_outputs() {
     let (full, t0) = warmed_up();
     let mut lean = full.clone();
+    let mut into = full.clone();
+    let mut slot = arc::core::Sample::zeros();
     let mut full = full;
     let ts = 4e-4;
     let (mut saturated, mut refused) = (0, 0);
@@ -191,6 +194,29 @@ fn the_lean_step_is_the_full_step_without_its_outputs() {
         };
         let a = full.step(t, y, &yr);
         let b = lean.step_u(t, y, &yr);
+        let c = into.step_into(t, y, &yr, &mut slot);
+        assert_eq!(
+            a.as_ref().err(),
+            c.as_ref().err(),
+            "step_into at sample {k}"
+        );
+        if let Ok(a) = &a {
+            // Every output, the entries past ρ and dim θ included.
+            assert_eq!(format!("{a:?}"), format!("{slot:?}"), "sample {k}");
+            let all = |s: &arc::core::Sample| {
+                let l = &s.law;
+                let mut v = vec![s.u, s.u_law, l.u];
+                v.extend(l.z.iter().chain(&l.alpha).chain(&l.k_s).chain(&l.tau));
+                v.extend(l.theta_hat_dot.iter().chain(l.phi.iter().flatten()));
+                v.into_iter().map(f64::to_bits).collect::<Vec<_>>()
+            };
+            assert_eq!(all(a), all(&slot), "step_into's outputs at sample {k}");
+        }
+        assert_eq!(
+            bits(&full),
+            bits(&into),
+            "step_into's state after sample {k}"
+        );
         match (a, b) {
             (Ok(a), Ok(b)) => {
                 assert_eq!(a.u.to_bits(), b.u.to_bits(), "u at sample {k}");

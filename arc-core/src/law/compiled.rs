@@ -29,18 +29,27 @@ use crate::{Basis, Design};
 
 /// A design's law, traced and lowered once (see the module docs).
 ///
-/// Cloning shares the tape and copies the register file. The register file
-/// is scratch space (every evaluation writes its inputs first), so it is no
-/// part of the law's state: `Debug` leaves it out, and a refused sample that
-/// ran the tape leaves a controller's `Debug` output unchanged.
+/// Cloning shares the design, the tape and the trace statistics (one
+/// allocation, read-only after construction: a clone is a few words and its
+/// register file, so many controllers of one design keep one copy of
+/// what every sample reads hot in the cache) and copies the register file.
+/// The register file is scratch space (every evaluation writes its inputs
+/// first), so it is no part of the law's state: `Debug` leaves it out, and
+/// a refused sample that ran the tape leaves a controller's `Debug` output
+/// unchanged.
 #[derive(Clone)]
 pub struct Law {
-    design: Design,
     layout: Layout,
-    tape: Arc<Tape>,
+    fixed: Arc<Fixed>,
     /// The register file (constants loaded), behind a `RefCell` so that the
     /// evaluation methods take `&self`.
     regs: RefCell<Vec<f64>>,
+}
+
+/// What a [`Law`]'s clones share.
+struct Fixed {
+    design: Design,
+    tape: Tape,
     stats: TraceStats,
 }
 
@@ -48,9 +57,9 @@ impl core::fmt::Debug for Law {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Law")
             .field("layout", &self.layout)
-            .field("operations", &self.tape.len())
-            .field("registers", &self.tape.registers_used())
-            .field("stats", &self.stats)
+            .field("operations", &self.fixed.tape.len())
+            .field("registers", &self.fixed.tape.registers_used())
+            .field("stats", &self.fixed.stats)
             .finish_non_exhaustive()
     }
 }
@@ -178,28 +187,30 @@ impl Law {
         stats.seconds = clock.seconds();
         let regs = RefCell::new(tape.registers());
         Ok(Self {
-            design: *design,
             layout,
-            tape: Arc::new(tape),
+            fixed: Arc::new(Fixed {
+                design: *design,
+                tape,
+                stats,
+            }),
             regs,
-            stats,
         })
     }
 
     /// The design.
     pub fn design(&self) -> &Design {
-        &self.design
+        &self.fixed.design
     }
 
     /// The tape (its inputs in the order of [`Layout`]'s `in`).
     pub fn tape(&self) -> &Tape {
-        &self.tape
+        &self.fixed.tape
     }
 
     /// Sizes and timing of the trace (`seconds` covers trace, schedule and
     /// lowering).
     pub fn stats(&self) -> &TraceStats {
-        &self.stats
+        &self.fixed.stats
     }
 
     /// Run the tape with the inputs `fill` writes (the flat `in` of
@@ -212,7 +223,7 @@ impl Law {
     ) -> R {
         let mut regs = self.regs.borrow_mut();
         fill(&self.layout, &mut regs);
-        self.tape.run(&mut regs);
+        self.fixed.tape.run(&mut regs);
         read(self, &regs)
     }
 
@@ -231,7 +242,7 @@ impl Law {
     /// Output `j` in the register file `regs`.
     #[inline]
     fn out(&self, regs: &[f64], j: usize) -> f64 {
-        regs[self.tape.output_register(j)]
+        regs[self.fixed.tape.output_register(j)]
     }
 
     /// Write the law's outputs before the projection into `o` (u, z, α, φ,
@@ -241,7 +252,7 @@ impl Law {
         // A tape of byte-sized registers has a 256-entry file, which a byte
         // indexes without a bounds check (its output registers fit a byte).
         match <&[f64; 256]>::try_from(regs) {
-            Ok(file) if self.tape.register_count() == 256 => {
+            Ok(file) if self.fixed.tape.register_count() == 256 => {
                 self.read_with(|r| file[usize::from(r as u8)], o, q)
             }
             _ => self.read_with(|r| regs[r as usize], o, q),
@@ -259,7 +270,7 @@ impl Law {
         q: &mut [f64; MAX_P],
     ) {
         match <&[f64; 256]>::try_from(regs) {
-            Ok(file) if self.tape.register_count() == 256 => {
+            Ok(file) if self.fixed.tape.register_count() == 256 => {
                 self.read_update_with(|r| file[usize::from(r as u8)], u, tau, q)
             }
             _ => self.read_update_with(|r| regs[r as usize], u, tau, q),
@@ -276,7 +287,7 @@ impl Law {
         q: &mut [f64; MAX_P],
     ) {
         let (dim, p) = (self.layout.dim, self.layout.p);
-        let outs = self.tape.output_registers();
+        let outs = self.fixed.tape.output_registers();
         *u = get(outs[0]);
         for (v, &r) in tau[..dim].iter_mut().zip(&outs[self.layout.tau()..]) {
             *v = get(r);
@@ -290,7 +301,7 @@ impl Law {
     #[inline]
     fn read_with(&self, get: impl Fn(u32) -> f64, o: &mut LawOutput, q: &mut [f64; MAX_P]) {
         let (rho, dim, p) = (self.layout.rho, self.layout.dim, self.layout.p);
-        let outs = self.tape.output_registers();
+        let outs = self.fixed.tape.output_registers();
         // Outputs `at ..` into `dst`.
         let read = |dst: &mut [f64], at: usize| {
             for (v, &r) in dst.iter_mut().zip(&outs[at..]) {
@@ -311,14 +322,14 @@ impl Law {
     /// The law at `x`: [`check_state`] first, then the tape, `Proj(Γτ)` and
     /// the finiteness of `u` and `θ̂'` (as [`evaluate`]).
     pub fn evaluate(&self, x: &StageInput<f64>) -> Result<LawOutput, StateError> {
-        check_state(&self.design, x)?;
+        check_state(self.design(), x)?;
         let mut out = LawOutput::zeros();
         let mut q = [0.0; MAX_P];
         self.run(
             |l, r| Self::fill(l, x, r),
             |s, r| s.read_law(r, &mut out, &mut q),
         );
-        project_and_check(&self.design, &x.theta, &mut out)?;
+        project_and_check(self.design(), &x.theta, &mut out)?;
         Ok(out)
     }
 

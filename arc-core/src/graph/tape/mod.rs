@@ -19,10 +19,12 @@
 //!
 //! **Words.** A tape with at most 256 registers stores its operands as bytes
 //! and indexes a fixed 256-entry register file, which needs no bounds
-//! checks, and is interpreted two operations at a time (module `pairs`): the
-//! law's runs are short (the motor: 113 operations in 45 runs), and a pair
-//! costs one jump-table dispatch where a run costs about twenty
-//! instructions of bookkeeping.
+//! checks, and is interpreted a word at a time (module `pairs`): a run of
+//! three to eight operations of one code, a pair of arithmetic operations or
+//! a single one, each word one jump-table dispatch with its codes and its
+//! length fixed in the handler, where a run of the other interpreters costs
+//! about twenty instructions of bookkeeping (the motor: 113 operations in 45
+//! runs, 38 words).
 //!
 //! **Bits.** Each operation is the program's own IEEE operation on the same
 //! operands (a fused one, the program's two in their order), and reordering independent operations changes no result: a
@@ -152,10 +154,10 @@ pub struct Tape {
     runs: Vec<(Code, u32)>,
     /// The register of each output.
     outputs: Vec<u32>,
-    /// A [`Ops::Small`] tape's operations as the words of its fast path
-    /// (the same operations in the same order, two per word: module `pairs`);
-    /// empty for a [`Ops::Wide`] one.
-    words: Vec<pairs::Word>,
+    /// A [`Ops::Small`] tape's operations as the word stream of its fast
+    /// path (the same operations in the same order, several per word:
+    /// module `pairs`); empty for a [`Ops::Wide`] one.
+    words: Vec<u8>,
 }
 
 impl Tape {
@@ -199,9 +201,18 @@ impl Tape {
         self.len() == 0
     }
 
-    /// Number of runs (dispatches per evaluation; see the module docs).
+    /// Number of runs of one operation code (see the module docs).
     pub fn run_count(&self) -> usize {
         self.runs.len()
+    }
+
+    /// Dispatches per evaluation: the words of a tape of byte-sized
+    /// registers (module `pairs`), else the runs.
+    pub fn dispatch_count(&self) -> usize {
+        match self.ops {
+            Ops::Small(_) => pairs::count(&self.words),
+            Ops::Wide(_) => self.runs.len(),
+        }
     }
 
     /// Registers in use: inputs, constants and temporaries.
@@ -246,7 +257,7 @@ impl Tape {
             Ops::Wide(o) => o.len() * 16,
         };
         ops + self.runs.len() * core::mem::size_of::<(Code, u32)>()
-            + self.words.len() * core::mem::size_of::<pairs::Word>()
+            + self.words.len()
             + self.constants.len() * core::mem::size_of::<f64>()
             + self.outputs.len() * core::mem::size_of::<u32>()
     }

@@ -1,30 +1,44 @@
-//! The fast path of a tape of byte-sized registers: its operations two at a
-//! time, one dispatch per pair.
+//! The fast path of a tape of byte-sized registers: its operations a few
+//! at a time, one dispatch per *word*.
 //!
-//! The scheduled operations are cut, in their order, into *words*: two
-//! consecutive arithmetic operations (`+ − × ÷`, the fused `a·b ± c`,
-//! negation) become one word, an elementary function (or an arithmetic one
-//! whose neighbour is a function) a word of its own. A word is nine bytes,
-//! `[kind, a₁, b₁, c₁, d₁, a₂, b₂, c₂, d₂]`; `kind` is `9 · code₁ + code₂`
-//! for a pair and `81 + code` for a single operation. The interpreter is one
-//! `match` on the kind with an arm per pair of codes, each straight-line
-//! code with both codes fixed at compile time, which the compiler makes a
-//! jump table: one indirect jump per two operations, no test of an
-//! operation code, and (an elementary function being a call anyway) the
-//! functions share one arm out of line. Every register index is a byte
-//! into the fixed 256-entry file, so nothing is bounds-checked.
+//! The scheduled operations are cut, in their order, into words, stored
+//! back to back in one byte stream: a kind byte, then the `[a, b, c, d]`
+//! register bytes of each of the word's operations. A word is
 //!
-//! Dispatching per word rather than per run of one code (the other
-//! interpreters, [`super::run`]) is what makes the law's tape cheap: its
-//! runs are short (113 operations in 45 runs for the motor), and a run costs
-//! about twenty instructions of bookkeeping on top of its operations; a
-//! word costs five. Measured on the motor's tape (113 operations, a warm
-//! loop): runs about 2030 instructions and 95 ns per evaluation, pairs
-//! through a table of function pointers about 1300 and 95 ns, pairs
-//! through the `match` about 1500 and 83 ns; one word per operation (with the previous result kept in a
-//! register, along a schedule that follows the dependency chains) was
-//! slower at 163 ns: the evaluation is bound by its dispatches, not by the
-//! latency of its chains.
+//! - a *run*: 3 to 8 consecutive operations of one arithmetic code (`+ −
+//!   × ÷`, the fused `a·b ± c`, negation), kind `SPAN + 6 · code + (len −
+//!   3)`;
+//! - a *pair*: two consecutive arithmetic operations, kind `9 · code₁ +
+//!   code₂`;
+//! - a *single* arithmetic operation (kind `81 + code`) or an elementary
+//!   function (kind `81 + code`, code ≥ 9).
+//!
+//! The cut is greedy: a stretch of at least three operations of one code
+//! becomes a run (the scheduler groups the ready operations by code, so
+//! such stretches are common: the motor's 113 operations make 38 words,
+//! where pairs alone made 58), other arithmetic operations pair with the
+//! next one. The interpreter is one `match` on the kind with an arm per
+//! kind, each straight-line code with its codes and its length fixed at
+//! compile time, which the compiler makes a jump table: one indirect jump
+//! per word, no test of an operation code, no loop counter, and (an
+//! elementary function being a call anyway) the functions share one arm
+//! out of line. Every register index is a byte into the fixed 256-entry
+//! file, so nothing is bounds-checked but the word's length in the stream.
+//!
+//! Dispatching per word rather than per run of one code with a counted
+//! loop (the other interpreters, [`super::run`]) is what makes the law's
+//! tape cheap: a counted run costs about twenty instructions of
+//! bookkeeping on top of its operations; a word about five. The
+//! evaluation is bound by its dispatches, not by the latency of its
+//! chains: on the motor's tape (a warm loop) runs took about 2030
+//! instructions and 95 ns per evaluation, pairs through a table of
+//! function pointers about 1300 and 95 ns, pairs through the `match` about
+//! 1500 and 83 ns; one word per operation (with the previous result kept
+//! in a register, along a schedule that follows the dependency chains)
+//! was slower at 163 ns. Fewer dispatches also leave the indirect-branch
+//! predictor fewer targets to learn: a sample whose elementary functions
+//! take other branches (another quadrant of `sin`) disturbs the history
+//! it predicts the next words from.
 //!
 //! **Bits.** Each handler performs its operations in order, each as the
 //! program's own IEEE operation ([`Code::apply`]'s), so the words compute
@@ -34,14 +48,21 @@ use alloc::vec::Vec;
 
 use super::{Code, SMALL};
 
-/// A word: `[kind, a₁, b₁, c₁, d₁, a₂, b₂, c₂, d₂]` (module docs).
-pub(super) type Word = [u8; 9];
-
 /// Operation codes that pair (`Add` … `Neg`: the discriminants below 9).
 const ARITHMETIC: u8 = 9;
 
 /// First single-operation kind (`81 + code`).
 const SINGLE: u8 = ARITHMETIC * ARITHMETIC;
+
+/// First run kind (after the singles and the functions).
+const SPAN: u8 = SINGLE + 17;
+
+/// The shortest and the longest run.
+const RUN_MIN: usize = 3;
+const RUN_MAX: usize = 8;
+
+/// Run lengths per code.
+const RUN_LENGTHS: u8 = (RUN_MAX - RUN_MIN + 1) as u8;
 
 /// Whether `code` pairs (an arithmetic code).
 fn pairs(code: Code) -> bool {
@@ -49,52 +70,81 @@ fn pairs(code: Code) -> bool {
 }
 
 /// Cut `ops` (`[a, b, c, dst]` register bytes, with their codes, in schedule
-/// order) into words (module docs).
-pub(super) fn words(ops: impl IntoIterator<Item = (Code, [u8; 4])>) -> Vec<Word> {
-    let mut out: Vec<Word> = Vec::new();
-    // An arithmetic operation waiting for a partner.
-    let mut pending: Option<(Code, [u8; 4])> = None;
-    let single = |code: Code, [a, b, c, d]: [u8; 4]| [SINGLE + code as u8, a, b, c, d, 0, 0, 0, 0];
-    for (code, regs) in ops {
-        match pending.take() {
-            Some((first, [a1, b1, c1, d1])) if pairs(code) => {
-                let [a2, b2, c2, d2] = regs;
-                let kind = first as u8 * ARITHMETIC + code as u8;
-                out.push([kind, a1, b1, c1, d1, a2, b2, c2, d2]);
-            }
-            left => {
-                if let Some((first, r)) = left {
-                    out.push(single(first, r));
-                }
-                if pairs(code) {
-                    pending = Some((code, regs));
-                } else {
-                    out.push(single(code, regs));
-                }
-            }
+/// order) into words, back to back in one byte stream (module docs).
+pub(super) fn words(ops: impl IntoIterator<Item = (Code, [u8; 4])>) -> Vec<u8> {
+    let ops: Vec<(Code, [u8; 4])> = ops.into_iter().collect();
+    let mut out: Vec<u8> = Vec::new();
+    let mut i = 0;
+    while i < ops.len() {
+        let (code, regs) = ops[i];
+        if !pairs(code) {
+            out.push(SINGLE + code as u8);
+            out.extend_from_slice(&regs);
+            i += 1;
+            continue;
         }
-    }
-    if let Some((code, r)) = pending {
-        out.push(single(code, r));
+        let stretch = ops[i..]
+            .iter()
+            .take(RUN_MAX)
+            .take_while(|(c, _)| *c == code)
+            .count();
+        if stretch >= RUN_MIN {
+            out.push(SPAN + code as u8 * RUN_LENGTHS + (stretch - RUN_MIN) as u8);
+            for (_, r) in &ops[i..i + stretch] {
+                out.extend_from_slice(r);
+            }
+            i += stretch;
+        } else if let Some(&(second, r2)) = ops.get(i + 1).filter(|(c, _)| pairs(*c)) {
+            out.push(code as u8 * ARITHMETIC + second as u8);
+            out.extend_from_slice(&regs);
+            out.extend_from_slice(&r2);
+            i += 2;
+        } else {
+            out.push(SINGLE + code as u8);
+            out.extend_from_slice(&regs);
+            i += 1;
+        }
     }
     out
 }
 
-/// Run `words` on the register file.
+/// Number of words in `stream` (the dispatches of one evaluation).
+pub(super) fn count(stream: &[u8]) -> usize {
+    let mut rest = stream;
+    let mut n = 0;
+    while let Some((&kind, tail)) = rest.split_first() {
+        let ops = if kind < SINGLE {
+            2
+        } else if kind < SPAN {
+            1
+        } else {
+            RUN_MIN + usize::from((kind - SPAN) % RUN_LENGTHS)
+        };
+        rest = &tail[4 * ops..];
+        n += 1;
+    }
+    n
+}
+
+/// Run the word stream on the register file.
 #[inline]
-pub(super) fn run(words: &[Word], regs: &mut [f64; SMALL]) {
+pub(super) fn run(stream: &[u8], regs: &mut [f64; SMALL]) {
     macro_rules! dispatch {
-        ([$(($a:literal $b:literal $k:literal))*] [$(($c:literal $s:literal))*]) => {
-            for w in words {
-                match w[0] {
-                    $( $k => pair::<$a, $b>(regs, w), )*
-                    $( $s => single::<$c>(regs, w), )*
-                    k => function(k, regs, w),
-                }
+        ([$(($a:literal $b:literal $k:literal))*] [$(($c:literal $s:literal))*]
+         [$(($rc:literal $rl:literal $rk:literal))*]) => {
+            let mut rest = stream;
+            while let Some((&kind, tail)) = rest.split_first() {
+                rest = match kind {
+                    $( $k => pair::<$a, $b>(regs, tail), )*
+                    $( $s => span::<$c, 1>(regs, tail), )*
+                    $( $rk => span::<$rc, $rl>(regs, tail), )*
+                    k => function(k, regs, tail),
+                };
             }
         };
     }
-    dispatch!([(0 0 0) (0 1 1) (0 2 2) (0 3 3) (0 4 4) (0 5 5) (0 6 6) (0 7 7) (0 8 8) (1 0 9) (1 1 10) (1 2 11) (1 3 12) (1 4 13) (1 5 14) (1 6 15) (1 7 16) (1 8 17) (2 0 18) (2 1 19) (2 2 20) (2 3 21) (2 4 22) (2 5 23) (2 6 24) (2 7 25) (2 8 26) (3 0 27) (3 1 28) (3 2 29) (3 3 30) (3 4 31) (3 5 32) (3 6 33) (3 7 34) (3 8 35) (4 0 36) (4 1 37) (4 2 38) (4 3 39) (4 4 40) (4 5 41) (4 6 42) (4 7 43) (4 8 44) (5 0 45) (5 1 46) (5 2 47) (5 3 48) (5 4 49) (5 5 50) (5 6 51) (5 7 52) (5 8 53) (6 0 54) (6 1 55) (6 2 56) (6 3 57) (6 4 58) (6 5 59) (6 6 60) (6 7 61) (6 8 62) (7 0 63) (7 1 64) (7 2 65) (7 3 66) (7 4 67) (7 5 68) (7 6 69) (7 7 70) (7 8 71) (8 0 72) (8 1 73) (8 2 74) (8 3 75) (8 4 76) (8 5 77) (8 6 78) (8 7 79) (8 8 80)] [(0 81) (1 82) (2 83) (3 84) (4 85) (5 86) (6 87) (7 88) (8 89)]);
+    dispatch!([(0 0 0) (0 1 1) (0 2 2) (0 3 3) (0 4 4) (0 5 5) (0 6 6) (0 7 7) (0 8 8) (1 0 9) (1 1 10) (1 2 11) (1 3 12) (1 4 13) (1 5 14) (1 6 15) (1 7 16) (1 8 17) (2 0 18) (2 1 19) (2 2 20) (2 3 21) (2 4 22) (2 5 23) (2 6 24) (2 7 25) (2 8 26) (3 0 27) (3 1 28) (3 2 29) (3 3 30) (3 4 31) (3 5 32) (3 6 33) (3 7 34) (3 8 35) (4 0 36) (4 1 37) (4 2 38) (4 3 39) (4 4 40) (4 5 41) (4 6 42) (4 7 43) (4 8 44) (5 0 45) (5 1 46) (5 2 47) (5 3 48) (5 4 49) (5 5 50) (5 6 51) (5 7 52) (5 8 53) (6 0 54) (6 1 55) (6 2 56) (6 3 57) (6 4 58) (6 5 59) (6 6 60) (6 7 61) (6 8 62) (7 0 63) (7 1 64) (7 2 65) (7 3 66) (7 4 67) (7 5 68) (7 6 69) (7 7 70) (7 8 71) (8 0 72) (8 1 73) (8 2 74) (8 3 75) (8 4 76) (8 5 77) (8 6 78) (8 7 79) (8 8 80)] [(0 81) (1 82) (2 83) (3 84) (4 85) (5 86) (6 87) (7 88) (8 89)]
+    [(0 3 98) (0 4 99) (0 5 100) (0 6 101) (0 7 102) (0 8 103) (1 3 104) (1 4 105) (1 5 106) (1 6 107) (1 7 108) (1 8 109) (2 3 110) (2 4 111) (2 5 112) (2 6 113) (2 7 114) (2 8 115) (3 3 116) (3 4 117) (3 5 118) (3 6 119) (3 7 120) (3 8 121) (4 3 122) (4 4 123) (4 5 124) (4 6 125) (4 7 126) (4 8 127) (5 3 128) (5 4 129) (5 5 130) (5 6 131) (5 7 132) (5 8 133) (6 3 134) (6 4 135) (6 5 136) (6 6 137) (6 7 138) (6 8 139) (7 3 140) (7 4 141) (7 5 142) (7 6 143) (7 7 144) (7 8 145) (8 3 146) (8 4 147) (8 5 148) (8 6 149) (8 7 150) (8 8 151)]);
 }
 
 /// The arithmetic operation of code `C` on registers `a, b, c → d`.
@@ -141,29 +191,46 @@ const CODES: [Code; 17] = [
     Code::Atan,
 ];
 
-/// Two arithmetic operations, codes `A` then `B`.
+/// The operands of the word's first `N` operations and the stream after
+/// them.
 #[inline(always)]
-fn pair<const A: u8, const B: u8>(regs: &mut [f64; SMALL], w: &Word) {
-    op::<A>(regs, w[1], w[2], w[3], w[4]);
-    op::<B>(regs, w[5], w[6], w[7], w[8]);
+fn operands<const N: usize>(tail: &[u8]) -> (&[u8], &[u8]) {
+    tail.split_at_checked(4 * N)
+        .unwrap_or_else(|| unreachable!("a word of {N} operations is cut short"))
 }
 
-/// One operation of code `C`.
+/// Two arithmetic operations, codes `A` then `B`.
 #[inline(always)]
-fn single<const C: u8>(regs: &mut [f64; SMALL], w: &Word) {
-    op::<C>(regs, w[1], w[2], w[3], w[4]);
+fn pair<'s, const A: u8, const B: u8>(regs: &mut [f64; SMALL], tail: &'s [u8]) -> &'s [u8] {
+    let (w, rest) = operands::<2>(tail);
+    op::<A>(regs, w[0], w[1], w[2], w[3]);
+    op::<B>(regs, w[4], w[5], w[6], w[7]);
+    rest
+}
+
+/// `N` operations of code `C` (a single one for `N = 1`).
+#[inline(always)]
+fn span<'s, const C: u8, const N: usize>(regs: &mut [f64; SMALL], tail: &'s [u8]) -> &'s [u8] {
+    let (w, rest) = operands::<N>(tail);
+    for k in 0..N {
+        op::<C>(regs, w[4 * k], w[4 * k + 1], w[4 * k + 2], w[4 * k + 3]);
+    }
+    rest
 }
 
 /// A word of one elementary function (kind `81 + code`, code ≥ 9), out
 /// of the arithmetic's way.
 #[inline(never)]
-fn function(kind: u8, regs: &mut [f64; SMALL], w: &Word) {
+fn function<'s>(kind: u8, regs: &mut [f64; SMALL], tail: &'s [u8]) -> &'s [u8] {
     let code = usize::from(kind)
         .checked_sub(usize::from(SINGLE))
         .and_then(|c| CODES.get(c))
+        .filter(|c| !pairs(**c))
         .unwrap_or_else(|| unreachable!("no tape word has kind {kind}"));
-    let a = regs[usize::from(w[1])];
-    regs[usize::from(w[4])] = code.apply(a, a, a);
+    let (w, rest) = operands::<1>(tail);
+    let a = regs[usize::from(w[0])];
+    regs[usize::from(w[3])] = code.apply(a, a, a);
+    rest
 }
 
 #[cfg(test)]
@@ -188,7 +255,7 @@ mod tests {
             (Code::Neg, [6, 6, 6, 7]),
         ];
         let w = words(ops);
-        assert_eq!(w.len(), 4, "Mul | Sin | SubMul+Div | Neg");
+        assert_eq!(count(&w), 4, "Mul | Sin | SubMul+Div | Neg");
         let mut regs = [0.0; SMALL];
         regs[..3].copy_from_slice(&[1.5, -2.25, 0.75]);
         run(&w, &mut regs);
@@ -200,6 +267,50 @@ mod tests {
         let want = [m, s, sm, dv, -dv];
         for (k, &v) in want.iter().enumerate() {
             assert_eq!(regs[3 + k].to_bits(), v.to_bits(), "register {}", 3 + k);
+        }
+    }
+
+    /// Stretches of every arithmetic code and of every length from 1 to 11
+    /// (runs of each length, a longest run followed by a shorter one,
+    /// pairs, singles), with a function between some of them: the words
+    /// compute what the operations compute one by one, bit for bit.
+    #[test]
+    fn runs_compute_their_operations_in_order() {
+        let mut ops = Vec::new();
+        let mut dst = 8u8;
+        for code in &CODES[..9] {
+            for len in 1..=11 {
+                for _ in 0..len {
+                    // Read the last results, so that the order matters.
+                    let (a, b, c) = (dst - 1, dst - 3, dst - 5);
+                    ops.push((*code, [a, b, c, dst]));
+                    dst = if dst == 250 { 8 } else { dst + 1 };
+                }
+                if len % 4 == 0 {
+                    ops.push((Code::Sin, [dst - 1, dst - 1, dst - 1, dst]));
+                    dst = if dst == 250 { 8 } else { dst + 1 };
+                }
+            }
+        }
+        let stream = words(ops.iter().copied());
+        assert!(
+            count(&stream) < ops.len() / 2,
+            "runs take several operations"
+        );
+        let init: Vec<f64> = (0..SMALL).map(|k| 0.37 + 0.011 * k as f64).collect();
+        let mut regs: [f64; SMALL] = init.clone().try_into().expect("256");
+        let mut want: [f64; SMALL] = init.try_into().expect("256");
+        run(&stream, &mut regs);
+        for (code, [a, b, c, d]) in ops {
+            let (a, b, c) = (
+                want[usize::from(a)],
+                want[usize::from(b)],
+                want[usize::from(c)],
+            );
+            want[usize::from(d)] = code.apply(a, b, c);
+        }
+        for (k, (r, w)) in regs.iter().zip(&want).enumerate() {
+            assert_eq!(r.to_bits(), w.to_bits(), "register {k}");
         }
     }
 }
