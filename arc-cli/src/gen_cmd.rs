@@ -87,7 +87,10 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, GenCm
     if opts.lang == Lang::C && opts.tuning == TuningInputs::Runtime {
         return Err(GenCmdError::RuntimeTuningInC);
     }
-    let origin = format!("From {} at sample time {ts:e} s.", path.display());
+    let mut origin = format!("From {} at sample time {ts:e} s.", path.display());
+    if spec.estimator.is_some() {
+        origin += " The spec's [estimator] is not part of this controller: it runs the direct adaptation only.";
+    }
     Model::new_with(
         &name,
         &spec.design,

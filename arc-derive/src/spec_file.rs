@@ -124,7 +124,11 @@ pub(crate) fn expand(args: &Args) -> syn::Result<TokenStream> {
         attrs: &[],
         vis: &Visibility::Public(Default::default()),
         name,
-        default_doc: format!(" `{name}`: the controller of `{rel}`, specialised at compile time."),
+        default_doc: if spec.estimator.is_some() {
+            format!(" `{name}`: the controller of `{rel}`, specialised at compile time. The spec's `[estimator]` is not part of it: it runs the direct adaptation only (the estimator runs with `arc::core::Controller::with_estimator`).")
+        } else {
+            format!(" `{name}`: the controller of `{rel}`, specialised at compile time.")
+        },
         arc_core: args
             .arc_core
             .as_ref()

@@ -1,6 +1,7 @@
 //! The spec's `[estimator]` through the command line: `arc sim` runs it (and
 //! `--no-estimator` does not), `arc check` prints it and checks it at its
-//! `--sample-time`, `arc gen` says it is not generated.
+//! `--sample-time`, `arc gen` says it is not generated (on standard error
+//! and in the file's header).
 
 use super::support::{arc, root, scratch};
 
