@@ -134,10 +134,11 @@ pub struct Controller<B> {
     /// The law, traced and lowered once.
     law: Law,
     /// The indirect estimate beside the direct adaptation, if one is set
-    /// ([`Controller::with_estimator`]), with a scratch copy the sample
-    /// writes the next state into (committed only when the sample is
-    /// accepted); boxed, so that a controller without one stays small.
-    estimator: Option<Box<(Estimator, Estimator)>>,
+    /// ([`Controller::with_estimator`]); boxed, so that a controller without
+    /// one stays small. It advances only after every check of the sample
+    /// has passed and is left unchanged when its own update is not finite,
+    /// so a refused sample never moves it.
+    estimator: Option<Box<Estimator>>,
 }
 
 impl<B: Basis> Controller<B> {
@@ -200,13 +201,13 @@ impl<B: Basis> Controller<B> {
     /// As [`Estimator::new`].
     pub fn with_estimator(mut self, spec: &EstimatorSpec<'_>) -> Result<Self, DesignError> {
         let e = Estimator::new(self.law.design(), self.zoh.sample_time(), spec)?;
-        self.estimator = Some(Box::new((e.clone(), e)));
+        self.estimator = Some(Box::new(e));
         Ok(self)
     }
 
     /// The estimator, if one is set.
     pub fn estimator(&self) -> Option<&Estimator> {
-        self.estimator.as_deref().map(|(e, _)| e)
+        self.estimator.as_deref()
     }
 
     /// The design.
@@ -292,9 +293,8 @@ impl<B: Basis> Controller<B> {
         self.state[n..2 * n].copy_from_slice(lambda);
         self.state[2 * n..th].copy_from_slice(psi);
         self.state[th..th + dim].copy_from_slice(theta_hat);
-        if let Some((current, next)) = self.estimator.as_deref_mut() {
-            current.forget_previous_output();
-            next.forget_previous_output();
+        if let Some(e) = self.estimator.as_deref_mut() {
+            e.forget_previous_output();
         }
         Ok(())
     }
@@ -538,8 +538,8 @@ impl<B: Basis> Controller<B> {
         }
         if self.estimator.is_some() {
             let x = self.state_input(t, y);
-            if let Some((current, next)) = self.estimator.as_deref_mut() {
-                current.advance_into(self.law.design(), &x, y, next)?;
+            if let Some(e) = self.estimator.as_deref_mut() {
+                e.advance(self.law.design(), &x, y)?;
             }
         }
         let h = self.zoh.sample_time();
@@ -549,9 +549,8 @@ impl<B: Basis> Controller<B> {
             *v = advance_clamped(*v, rate, h, min, max);
         }
         self.zoh.advance_filters(filters, y, u, &q[..p]);
-        if let Some((current, next)) = self.estimator.as_deref_mut() {
-            core::mem::swap(current, next);
-            current.pull(d, theta);
+        if let Some(e) = self.estimator.as_deref() {
+            e.pull(d, theta);
         }
         self.last_t = Some(t);
         Ok((u, saturated))

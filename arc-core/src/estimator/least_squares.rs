@@ -155,23 +155,21 @@ impl Estimator {
         self.p[r][s]
     }
 
-    /// One sample into `next` (a copy of `self` on return of `Ok`): the
-    /// regression at the stage input `x` *before* the filters advance, with
-    /// the sample's output `y` (see the module docs). `self` is unchanged.
+    /// One sample: the regression at the stage input `x` *before* the
+    /// filters advance, with the sample's output `y` (see the module docs).
+    /// The new estimate and covariance are formed aside and written only
+    /// when they are finite, so on error `self` is unchanged.
     ///
     /// # Errors
     /// [`StateError::NonFiniteLaw`] (`"estimator"`) when the prediction error,
-    /// the new estimate or a new covariance diagonal entry is not finite;
-    /// `next` is then unspecified.
-    pub fn advance_into(
-        &self,
+    /// the new estimate or a new covariance diagonal entry is not finite.
+    pub fn advance(
+        &mut self,
         design: &Design,
         x: &StageInput<f64>,
         y: f64,
-        next: &mut Estimator,
     ) -> Result<(), StateError> {
         let dim = design.dim_theta();
-        next.clone_from(self);
         let mut w = [0.0; MAX_THETA];
         let xi = output_regressor(design, x, &mut w);
         let y_mid = self.y_prev.map_or(y, |prev| 0.5 * (y + prev));
@@ -195,40 +193,43 @@ impl Estimator {
         if wpw < 0.0 {
             // P has lost its positive (semi)definiteness to rounding: restart
             // it from P(0) and learn nothing from this sample.
-            next.reset_covariance(dim);
-            next.y_prev = Some(y);
+            self.reset_covariance(dim);
+            self.y_prev = Some(y);
             return Ok(());
         }
         let lambda = self.lambda;
         let den = lambda + wpw;
+        let mut theta = self.theta;
         for &r in design.uncertain().iter().filter(|&&r| self.p_init[r] > 0.0) {
             let step = (pw[r] * e / den).clamp(-self.step_max[r], self.step_max[r]);
-            next.theta[r] =
-                (self.theta[r] + step).clamp(design.theta_min()[r], design.theta_max()[r]);
+            theta[r] = (self.theta[r] + step).clamp(design.theta_min()[r], design.theta_max()[r]);
+        }
+        let mut p = [[0.0; MAX_THETA]; MAX_THETA];
+        for r in 0..dim {
+            for s in 0..dim {
+                p[r][s] = (self.p[r][s] - pw[r] * pw[s] / den) / lambda;
+            }
         }
         let mut scale = [1.0; MAX_THETA];
-        for r in 0..dim {
-            for s in 0..dim {
-                next.p[r][s] = (self.p[r][s] - pw[r] * pw[s] / den) / lambda;
-            }
-        }
         for &r in design.uncertain().iter().filter(|&&r| self.p_init[r] > 0.0) {
-            let limit = self.p_cap[r].max(next.p[r][r] * lambda);
-            if next.p[r][r] > limit {
-                scale[r] = libm::sqrt(limit / next.p[r][r]);
+            let limit = self.p_cap[r].max(p[r][r] * lambda);
+            if p[r][r] > limit {
+                scale[r] = libm::sqrt(limit / p[r][r]);
             }
         }
         for r in 0..dim {
             for s in 0..dim {
-                next.p[r][s] *= scale[r] * scale[s];
+                p[r][s] *= scale[r] * scale[s];
             }
         }
-        if next.theta[..dim].iter().any(|v| !v.is_finite())
-            || (0..dim).any(|r| !next.p[r][r].is_finite())
-        {
+        if theta[..dim].iter().any(|v| !v.is_finite()) || (0..dim).any(|r| !p[r][r].is_finite()) {
             return Err(StateError::NonFiniteLaw { what: "estimator" });
         }
-        next.y_prev = Some(y);
+        self.theta = theta;
+        for (row, new) in self.p[..dim].iter_mut().zip(&p[..dim]) {
+            row[..dim].copy_from_slice(&new[..dim]);
+        }
+        self.y_prev = Some(y);
         Ok(())
     }
 
@@ -344,7 +345,6 @@ mod tests {
         let d = design();
         let est0 = Estimator::new(&d, 0.01, &spec(f64::INFINITY, 1.0, 1e100)).unwrap();
         let mut est = est0.clone();
-        let mut next = est0.clone();
         let mut rnd = sequence();
         let est_idx = [0usize, 2, 3];
         let theta0 = d.theta_init().to_vec();
@@ -368,8 +368,7 @@ mod tests {
                 y_mid += theta_true[j] * w[j];
             }
             let y = y_prev.map_or(y_mid, |p| 2.0 * y_mid - p);
-            est.advance_into(&d, &x, y, &mut next).unwrap();
-            core::mem::swap(&mut est, &mut next);
+            est.advance(&d, &x, y).unwrap();
             y_prev = Some(y);
             // Residual target after the fixed part (θ0 on every entry).
             let mut target = y_mid - xi;
@@ -409,11 +408,9 @@ mod tests {
         let (ts, t_f, p0, p_max) = (0.01, 0.5, 1e-3, 2e-3);
         let lambda = 1.0 - ts / t_f;
         let mut est = Estimator::new(&d, ts, &spec(t_f, p0, p_max)).unwrap();
-        let mut next = est.clone();
         let x = StageInput::zeros();
         for k in 1..=60 {
-            est.advance_into(&d, &x, 0.0, &mut next).unwrap();
-            core::mem::swap(&mut est, &mut next);
+            est.advance(&d, &x, 0.0).unwrap();
             for r in [0usize, 2, 3] {
                 let w2 = (d.theta_max()[r] - d.theta_min()[r]).powi(2);
                 let want = (p0 * w2 / lambda.powi(k)).min(p_max * w2);
@@ -425,16 +422,49 @@ mod tests {
             }
         }
         // An entry that starts above the cap is not enlarged.
-        let high = Estimator::new(&d, ts, &spec(t_f, 10.0 * p_max, p_max)).unwrap();
-        let start = high.covariance(0, 0);
-        let mut next = high.clone();
-        high.advance_into(&d, &x, 0.0, &mut next).unwrap();
+        let mut next = Estimator::new(&d, ts, &spec(t_f, 10.0 * p_max, p_max)).unwrap();
+        let start = next.covariance(0, 0);
+        next.advance(&d, &x, 0.0).unwrap();
         // (P/λ)·(√(λP/(P/λ)))² is P up to rounding.
         let got = next.covariance(0, 0);
         assert!(
             (got - start).abs() <= 4.0 * f64::EPSILON * start,
             "{got} vs {start}"
         );
+    }
+
+    #[test]
+    fn a_covariance_that_lost_its_definiteness_restarts_from_p0() {
+        // wᵀPw < 0 can only come from rounding; forced here with P = −P(0):
+        // the sample restarts P at P(0) and leaves θ_ls where it was.
+        let d = design();
+        let mut est = Estimator::new(&d, 0.01, &spec(f64::INFINITY, 1.0, 1.0)).unwrap();
+        let fresh = est.clone();
+        for r in [0usize, 2, 3] {
+            est.p[r][r] = -est.p[r][r];
+        }
+        let mut rnd = sequence();
+        let x = input(&mut rnd);
+        est.advance(&d, &x, 0.3).unwrap();
+        assert_eq!(est.estimate(&d), fresh.estimate(&d));
+        for r in 0..4 {
+            for s in 0..4 {
+                assert_eq!(est.covariance(r, s), fresh.covariance(r, s), "P[{r}][{s}]");
+            }
+        }
+    }
+
+    #[test]
+    fn a_non_finite_sample_leaves_the_estimator_unchanged() {
+        let d = design();
+        let mut est = Estimator::new(&d, 0.01, &spec(1.0, 1.0, 1.0)).unwrap();
+        let mut rnd = sequence();
+        est.advance(&d, &input(&mut rnd), 0.1).unwrap();
+        let before = est.clone();
+        let mut x = input(&mut rnd);
+        x.lambda[0] = 1e300; // w·(P w) overflows
+        assert!(est.advance(&d, &x, 0.2).is_err());
+        assert_eq!(est, before);
     }
 
     #[test]
