@@ -324,7 +324,8 @@ fn motor(c: &mut Criterion) {
             .step_u(s.t, s.y, &s.yr)
             .expect("step_u")
             .u;
-        assert_eq!(lean.to_bits(), stepped.to_bits(), "step_u at state {i}");
+        // The step tape's u: `step`'s to rounding (Controller::step_u).
+        assert!(close(lean, stepped), "step_u at state {i}");
         let spec_u = { specialised[i] }.step(s.t, s.y, &s.yr).expect("step");
         let closed_u = closed
             .step(&mut { closed_states[i] }, s.t, s.y, &s.yr)

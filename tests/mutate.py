@@ -14,8 +14,8 @@ import os, subprocess, sys, re, time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 M=[
  ("projection deleted (runtime Proj = Γτ)", "arc-core/src/theta.rs",
-  "    if known || (theta_hat >= max && gamma_tau > 0.0) || (theta_hat <= min && gamma_tau < 0.0) {",
-  "    if known {", ["projection","theorem_tight","saturating_loop"], ["-p","arc-core","--lib","theta"]),
+  "        known | ((theta_hat >= max) & (gamma_tau > 0.0)) | ((theta_hat <= min) & (gamma_tau < 0.0));",
+  "        known;", ["projection","theorem_tight","saturating_loop"], ["-p","arc-core","--lib","theta"]),
  ("projection deleted in the emitted C", "arc-codegen/src/emit/c.rs",
   "if ((th >= hi && r > 0.0) || (th <= lo && r < 0.0)) {",
   "if (0) {", ["generated_c","projection"], None),

@@ -357,30 +357,21 @@ impl<B: Basis> Controller<B> {
     /// The law's tape at `(t, y, yr)` on the current states (no check):
     /// its outputs before the projection into `out`, `q(y, t)` into `q`.
     fn run_law(&self, t: f64, y: f64, yr: &[f64], out: &mut LawOutput, q: &mut [f64; MAX_P]) {
-        self.run_law_with(t, y, yr, |s, r| s.read_law(r, out, q));
+        let fill = |r: &mut [f64]| self.fill(t, y, yr, r);
+        self.law.run(|_, r| fill(r), |s, r| s.read_law(r, out, q));
     }
 
-    /// The law's tape at `(t, y, yr)` on the current states (no check),
-    /// its register file handed to `read`.
-    fn run_law_with<R>(
-        &self,
-        t: f64,
-        y: f64,
-        yr: &[f64],
-        read: impl FnOnce(&Law, &[f64]) -> R,
-    ) -> R {
-        // The state is the law's inputs after t and y, in their order.
+    /// The law's inputs at `(t, y, yr)` on the current states into the
+    /// register file `r`: the state is the law's inputs after t and y, in
+    /// their order.
+    #[inline]
+    fn fill(&self, t: f64, y: f64, yr: &[f64], r: &mut [f64]) {
         let state = &self.state[..self.slots.len()];
-        self.law.run(
-            |_, r| {
-                let (ty, rest) = r.split_at_mut(2);
-                ty.copy_from_slice(&[t, y]);
-                let (s, rest) = rest.split_at_mut(state.len());
-                s.copy_from_slice(state);
-                rest[..yr.len()].copy_from_slice(yr);
-            },
-            read,
-        )
+        let (ty, rest) = r.split_at_mut(2);
+        ty.copy_from_slice(&[t, y]);
+        let (s, rest) = rest.split_at_mut(state.len());
+        s.copy_from_slice(state);
+        rest[..yr.len()].copy_from_slice(yr);
     }
 
     /// One sample of the loop (see the module docs). On error nothing changes;
@@ -438,10 +429,18 @@ impl<B: Basis> Controller<B> {
     }
 
     /// [`Controller::step`] for a loop that needs only the control: the same
-    /// sample, the same checks in the same order, the same state afterwards
-    /// and the same `u` to the last bit, without the law's other outputs (z,
-    /// α, φ, k_s: a kilobyte that `step` fills and returns, and that
+    /// sample with the same checks in the same order (so the same errors and
+    /// the same refusals), without the law's other outputs (φ, k_s and the
+    /// stages' derivatives: a kilobyte that `step` fills and returns, and that
     /// `step_into` fills in part).
+    ///
+    /// It runs the law's *step tape* ([`Law::step_tape`]): the same law
+    /// scheduled and optimised for `u, z, α, τ, q` alone, the outputs the
+    /// generated code computes (the motor: 91 operations against the full
+    /// tape's 113). Its `u` and the state it leaves therefore agree with
+    /// `step`'s to rounding (a relative 1e-14 on the motor, the factored sums
+    /// being grouped differently), not bit for bit; one controller should be
+    /// stepped by one of the two.
     ///
     /// # Errors
     /// As [`Controller::step`].
@@ -450,9 +449,10 @@ impl<B: Basis> Controller<B> {
         let mut u_law = 0.0;
         let mut tau = [0.0; MAX_THETA];
         let mut q = [0.0; MAX_P];
-        self.run_law_with(t, y, yr, |s, r| {
-            s.read_update(r, &mut u_law, &mut tau, &mut q)
-        });
+        self.law.run_step(
+            |_, r| self.fill(t, y, yr, r),
+            |s, r| s.read_update(r, &mut u_law, &mut tau, &mut q),
+        );
         let d = self.law.design();
         let mut rates = [0.0; MAX_THETA];
         project_rates(d, self.theta_hat(), u_law, &tau, &mut rates)?;
@@ -466,12 +466,14 @@ impl<B: Basis> Controller<B> {
 
     /// The checks of a sample before the law runs: the inputs first, then the
     /// time (the order of the generated Rust and C steps, so that a sample
-    /// with several faults gets the same error), then the state's own
-    /// (`law::check_state`'s order).
+    /// with several faults gets the same error), then the state's
+    /// finiteness (`law::check_state`'s order).
     fn check_sample(&self, t: f64, y: f64, yr: &[f64]) -> Result<(), StateError> {
-        check_finite("t", &[t])?;
-        check_finite("y", &[y])?;
-        check_finite("yr", yr)?;
+        if !(t.is_finite() & y.is_finite() & all_finite(yr)) {
+            check_finite("t", &[t])?;
+            check_finite("y", &[y])?;
+            check_finite("yr", yr)?;
+        }
         if let Some(previous) = self.last_t {
             if t <= previous {
                 return Err(StateError::TimeNotIncreasing { t, previous });
@@ -490,18 +492,17 @@ impl<B: Basis> Controller<B> {
         if !all_finite(&self.state[..self.slots.len()]) {
             self.check_state_finite()?;
         }
-        let d = self.law.design();
-        let theta = self.theta_hat();
-        let inside = theta
-            .iter()
-            .zip(&d.theta_min[..theta.len()])
-            .zip(&d.theta_max[..theta.len()])
-            .fold(true, |ok, ((&v, &min), &max)| ok & !(v < min || v > max));
-        if inside {
-            Ok(())
-        } else {
-            check_theta_bounds(d, theta)
-        }
+        // θ̂ within its bounds is an invariant, not a check: `new` starts
+        // from θ_init (inside, by the design's validation), `set_state`
+        // refuses a θ̂ outside, and every sample writes θ̂ clamped (the
+        // direct update and the estimator's pull alike), from finite values
+        // only. The filters' finiteness, by contrast, can be lost to an
+        // overflow, hence the scan above.
+        debug_assert!(
+            check_theta_bounds(self.law.design(), self.theta_hat()).is_ok(),
+            "θ̂ left its bounds"
+        );
+        Ok(())
     }
 
     /// The finiteness checks of η, λ, ψ and θ̂, in that order, naming the

@@ -58,7 +58,11 @@ impl core::fmt::Display for ParamName {
 /// `Proj(Γτ)` for one component (docs/design/conventions.md).
 #[inline]
 pub fn project(theta_hat: f64, min: f64, max: f64, known: bool, gamma_tau: f64) -> f64 {
-    if known || (theta_hat >= max && gamma_tau > 0.0) || (theta_hat <= min && gamma_tau < 0.0) {
+    // Non-short-circuit `&` and `|`: every comparison is made, so the
+    // compiler selects instead of branching on the state.
+    let blocked =
+        known | ((theta_hat >= max) & (gamma_tau > 0.0)) | ((theta_hat <= min) & (gamma_tau < 0.0));
+    if blocked {
         0.0
     } else {
         gamma_tau

@@ -166,13 +166,16 @@ fn saturation_does_not_wind_up_the_lambda_filter() {
     }
 }
 
-/// `step_u` (the lean sample: the control only) is `step` without the law's
-/// other outputs, and `step_into` (into one reused `Sample`) is `step`: three
-/// copies of the motor controller, one stepped with each,
-/// along a run whose y swings widely enough to saturate ±10 V on some samples
-/// and that includes refused samples (a NaN y, a time that does not
-/// increase, y = 1e300), give the same `u`, `u_law`, saturation flag, error
-/// and every state bit on every sample.
+/// `step_into` (into one reused `Sample`) is `step`, and `step_u` (the lean
+/// sample: the control only, on the step tape) is `step` to rounding: three
+/// copies of the motor controller, one stepped with each, along a run whose
+/// y swings widely enough to saturate ±10 V on some samples and that
+/// includes refused samples (a NaN y, a time that does not increase,
+/// y = 1e300), give the same errors, saturation flags and (`step_into`)
+/// every output and state bit on every sample; `step_u`'s `u_law` and state
+/// stay within a relative 1e-12 of `step`'s (the two tapes group the
+/// factored sums differently: a few ulps per sample, which an open-loop run
+/// does not amplify).
 #[test]
 fn the_lean_step_is_the_full_step_without_its_outputs() {
     let (full, t0) = warmed_up();
@@ -217,10 +220,11 @@ fn the_lean_step_is_the_full_step_without_its_outputs() {
             bits(&into),
             "step_into's state after sample {k}"
         );
+        let near = |x: f64, y: f64| (x - y).abs() <= 1e-12 * x.abs().max(y.abs()).max(1e-300);
         match (a, b) {
             (Ok(a), Ok(b)) => {
-                assert_eq!(a.u.to_bits(), b.u.to_bits(), "u at sample {k}");
-                assert_eq!(a.u_law.to_bits(), b.u_law.to_bits(), "u_law at sample {k}");
+                assert!(near(a.u, b.u), "u at sample {k}: {} vs {}", a.u, b.u);
+                assert!(near(a.u_law, b.u_law), "u_law at sample {k}");
                 assert_eq!(a.saturated, b.saturated, "saturation at sample {k}");
                 saturated += usize::from(a.saturated);
             }
@@ -230,7 +234,20 @@ fn the_lean_step_is_the_full_step_without_its_outputs() {
             }
             (a, b) => panic!("sample {k}: step {a:?}, step_u {b:?}"),
         }
-        assert_eq!(bits(&full), bits(&lean), "state after sample {k}");
+        let state = |c: &arc::core::Controller<_>| -> Vec<f64> {
+            c.eta()
+                .iter()
+                .chain(c.lambda())
+                .chain(c.psi())
+                .chain(c.theta_hat())
+                .copied()
+                .collect()
+        };
+        for (j, (x, y)) in state(&full).iter().zip(state(&lean)).enumerate() {
+            // θ̂ moves by Γτ·T_s from values of order 1e1: its rounding is
+            // relative to its own size, not to the step.
+            assert!(near(*x, y), "state entry {j} after sample {k}: {x} vs {y}");
+        }
     }
     assert_eq!(refused, 3, "the three refused samples");
     assert!(

@@ -16,8 +16,9 @@
 //! register read each.
 
 use alloc::sync::Arc;
+use alloc::vec;
 use alloc::vec::Vec;
-use core::cell::RefCell;
+use core::cell::{Cell, RefCell};
 
 use super::{check_state, project_and_check, LawOutput};
 use crate::error::{DesignError, Field, StateError};
@@ -41,15 +42,31 @@ use crate::{Basis, Design};
 pub struct Law {
     layout: Layout,
     fixed: Arc<Fixed>,
-    /// The register file (constants loaded), behind a `RefCell` so that the
-    /// evaluation methods take `&self`.
+    /// The register file, behind a `RefCell` so that the evaluation methods
+    /// take `&self`. It holds the constants of one tape at a time:
+    /// [`Law::loaded`] says which.
     regs: RefCell<Vec<f64>>,
+    /// Whose constants the register file holds (the two tapes read their
+    /// inputs from the same registers, each has constants of its own after
+    /// them): reloaded only when a call switches tapes.
+    loaded: Cell<Loaded>,
+}
+
+/// Which tape's constants a [`Law`]'s register file holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Loaded {
+    Full,
+    Step,
 }
 
 /// What a [`Law`]'s clones share.
 struct Fixed {
     design: Design,
     tape: Tape,
+    /// The sampled step's tape: the outputs a sample needs (`u, z, α, τ, q`,
+    /// the full tape's first outputs in its order), scheduled and optimised
+    /// on their own — the program the code generators emit.
+    step: Tape,
     stats: TraceStats,
 }
 
@@ -176,24 +193,29 @@ impl Law {
         }
         // Non-finite constants are allowed: the samples they reach are
         // refused as non-finite, as for any other cause.
-        let (tape, live) =
-            lower_law(&g, law.inputs, &outputs).map_err(|_| DesignError::LawTooLarge {
-                rho,
-                uncertain: design.uncertain().len(),
-                max_nodes: MAX_GRAPH_NODES,
-            })?;
+        let too_large = |_| DesignError::LawTooLarge {
+            rho,
+            uncertain: design.uncertain().len(),
+            max_nodes: MAX_GRAPH_NODES,
+        };
+        let (tape, live) = lower_law(&g, law.inputs, &outputs).map_err(too_large)?;
+        let (step, _) =
+            lower_law(&g, law.inputs, &outputs[..layout.q_out() + p]).map_err(too_large)?;
         let mut stats = law.stats(&g, live, &clock);
         drop(g);
         stats.seconds = clock.seconds();
-        let regs = RefCell::new(tape.registers());
+        let mut regs = vec![0.0; tape.register_count().max(step.register_count())];
+        tape.load_constants(&mut regs);
         Ok(Self {
             layout,
             fixed: Arc::new(Fixed {
                 design: *design,
                 tape,
+                step,
                 stats,
             }),
-            regs,
+            regs: RefCell::new(regs),
+            loaded: Cell::new(Loaded::Full),
         })
     }
 
@@ -205,6 +227,14 @@ impl Law {
     /// The tape (its inputs in the order of [`Layout`]'s `in`).
     pub fn tape(&self) -> &Tape {
         &self.fixed.tape
+    }
+
+    /// The sampled step's tape ([`crate::Controller::step_u`]): the same
+    /// inputs, the outputs `[u, z (ρ), α (ρ), τ (dim θ), q (p)]` only (the
+    /// full tape's first ones), scheduled and optimised without the others,
+    /// as the code generators emit the law.
+    pub fn step_tape(&self) -> &Tape {
+        &self.fixed.step
     }
 
     /// Sizes and timing of the trace (`seconds` covers trace, schedule and
@@ -221,10 +251,44 @@ impl Law {
         fill: impl FnOnce(&Layout, &mut [f64]),
         read: impl FnOnce(&Self, &[f64]) -> R,
     ) -> R {
+        self.run_tape(Loaded::Full, fill, read)
+    }
+
+    /// [`Law::run`] on the step's tape ([`Law::step_tape`]); `read` then
+    /// reads its outputs with [`Law::read_update`].
+    #[inline]
+    pub(crate) fn run_step<R>(
+        &self,
+        fill: impl FnOnce(&Layout, &mut [f64]),
+        read: impl FnOnce(&Self, &[f64]) -> R,
+    ) -> R {
+        self.run_tape(Loaded::Step, fill, read)
+    }
+
+    #[inline]
+    fn run_tape<R>(
+        &self,
+        which: Loaded,
+        fill: impl FnOnce(&Layout, &mut [f64]),
+        read: impl FnOnce(&Self, &[f64]) -> R,
+    ) -> R {
+        let tape = self.tape_of(which);
         let mut regs = self.regs.borrow_mut();
+        if self.loaded.get() != which {
+            tape.load_constants(&mut regs);
+            self.loaded.set(which);
+        }
         fill(&self.layout, &mut regs);
-        self.fixed.tape.run(&mut regs);
+        tape.run(&mut regs);
         read(self, &regs)
+    }
+
+    #[inline]
+    fn tape_of(&self, which: Loaded) -> &Tape {
+        match which {
+            Loaded::Full => &self.fixed.tape,
+            Loaded::Step => &self.fixed.step,
+        }
     }
 
     /// Write stage input `x` into the first registers.
@@ -260,7 +324,8 @@ impl Law {
     }
 
     /// What a sample's update needs of the law's outputs: `u`, `τ` (dim θ
-    /// entries) and `q(y, t)` (the lean read of [`crate::Controller::step_u`]).
+    /// entries) and `q(y, t)`, from the register file after
+    /// [`Law::run_step`] (the lean read of [`crate::Controller::step_u`]).
     #[inline]
     pub(crate) fn read_update(
         &self,
@@ -270,7 +335,7 @@ impl Law {
         q: &mut [f64; MAX_P],
     ) {
         match <&[f64; 256]>::try_from(regs) {
-            Ok(file) if self.fixed.tape.register_count() == 256 => {
+            Ok(file) if self.fixed.step.register_count() == 256 => {
                 self.read_update_with(|r| file[usize::from(r as u8)], u, tau, q)
             }
             _ => self.read_update_with(|r| regs[r as usize], u, tau, q),
@@ -287,7 +352,7 @@ impl Law {
         q: &mut [f64; MAX_P],
     ) {
         let (dim, p) = (self.layout.dim, self.layout.p);
-        let outs = self.fixed.tape.output_registers();
+        let outs = self.fixed.step.output_registers();
         *u = get(outs[0]);
         for (v, &r) in tau[..dim].iter_mut().zip(&outs[self.layout.tau()..]) {
             *v = get(r);

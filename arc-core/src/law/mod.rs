@@ -172,24 +172,30 @@ pub(crate) fn project_rates(
     use crate::theta::{limit_rate, project};
     use crate::RobustForm;
     let dim = design.dim_theta();
-    for j in 0..dim {
-        let rate = project(
-            theta[j],
-            design.theta_min[j],
-            design.theta_max[j],
-            design.known[j],
-            design.gamma[j] * tau[j],
-        );
-        // The bounded robust terms assume |θ̂'_j| ≤ θ̇_M,j.
-        theta_hat_dot[j] = match design.robust() {
-            RobustForm::Canonical => rate,
-            RobustForm::Bounded => limit_rate(rate, design.rate_max[j]),
-        };
+    let rows = theta[..dim]
+        .iter()
+        .zip(&tau[..dim])
+        .zip(&mut theta_hat_dot[..dim])
+        .zip(&design.theta_min[..dim])
+        .zip(&design.theta_max[..dim])
+        .zip(&design.known[..dim])
+        .zip(&design.gamma[..dim]);
+    for ((((((&th, &tau), out), &min), &max), &known), &gamma) in rows {
+        *out = project(th, min, max, known, gamma * tau);
+    }
+    // The bounded robust terms assume |θ̂'_j| ≤ θ̇_M,j.
+    if design.robust() == RobustForm::Bounded {
+        for (v, &max) in theta_hat_dot[..dim].iter_mut().zip(&design.rate_max) {
+            *v = limit_rate(*v, max);
+        }
     }
     if !u.is_finite() {
         return Err(StateError::NonFiniteLaw { what: "u" });
     }
-    if theta_hat_dot[..dim].iter().any(|v| !v.is_finite()) {
+    if !theta_hat_dot[..dim]
+        .iter()
+        .fold(true, |ok, v| ok & v.is_finite())
+    {
         return Err(StateError::NonFiniteLaw {
             what: "theta_hat_dot",
         });

@@ -10,7 +10,8 @@
 //! 3. **Schedule.** A list schedule over the dependency graph: among the
 //!    operations whose operands are ready, keep taking ones of the current
 //!    code; when none is ready, switch to the code with the most ready
-//!    operations. Ready operations of one code are taken last-in first-out,
+//!    operations. A sine is followed by the cosine of the same operand when
+//!    that is ready too (and the other way round), for one `sincos`. Ready operations of one code are taken last-in first-out,
 //!    which keeps the schedule close to depth-first and the number of live
 //!    values low.
 //! 4. **Registers** in schedule order: an operand whose last reader this is
@@ -214,15 +215,39 @@ fn schedule(ops: &[Op]) -> Vec<u32> {
         let Some(k) = ready[current].pop_front() else {
             break;
         };
-        order.push(k);
-        for &s in &succ[succ_len[k as usize] as usize..succ_len[k as usize + 1] as usize] {
-            pending[s as usize] -= 1;
-            if pending[s as usize] == 0 {
-                waiting.push(s);
+        // A sine and a cosine of one operand go next to each other, so that
+        // the word cutter makes them one `sincos` (module `pairs`).
+        let partner = match ops[k as usize].code {
+            Code::Sin => Some(Code::Cos),
+            Code::Cos => Some(Code::Sin),
+            _ => None,
+        }
+        .and_then(|other| {
+            let same = |j: &u32| same_src(ops[*j as usize].src[0], ops[k as usize].src[0]);
+            let at = ready[other as usize].iter().position(same)?;
+            ready[other as usize].remove(at)
+        });
+        for k in core::iter::once(k).chain(partner) {
+            order.push(k);
+            for &s in &succ[succ_len[k as usize] as usize..succ_len[k as usize + 1] as usize] {
+                pending[s as usize] -= 1;
+                if pending[s as usize] == 0 {
+                    waiting.push(s);
+                }
             }
         }
     }
     order
+}
+
+/// Whether two operands are the same value (constants by bit pattern).
+fn same_src(a: Option<Src>, b: Option<Src>) -> bool {
+    match (a, b) {
+        (Some(Src::Input(x)), Some(Src::Input(y))) => x == y,
+        (Some(Src::Temp(x)), Some(Src::Temp(y))) => x == y,
+        (Some(Src::Const(x)), Some(Src::Const(y))) => x.to_bits() == y.to_bits(),
+        _ => false,
+    }
 }
 
 /// Lower `count` instructions (`instr(k)`: the operation and its operands,
@@ -374,5 +399,38 @@ impl Graph {
                 &outs,
             ))
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::graph::Graph;
+    use crate::Scalar;
+
+    /// The schedule puts the sine right after the cosine of the same operand
+    /// although the cosine's two readers become ready in between (without
+    /// the pairing, the two sums would be taken first: the code with the
+    /// most ready operations), so the two make one `sincos` word; the
+    /// results are the operations' on `f64`, bit for bit.
+    #[test]
+    fn a_sine_and_cosine_of_one_operand_are_scheduled_together() {
+        let g = Graph::new();
+        let (x, y) = (g.input(0), g.input(1));
+        let a = x * y;
+        let (s, c) = (a.sin(), a.cos());
+        let out = [s, c + x, c + y];
+        let tape = g.lower(2, &out, true).expect("lowered");
+        let sincos = tape.words.iter().filter(|w| w.is_sincos()).count();
+        assert_eq!(sincos, 1, "the sine and the cosine are one word");
+        for (xv, yv) in [(0.3, 1.7), (-2.0, 4.5), (10.0, 31.4)] {
+            let mut regs = tape.registers();
+            let mut got = [0.0; 3];
+            tape.eval(&[xv, yv], &mut regs, &mut got);
+            let av: f64 = xv * yv;
+            let want = [libm::sin(av), libm::cos(av) + xv, libm::cos(av) + yv];
+            for (g, w) in got.iter().zip(want) {
+                assert_eq!(g.to_bits(), w.to_bits());
+            }
+        }
     }
 }

@@ -23,8 +23,10 @@
 //! three to eight operations of one code, a pair of arithmetic operations or
 //! a single one, each word one jump-table dispatch with its codes and its
 //! length fixed in the handler, where a run of the other interpreters costs
-//! about twenty instructions of bookkeeping (the motor: 113 operations in 45
-//! runs, 38 words).
+//! about twenty instructions of bookkeeping (the motor's full tape: 113
+//! operations in 45 runs, 37 words; its step tape, 91 operations in 34
+//! words). A sine and a cosine of one operand are scheduled together and
+//! make one `sincos` word (one argument reduction for both).
 //!
 //! **Bits.** Each operation is the program's own IEEE operation on the same
 //! operands (a fused one, the program's two in their order), and reordering independent operations changes no result: a
@@ -157,7 +159,7 @@ pub struct Tape {
     /// A [`Ops::Small`] tape's operations as the word stream of its fast
     /// path (the same operations in the same order, several per word:
     /// module `pairs`); empty for a [`Ops::Wide`] one.
-    words: Vec<u8>,
+    words: Vec<pairs::Word>,
 }
 
 impl Tape {
@@ -210,7 +212,7 @@ impl Tape {
     /// registers (module `pairs`), else the runs.
     pub fn dispatch_count(&self) -> usize {
         match self.ops {
-            Ops::Small(_) => pairs::count(&self.words),
+            Ops::Small(_) => self.words.len(),
             Ops::Wide(_) => self.runs.len(),
         }
     }
@@ -257,7 +259,7 @@ impl Tape {
             Ops::Wide(o) => o.len() * 16,
         };
         ops + self.runs.len() * core::mem::size_of::<(Code, u32)>()
-            + self.words.len()
+            + self.words.len() * core::mem::size_of::<pairs::Word>()
             + self.constants.len() * core::mem::size_of::<f64>()
             + self.outputs.len() * core::mem::size_of::<u32>()
     }

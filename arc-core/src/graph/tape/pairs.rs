@@ -1,9 +1,10 @@
 //! The fast path of a tape of byte-sized registers: its operations a few
 //! at a time, one dispatch per *word*.
 //!
-//! The scheduled operations are cut, in their order, into words, stored
-//! back to back in one byte stream: a kind byte, then the `[a, b, c, d]`
-//! register bytes of each of the word's operations. A word is
+//! The scheduled operations are cut, in their order, into words of one
+//! fixed size ([`Word`]): a kind byte, then the `[a, b, c, d]` register
+//! bytes of each of the word's operations (room for eight; the handler of
+//! a kind reads as many as its kind has). A word is
 //!
 //! - a *run*: 3 to 8 consecutive operations of one arithmetic code (`+ −
 //!   × ÷`, the fused `a·b ± c`, negation), kind `SPAN + 6 · code + (len −
@@ -11,11 +12,13 @@
 //! - a *pair*: two consecutive arithmetic operations, kind `9 · code₁ +
 //!   code₂`;
 //! - a *single* arithmetic operation (kind `81 + code`) or an elementary
-//!   function (kind `81 + code`, code ≥ 9).
+//!   function (kind `81 + code`, code ≥ 9);
+//! - a *sincos*: a sine and a cosine of one register, next to each other
+//!   (the schedule puts them so), as one `libm::sincos`.
 //!
 //! The cut is greedy: a stretch of at least three operations of one code
 //! becomes a run (the scheduler groups the ready operations by code, so
-//! such stretches are common: the motor's 113 operations make 38 words,
+//! such stretches are common: the motor's 113 operations make 37 words,
 //! where pairs alone made 58), other arithmetic operations pair with the
 //! next one. The interpreter is one `match` on the kind with an arm per
 //! kind, each straight-line code with its codes and its length fixed at
@@ -23,7 +26,10 @@
 //! per word, no test of an operation code, no loop counter, and (an
 //! elementary function being a call anyway) the functions share one arm
 //! out of line. Every register index is a byte into the fixed 256-entry
-//! file, so nothing is bounds-checked but the word's length in the stream.
+//! file and every operand byte sits at a fixed offset in its fixed-size
+//! word, so nothing is bounds-checked: the loop over the words is a plain
+//! slice iteration (a shorter word leaves its tail unused, which costs a
+//! little cache, not instructions).
 //!
 //! Dispatching per word rather than per run of one code with a counted
 //! loop (the other interpreters, [`super::run`]) is what makes the law's
@@ -57,6 +63,10 @@ const SINGLE: u8 = ARITHMETIC * ARITHMETIC;
 /// First run kind (after the singles and the functions).
 const SPAN: u8 = SINGLE + 17;
 
+/// The kind of a `sincos` word: a sine and a cosine of one operand (after
+/// the run kinds), `[a, a, a, d_sin]` then `[a, a, a, d_cos]`.
+const SINCOS: u8 = SPAN + ARITHMETIC * RUN_LENGTHS;
+
 /// The shortest and the longest run.
 const RUN_MIN: usize = 3;
 const RUN_MAX: usize = 8;
@@ -69,17 +79,46 @@ fn pairs(code: Code) -> bool {
     (code as u8) < ARITHMETIC
 }
 
+/// One word: its kind and the register bytes of up to [`RUN_MAX`]
+/// operations (module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Word {
+    kind: u8,
+    regs: [u8; 4 * RUN_MAX],
+}
+
+impl Word {
+    /// Whether this is a `sincos` word.
+    #[cfg(test)]
+    pub(super) fn is_sincos(&self) -> bool {
+        self.kind == SINCOS
+    }
+
+    /// A word of kind `kind` on the operations `ops` (at most [`RUN_MAX`]).
+    fn of<'a>(kind: u8, ops: impl IntoIterator<Item = &'a [u8; 4]>) -> Self {
+        let mut regs = [0u8; 4 * RUN_MAX];
+        for (slot, r) in regs.chunks_exact_mut(4).zip(ops) {
+            slot.copy_from_slice(r);
+        }
+        Self { kind, regs }
+    }
+}
+
 /// Cut `ops` (`[a, b, c, dst]` register bytes, with their codes, in schedule
-/// order) into words, back to back in one byte stream (module docs).
-pub(super) fn words(ops: impl IntoIterator<Item = (Code, [u8; 4])>) -> Vec<u8> {
+/// order) into words (module docs).
+pub(super) fn words(ops: impl IntoIterator<Item = (Code, [u8; 4])>) -> Vec<Word> {
     let ops: Vec<(Code, [u8; 4])> = ops.into_iter().collect();
-    let mut out: Vec<u8> = Vec::new();
+    let mut out: Vec<Word> = Vec::new();
     let mut i = 0;
     while i < ops.len() {
         let (code, regs) = ops[i];
+        if let Some(word) = sincos(&ops[i..]) {
+            out.push(word);
+            i += 2;
+            continue;
+        }
         if !pairs(code) {
-            out.push(SINGLE + code as u8);
-            out.extend_from_slice(&regs);
+            out.push(Word::of(SINGLE + code as u8, [&regs]));
             i += 1;
             continue;
         }
@@ -89,57 +128,52 @@ pub(super) fn words(ops: impl IntoIterator<Item = (Code, [u8; 4])>) -> Vec<u8> {
             .take_while(|(c, _)| *c == code)
             .count();
         if stretch >= RUN_MIN {
-            out.push(SPAN + code as u8 * RUN_LENGTHS + (stretch - RUN_MIN) as u8);
-            for (_, r) in &ops[i..i + stretch] {
-                out.extend_from_slice(r);
-            }
+            let kind = SPAN + code as u8 * RUN_LENGTHS + (stretch - RUN_MIN) as u8;
+            out.push(Word::of(kind, ops[i..i + stretch].iter().map(|(_, r)| r)));
             i += stretch;
         } else if let Some(&(second, r2)) = ops.get(i + 1).filter(|(c, _)| pairs(*c)) {
-            out.push(code as u8 * ARITHMETIC + second as u8);
-            out.extend_from_slice(&regs);
-            out.extend_from_slice(&r2);
+            out.push(Word::of(
+                code as u8 * ARITHMETIC + second as u8,
+                [&regs, &r2],
+            ));
             i += 2;
         } else {
-            out.push(SINGLE + code as u8);
-            out.extend_from_slice(&regs);
+            out.push(Word::of(SINGLE + code as u8, [&regs]));
             i += 1;
         }
     }
     out
 }
 
-/// Number of words in `stream` (the dispatches of one evaluation).
-pub(super) fn count(stream: &[u8]) -> usize {
-    let mut rest = stream;
-    let mut n = 0;
-    while let Some((&kind, tail)) = rest.split_first() {
-        let ops = if kind < SINGLE {
-            2
-        } else if kind < SPAN {
-            1
-        } else {
-            RUN_MIN + usize::from((kind - SPAN) % RUN_LENGTHS)
-        };
-        rest = &tail[4 * ops..];
-        n += 1;
-    }
-    n
+/// A `sincos` word when `ops` starts with a sine and a cosine (either
+/// order) of one register, the first not overwriting it.
+fn sincos(ops: &[(Code, [u8; 4])]) -> Option<Word> {
+    let [(c1, r1), (c2, r2), ..] = *ops else {
+        return None;
+    };
+    let (sin, cos) = match (c1, c2) {
+        (Code::Sin, Code::Cos) => (r1, r2),
+        (Code::Cos, Code::Sin) => (r2, r1),
+        _ => return None,
+    };
+    (r1[0] == r2[0] && r1[3] != r1[0]).then(|| Word::of(SINCOS, [&sin, &cos]))
 }
 
-/// Run the word stream on the register file.
+/// Run the words on the register file.
 #[inline]
-pub(super) fn run(stream: &[u8], regs: &mut [f64; SMALL]) {
+pub(super) fn run(words: &[Word], regs: &mut [f64; SMALL]) {
     macro_rules! dispatch {
         ([$(($a:literal $b:literal $k:literal))*] [$(($c:literal $s:literal))*]
          [$(($rc:literal $rl:literal $rk:literal))*]) => {
-            let mut rest = stream;
-            while let Some((&kind, tail)) = rest.split_first() {
-                rest = match kind {
-                    $( $k => pair::<$a, $b>(regs, tail), )*
-                    $( $s => span::<$c, 1>(regs, tail), )*
-                    $( $rk => span::<$rc, $rl>(regs, tail), )*
-                    k => function(k, regs, tail),
-                };
+            for word in words {
+                let w = &word.regs;
+                match word.kind {
+                    $( $k => pair::<$a, $b>(regs, w), )*
+                    $( $s => span::<$c, 1>(regs, w), )*
+                    $( $rk => span::<$rc, $rl>(regs, w), )*
+                    SINCOS => sin_cos(regs, w),
+                    k => function(k, regs, w),
+                }
             }
         };
     }
@@ -191,46 +225,45 @@ const CODES: [Code; 17] = [
     Code::Atan,
 ];
 
-/// The operands of the word's first `N` operations and the stream after
-/// them.
-#[inline(always)]
-fn operands<const N: usize>(tail: &[u8]) -> (&[u8], &[u8]) {
-    tail.split_at_checked(4 * N)
-        .unwrap_or_else(|| unreachable!("a word of {N} operations is cut short"))
-}
+/// The register bytes of a word.
+type Operands = [u8; 4 * RUN_MAX];
 
 /// Two arithmetic operations, codes `A` then `B`.
 #[inline(always)]
-fn pair<'s, const A: u8, const B: u8>(regs: &mut [f64; SMALL], tail: &'s [u8]) -> &'s [u8] {
-    let (w, rest) = operands::<2>(tail);
+fn pair<const A: u8, const B: u8>(regs: &mut [f64; SMALL], w: &Operands) {
     op::<A>(regs, w[0], w[1], w[2], w[3]);
     op::<B>(regs, w[4], w[5], w[6], w[7]);
-    rest
 }
 
 /// `N` operations of code `C` (a single one for `N = 1`).
 #[inline(always)]
-fn span<'s, const C: u8, const N: usize>(regs: &mut [f64; SMALL], tail: &'s [u8]) -> &'s [u8] {
-    let (w, rest) = operands::<N>(tail);
+fn span<const C: u8, const N: usize>(regs: &mut [f64; SMALL], w: &Operands) {
     for k in 0..N {
         op::<C>(regs, w[4 * k], w[4 * k + 1], w[4 * k + 2], w[4 * k + 3]);
     }
-    rest
+}
+
+/// A `sincos` word: `libm::sincos`, whose sine and cosine are `libm::sin`'s
+/// and `libm::cos`'s bit for bit (the same reduction and kernels; the
+/// `each_handler_computes_its_codes` test checks it here), out of line.
+#[inline(never)]
+fn sin_cos(regs: &mut [f64; SMALL], w: &Operands) {
+    let (s, c) = libm::sincos(regs[usize::from(w[0])]);
+    regs[usize::from(w[3])] = s;
+    regs[usize::from(w[7])] = c;
 }
 
 /// A word of one elementary function (kind `81 + code`, code ≥ 9), out
 /// of the arithmetic's way.
 #[inline(never)]
-fn function<'s>(kind: u8, regs: &mut [f64; SMALL], tail: &'s [u8]) -> &'s [u8] {
+fn function(kind: u8, regs: &mut [f64; SMALL], w: &Operands) {
     let code = usize::from(kind)
         .checked_sub(usize::from(SINGLE))
         .and_then(|c| CODES.get(c))
         .filter(|c| !pairs(**c))
         .unwrap_or_else(|| unreachable!("no tape word has kind {kind}"));
-    let (w, rest) = operands::<1>(tail);
     let a = regs[usize::from(w[0])];
     regs[usize::from(w[3])] = code.apply(a, a, a);
-    rest
 }
 
 #[cfg(test)]
@@ -255,7 +288,7 @@ mod tests {
             (Code::Neg, [6, 6, 6, 7]),
         ];
         let w = words(ops);
-        assert_eq!(count(&w), 4, "Mul | Sin | SubMul+Div | Neg");
+        assert_eq!(w.len(), 4, "Mul | Sin | SubMul+Div | Neg");
         let mut regs = [0.0; SMALL];
         regs[..3].copy_from_slice(&[1.5, -2.25, 0.75]);
         run(&w, &mut regs);
@@ -267,6 +300,35 @@ mod tests {
         let want = [m, s, sm, dv, -dv];
         for (k, &v) in want.iter().enumerate() {
             assert_eq!(regs[3 + k].to_bits(), v.to_bits(), "register {}", 3 + k);
+        }
+    }
+
+    /// A sine and a cosine of one register (either order) make one word
+    /// whose results are `libm::sin`'s and `libm::cos`'s bit for bit, at
+    /// arguments in every quadrant and past the reduction's thresholds; a
+    /// sine whose result overwrites its operand, or of another register,
+    /// stays a word of its own.
+    #[test]
+    fn a_sine_and_cosine_of_one_operand_are_one_sincos() {
+        let both = words([(Code::Sin, [0, 0, 0, 1]), (Code::Cos, [0, 0, 0, 2])]);
+        let swapped = words([(Code::Cos, [0, 0, 0, 2]), (Code::Sin, [0, 0, 0, 1])]);
+        assert_eq!(both.len(), 1);
+        assert_eq!(both, swapped, "the word does not depend on the order");
+        let apart = words([(Code::Sin, [0, 0, 0, 1]), (Code::Cos, [3, 3, 3, 2])]);
+        let clobbered = words([(Code::Sin, [0, 0, 0, 0]), (Code::Cos, [0, 0, 0, 2])]);
+        assert_eq!((apart.len(), clobbered.len()), (2, 2));
+        for x in [
+            0.3, -0.7, 1.0, 2.5, -3.9, 5.5, 1e-9, 123.456, -1e6, 3.0e9, 1e300,
+        ] {
+            let mut regs = [0.0; SMALL];
+            regs[0] = x;
+            run(&both, &mut regs);
+            assert_eq!(regs[1].to_bits(), libm::sin(x).to_bits(), "sin({x})");
+            assert_eq!(regs[2].to_bits(), libm::cos(x).to_bits(), "cos({x})");
+            let mut regs = [0.0; SMALL];
+            regs[0] = x;
+            run(&clobbered, &mut regs);
+            assert_eq!(regs[2].to_bits(), libm::cos(libm::sin(x)).to_bits());
         }
     }
 
@@ -293,10 +355,7 @@ mod tests {
             }
         }
         let stream = words(ops.iter().copied());
-        assert!(
-            count(&stream) < ops.len() / 2,
-            "runs take several operations"
-        );
+        assert!(stream.len() < ops.len() / 2, "runs take several operations");
         let init: Vec<f64> = (0..SMALL).map(|k| 0.37 + 0.011 * k as f64).collect();
         let mut regs: [f64; SMALL] = init.clone().try_into().expect("256");
         let mut want: [f64; SMALL] = init.try_into().expect("256");
