@@ -11,7 +11,7 @@
 //! |---|---|
 //! | `runtime/step`, `runtime/law` | [`arc::core::Controller`] built from the spec at run time (the recursion traced at construction, its derivatives by tangents on the graph, lowered to a register tape); `step` is `Controller::step_into`, the whole sample with the law's outputs written into one reused `Sample` |
 //! | `runtime/step_ret` | `Controller::step`: the same sample returned by value (a `Sample` of a kilobyte zeroed and returned per call) |
-//! | `runtime/step_u` | `Controller::step_u`: the same sample returning only the control, like the specialised and C steps |
+//! | `runtime/step_u` | `Controller::step_u`: the same sample returning only the control, like the specialised and C steps, on the law's step tape (the outputs the generated code computes, optimised alone) |
 //! | `specialised/step`, `specialised/law` | `arc::derive::from_spec!`: the traced law as straight-line Rust |
 //! | `c/step`, `c/law` | the same spec through `arc gen --lang c` (build.rs), compiled with `cc -O3`, called through FFI |
 //! | `closed_form/law` | the hand-derived, hand-optimised law of `docs/design/motor-closed-form.md` (`tests/it/motor_closed_form.rs`): the flops the law needs |

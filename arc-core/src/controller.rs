@@ -545,16 +545,31 @@ impl<B: Basis> Controller<B> {
         }
         let h = self.zoh.sample_time();
         let (filters, theta) = self.state[..self.slots.len()].split_at_mut(self.slots.theta());
-        let bounds = d.theta_min[..dim].iter().zip(&d.theta_max[..dim]);
-        for ((v, &rate), (&min, &max)) in theta.iter_mut().zip(theta_hat_dot).zip(bounds) {
-            *v = advance_clamped(*v, rate, h, min, max);
-        }
+        crate::limits::with_dim!(dim, advance_theta(d, theta, theta_hat_dot, h));
         self.zoh.advance_filters(filters, y, u, &q[..p]);
         if let Some(e) = self.estimator.as_deref() {
             e.pull(d, theta);
         }
         self.last_t = Some(t);
         Ok((u, saturated))
+    }
+}
+
+/// `θ̂_j ← clamp(θ̂_j + h·θ̂'_j, θ_min,j, θ_max,j)` for `j < D` (`D` = dim θ,
+/// a constant of the code: [`crate::limits::with_dim`]).
+#[inline]
+fn advance_theta<const D: usize>(
+    d: &Design,
+    theta: &mut [f64],
+    theta_hat_dot: &[f64; MAX_THETA],
+    h: f64,
+) {
+    let theta: &mut [f64; D] = theta.first_chunk_mut().expect("dim θ entries");
+    let rates: &[f64; D] = theta_hat_dot.first_chunk().expect("dim θ entries");
+    let min: &[f64; D] = d.theta_min.first_chunk().expect("dim θ entries");
+    let max: &[f64; D] = d.theta_max.first_chunk().expect("dim θ entries");
+    for j in 0..D {
+        theta[j] = advance_clamped(theta[j], rates[j], h, min[j], max[j]);
     }
 }
 

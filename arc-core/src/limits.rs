@@ -38,6 +38,36 @@ pub const MAX_GRAPH_NODES: usize = 1 << 24;
 /// The capacities in words, as the capacity error prints them.
 pub const CAPACITIES: &str = "n ≤ 8, ρ = n − m ≤ 6, p ≤ 8, dim θ = n + m + 1 + p ≤ 16";
 
+/// `f::<D>(args…)` with `D = dim`, one monomorphised copy per dim θ in
+/// `1..=MAX_THETA`: the per-parameter loops of a sample (projection, the
+/// clamped θ̂ update) then run with dim θ a constant of the code, unrolled
+/// and vectorised without a remainder.
+macro_rules! with_dim {
+    ($dim:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        match $dim {
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            7 => $f::<7>($($arg),*),
+            8 => $f::<8>($($arg),*),
+            9 => $f::<9>($($arg),*),
+            10 => $f::<10>($($arg),*),
+            11 => $f::<11>($($arg),*),
+            12 => $f::<12>($($arg),*),
+            13 => $f::<13>($($arg),*),
+            14 => $f::<14>($($arg),*),
+            15 => $f::<15>($($arg),*),
+            16 => $f::<16>($($arg),*),
+            dim => unreachable!("dim θ = {dim} is within 1..=MAX_THETA"),
+        }
+    };
+}
+pub(crate) use with_dim;
+const _: () = assert!(MAX_THETA == 16, "with_dim! covers 1..=MAX_THETA");
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,10 +10,19 @@
 //!  then for i = 1..ρ−1: ∂α_i/∂y, α̇_ic, ∂α_i/∂θ̂ (dim θ)]
 //! ```
 //!
-//! — the emitted program's outputs first (the same nodes, so the same bits),
-//! then what `arc eval`, the sampled loop and the gain checks read as well.
-//! All of them are nodes the law computes anyway: the extra outputs cost a
-//! register read each.
+//! — the emitted program's outputs first, then what `arc eval`, the sampled
+//! loop and the gain checks read as well. All of them are nodes the law
+//! computes anyway, but not free: an output must be materialised, which
+//! keeps the rewriting passes from folding it into its readers (the motor:
+//! 113 operations with every output, 91 with the first five groups alone).
+//!
+//! So a law holds a second tape, the *step tape*: the first five groups
+//! `[u, z, α, τ, q]` alone (the code generators' outputs), scheduled,
+//! optimised and lowered on their own, for the sample that needs only the
+//! control ([`crate::Controller::step_u`]). The two tapes compute the same
+//! law with the factored sums grouped differently, so they agree to
+//! rounding, not bit for bit. The step tape sits above the full one in one
+//! register file ([`Tape::above`]), both with their constants loaded.
 
 use alloc::sync::Arc;
 use alloc::vec;
@@ -46,9 +55,10 @@ pub struct Law {
     /// take `&self`. It holds the constants of one tape at a time:
     /// [`Law::loaded`] says which.
     regs: RefCell<Vec<f64>>,
-    /// Whose constants the register file holds (the two tapes read their
-    /// inputs from the same registers, each has constants of its own after
-    /// them): reloaded only when a call switches tapes.
+    /// Whose constants the register file holds: the two tapes read their
+    /// inputs from the same registers; the step's tape normally sits above
+    /// the full one's registers (both loaded for good), else each has its
+    /// constants after the inputs, reloaded when a call switches tapes.
     loaded: Cell<Loaded>,
 }
 
@@ -57,6 +67,8 @@ pub struct Law {
 enum Loaded {
     Full,
     Step,
+    /// Both, for good: the step's tape sits above the full one's registers.
+    Both,
 }
 
 /// What a [`Law`]'s clones share.
@@ -100,6 +112,7 @@ pub const OPTIMISE_MAX: usize = 200_000;
 fn lower_law(
     g: &Graph,
     inputs: usize,
+    base: usize,
     outputs: &[Sym<'_>],
 ) -> Result<(Tape, usize), alloc::string::String> {
     #[cfg(feature = "std")]
@@ -119,13 +132,16 @@ fn lower_law(
                 hoist: false,
                 ..Passes::ALL
             };
-            return Ok((Tape::new(&optimise(&program, passes, None).law), live));
+            return Ok((
+                Tape::above(&optimise(&program, passes, None).law, base),
+                live,
+            ));
         }
-        Ok((Tape::new(&program), live))
+        Ok((Tape::above(&program, base), live))
     }
     #[cfg(not(feature = "std"))]
     {
-        let tape = g.lower(inputs, outputs, false)?;
+        let tape = g.lower_above(inputs, base, outputs, false)?;
         let live = tape.len();
         Ok((tape, live))
     }
@@ -198,14 +214,28 @@ impl Law {
             uncertain: design.uncertain().len(),
             max_nodes: MAX_GRAPH_NODES,
         };
-        let (tape, live) = lower_law(&g, law.inputs, &outputs).map_err(too_large)?;
-        let (step, _) =
-            lower_law(&g, law.inputs, &outputs[..layout.q_out() + p]).map_err(too_large)?;
+        let (tape, live) = lower_law(&g, law.inputs, law.inputs, &outputs).map_err(too_large)?;
+        // The step's tape above the full one's registers, so that both keep
+        // their constants loaded; unless that would push a tape of
+        // byte-sized registers past them, when it shares the full one's
+        // and the constants are reloaded on a switch.
+        let lean = &outputs[..layout.q_out() + p];
+        let (mut step, _) =
+            lower_law(&g, law.inputs, tape.registers_used(), lean).map_err(too_large)?;
+        let resident = !(tape.register_count() == 256 && step.register_count() > 256);
+        if !resident {
+            step = lower_law(&g, law.inputs, law.inputs, lean)
+                .map_err(too_large)?
+                .0;
+        }
         let mut stats = law.stats(&g, live, &clock);
         drop(g);
         stats.seconds = clock.seconds();
         let mut regs = vec![0.0; tape.register_count().max(step.register_count())];
         tape.load_constants(&mut regs);
+        if resident {
+            step.load_constants(&mut regs);
+        }
         Ok(Self {
             layout,
             fixed: Arc::new(Fixed {
@@ -215,7 +245,7 @@ impl Law {
                 stats,
             }),
             regs: RefCell::new(regs),
-            loaded: Cell::new(Loaded::Full),
+            loaded: Cell::new(if resident { Loaded::Both } else { Loaded::Full }),
         })
     }
 
@@ -274,7 +304,8 @@ impl Law {
     ) -> R {
         let tape = self.tape_of(which);
         let mut regs = self.regs.borrow_mut();
-        if self.loaded.get() != which {
+        let loaded = self.loaded.get();
+        if loaded != which && loaded != Loaded::Both {
             tape.load_constants(&mut regs);
             self.loaded.set(which);
         }
@@ -286,8 +317,8 @@ impl Law {
     #[inline]
     fn tape_of(&self, which: Loaded) -> &Tape {
         match which {
-            Loaded::Full => &self.fixed.tape,
             Loaded::Step => &self.fixed.step,
+            Loaded::Full | Loaded::Both => &self.fixed.tape,
         }
     }
 

@@ -158,6 +158,42 @@ pub(crate) fn project_and_check(
     project_rates(design, theta, out.u, &out.tau, &mut out.theta_hat_dot)
 }
 
+/// `θ̂'_j = Proj(Γτ)_j` for `j < D` (`D` = dim θ) into `theta_hat_dot`
+/// (limited to `|θ̂'_j| ≤ θ̇_M,j` with the bounded robust terms); returns
+/// whether every rate is finite.
+#[inline]
+fn project_fixed<const D: usize>(
+    design: &Design,
+    theta: &[f64],
+    tau: &[f64],
+    theta_hat_dot: &mut [f64],
+) -> bool {
+    use crate::theta::{limit_rate, project};
+    use crate::RobustForm;
+    fn chunk<const D: usize>(v: &[f64]) -> &[f64; D] {
+        v.first_chunk().expect("dim θ entries")
+    }
+    let (th, tau) = (chunk::<D>(theta), chunk::<D>(tau));
+    let (min, max, gamma) = (
+        chunk::<D>(&design.theta_min),
+        chunk::<D>(&design.theta_max),
+        chunk::<D>(&design.gamma),
+    );
+    let known: &[bool; D] = design.known.first_chunk().expect("dim θ entries");
+    let out: &mut [f64; D] = theta_hat_dot.first_chunk_mut().expect("dim θ entries");
+    for j in 0..D {
+        out[j] = project(th[j], min[j], max[j], known[j], gamma[j] * tau[j]);
+    }
+    // The bounded robust terms assume |θ̂'_j| ≤ θ̇_M,j.
+    if design.robust() == RobustForm::Bounded {
+        let rate_max = chunk::<D>(&design.rate_max);
+        for j in 0..D {
+            out[j] = limit_rate(out[j], rate_max[j]);
+        }
+    }
+    out.iter().fold(true, |ok, v| ok & v.is_finite())
+}
+
 /// `θ̂' = Proj(Γτ)` (rate-limited for the bounded robust terms) into
 /// `theta_hat_dot`, then the finiteness of `u` and `θ̂'`: the part of
 /// [`project_and_check`] a sample's update needs.
@@ -169,33 +205,14 @@ pub(crate) fn project_rates(
     tau: &[f64],
     theta_hat_dot: &mut [f64],
 ) -> Result<(), StateError> {
-    use crate::theta::{limit_rate, project};
-    use crate::RobustForm;
-    let dim = design.dim_theta();
-    let rows = theta[..dim]
-        .iter()
-        .zip(&tau[..dim])
-        .zip(&mut theta_hat_dot[..dim])
-        .zip(&design.theta_min[..dim])
-        .zip(&design.theta_max[..dim])
-        .zip(&design.known[..dim])
-        .zip(&design.gamma[..dim]);
-    for ((((((&th, &tau), out), &min), &max), &known), &gamma) in rows {
-        *out = project(th, min, max, known, gamma * tau);
-    }
-    // The bounded robust terms assume |θ̂'_j| ≤ θ̇_M,j.
-    if design.robust() == RobustForm::Bounded {
-        for (v, &max) in theta_hat_dot[..dim].iter_mut().zip(&design.rate_max) {
-            *v = limit_rate(*v, max);
-        }
-    }
+    let finite = crate::limits::with_dim!(
+        design.dim_theta(),
+        project_fixed(design, theta, tau, theta_hat_dot)
+    );
     if !u.is_finite() {
         return Err(StateError::NonFiniteLaw { what: "u" });
     }
-    if !theta_hat_dot[..dim]
-        .iter()
-        .fold(true, |ok, v| ok & v.is_finite())
-    {
+    if !finite {
         return Err(StateError::NonFiniteLaw {
             what: "theta_hat_dot",
         });

@@ -252,9 +252,11 @@ fn same_src(a: Option<Src>, b: Option<Src>) -> bool {
 
 /// Lower `count` instructions (`instr(k)`: the operation and its operands,
 /// temporaries only of earlier instructions) over `inputs` input slots with
-/// `outputs` (module docs).
+/// `outputs` (module docs), the constants and temporaries in the registers
+/// from `base` (at least `inputs`) on.
 pub(crate) fn lower(
     inputs: usize,
+    base: usize,
     count: usize,
     instr: impl Fn(usize) -> (Code, Src, Option<Src>),
     outputs: &[Src],
@@ -265,7 +267,7 @@ pub(crate) fn lower(
     let mut constant = |v: f64, constants: &mut Vec<f64>| {
         const_reg.entry(v.to_bits()).or_insert_with(|| {
             constants.push(v);
-            index(inputs + constants.len() - 1)
+            index(base + constants.len() - 1)
         });
     };
     for k in 0..count {
@@ -297,7 +299,7 @@ pub(crate) fn lower(
             last_use[t] = usize::MAX;
         }
     }
-    let mut registers = inputs + constants.len();
+    let mut registers = base + constants.len();
     let mut free: Vec<u32> = Vec::new();
     let mut temp_reg = vec![0u32; count];
     let place = |o: Src, temp_reg: &[u32]| match o {
@@ -343,6 +345,7 @@ pub(crate) fn lower(
     };
     Tape {
         inputs,
+        base,
         constants,
         registers,
         ops,
@@ -363,6 +366,22 @@ impl Graph {
         outputs: &[Sym<'_>],
         finite_constants: bool,
     ) -> Result<Tape, String> {
+        self.lower_above(inputs, inputs, outputs, finite_constants)
+    }
+
+    /// [`Graph::lower`] with the constants and temporaries in the registers
+    /// from `base` on (see [`Tape::above`]).
+    ///
+    /// # Panics
+    /// If `base` is below `inputs`.
+    pub fn lower_above(
+        &self,
+        inputs: usize,
+        base: usize,
+        outputs: &[Sym<'_>],
+        finite_constants: bool,
+    ) -> Result<Tape, String> {
+        assert!(base >= inputs, "a base below the inputs");
         self.with_nodes(|nodes| {
             let live = mark_live(nodes, outputs);
             // The live operations, in creation order, and each one's index.
@@ -390,6 +409,7 @@ impl Graph {
             }
             Ok(lower(
                 inputs,
+                base,
                 order.len(),
                 |k| match nodes[order[k] as usize] {
                     Node::Unary(op, a) => (Code::of_unary(op), src(a), None),

@@ -2,7 +2,9 @@
 //!
 //! One flat register file holds, in order, the program's inputs, its
 //! constants (preloaded once per register file, never overwritten) and the
-//! temporaries. Every operation reads registers and writes one, so the
+//! temporaries (a tape built [`Tape::above`] another starts its constants
+//! above the other's registers, so that two tapes over the same inputs share
+//! one register file with both sets of constants loaded). Every operation reads registers and writes one, so the
 //! interpreter never branches on operand kinds. A product whose only reader
 //! is a sum or difference is fused into it (`a·b + c`, `c − a·b`, …: three
 //! operand registers, the product still rounded before the sum), which
@@ -146,9 +148,13 @@ const SMALL: usize = 256;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tape {
     inputs: usize,
-    /// Constants, preloaded at registers `inputs ..`.
+    /// The first register after the inputs this tape uses: its constants
+    /// start there, its temporaries follow them ([`Tape::above`]).
+    base: usize,
+    /// Constants, preloaded at registers `base ..`.
     constants: Vec<f64>,
-    /// Registers in use (the register file is longer for a small tape).
+    /// Length of the register file the tape indexes (the register file is
+    /// longer for a small tape).
     registers: usize,
     ops: Ops,
     /// The runs, in order: a code and the number of its operations (the
@@ -168,6 +174,20 @@ impl Tape {
     /// # Panics
     /// If the register file would need more than 2³² − 1 registers.
     pub fn new(program: &Program) -> Self {
+        Self::above(program, program.inputs)
+    }
+
+    /// [`Tape::new`] with the constants and temporaries in the registers
+    /// from `base` on (`base` at least the program's inputs; the registers
+    /// between the inputs and `base` are left alone): a second tape over the
+    /// same inputs, placed above a first one's registers, shares one
+    /// register file with it and keeps its own constants loaded beside the
+    /// first's.
+    ///
+    /// # Panics
+    /// If `base` is below the program's inputs, or as [`Tape::new`].
+    pub fn above(program: &Program, base: usize) -> Self {
+        assert!(base >= program.inputs, "a base below the inputs");
         let src = |o: Operand| match o {
             Operand::Input(k) => Src::Input(k),
             Operand::Const(v) => Src::Const(v),
@@ -176,6 +196,7 @@ impl Tape {
         let outputs: Vec<Src> = program.outputs.iter().map(|&o| src(o)).collect();
         lower(
             program.inputs,
+            base,
             program.instrs.len(),
             |k| match program.instrs[k] {
                 Instr::Unary(op, a) => (Code::of_unary(op), src(a), None),
@@ -217,7 +238,8 @@ impl Tape {
         }
     }
 
-    /// Registers in use: inputs, constants and temporaries.
+    /// Registers in use: inputs, constants and temporaries (and, for a tape
+    /// placed [`Tape::above`] another, the other's registers below its base).
     pub fn registers_used(&self) -> usize {
         self.registers
     }
@@ -276,7 +298,7 @@ impl Tape {
     /// # Panics
     /// If `regs` is shorter than [`Tape::register_count`].
     pub fn load_constants(&self, regs: &mut [f64]) {
-        regs[self.inputs..self.inputs + self.constants.len()].copy_from_slice(&self.constants);
+        regs[self.base..self.base + self.constants.len()].copy_from_slice(&self.constants);
     }
 
     /// Run every operation on `regs` (inputs written into `regs[..inputs]`,
@@ -321,7 +343,7 @@ impl Tape {
     /// As [`Tape::eval`].
     pub fn eval_on<S: Scalar>(&self, input: &[S], regs: &mut [S], out: &mut [S]) {
         regs[..self.inputs].copy_from_slice(input);
-        for (r, &c) in regs[self.inputs..].iter_mut().zip(&self.constants) {
+        for (r, &c) in regs[self.base..].iter_mut().zip(&self.constants) {
             *r = S::from_f64(c);
         }
         run::generic(self, regs);
