@@ -77,8 +77,11 @@ struct Fixed {
     tape: Tape,
     /// The sampled step's tape: the outputs a sample needs (`u, z, α, τ, q`,
     /// the full tape's first outputs in its order), scheduled and optimised
-    /// on their own — the program the code generators emit.
-    step: Tape,
+    /// on their own — the program the code generators emit. `None` when the
+    /// passes did not rewrite the law (larger than [`OPTIMISE_MAX`], or
+    /// without feature `std`): the outputs then cost their readers nothing
+    /// and the step runs the full tape.
+    step: Option<Tape>,
     stats: TraceStats,
 }
 
@@ -108,13 +111,14 @@ pub const OPTIMISE_MAX: usize = 200_000;
 /// by the emitters' passes ([`crate::graph::opt`]: factored sums of
 /// products, shared harmonics and reciprocals, shared pairs), as the
 /// generated code is — the rewritten law agrees with the traced one to about
-/// 10⁻¹⁴ relative. Returns the tape and the traced law's live instructions.
+/// 10⁻¹⁴ relative. Returns the tape, the traced law's live instructions
+/// and whether the passes rewrote it.
 fn lower_law(
     g: &Graph,
     inputs: usize,
     base: usize,
     outputs: &[Sym<'_>],
-) -> Result<(Tape, usize), alloc::string::String> {
+) -> Result<(Tape, usize, bool), alloc::string::String> {
     #[cfg(feature = "std")]
     {
         use crate::graph::opt::{optimise, Passes};
@@ -135,15 +139,16 @@ fn lower_law(
             return Ok((
                 Tape::above(&optimise(&program, passes, None).law, base),
                 live,
+                true,
             ));
         }
-        Ok((Tape::above(&program, base), live))
+        Ok((Tape::above(&program, base), live, false))
     }
     #[cfg(not(feature = "std"))]
     {
         let tape = g.lower_above(inputs, base, outputs, false)?;
         let live = tape.len();
-        Ok((tape, live))
+        Ok((tape, live, false))
     }
 }
 
@@ -214,26 +219,34 @@ impl Law {
             uncertain: design.uncertain().len(),
             max_nodes: MAX_GRAPH_NODES,
         };
-        let (tape, live) = lower_law(&g, law.inputs, law.inputs, &outputs).map_err(too_large)?;
+        let (tape, live, rewritten) =
+            lower_law(&g, law.inputs, law.inputs, &outputs).map_err(too_large)?;
         // The step's tape above the full one's registers, so that both keep
         // their constants loaded; unless that would push a tape of
         // byte-sized registers past them, when it shares the full one's
         // and the constants are reloaded on a switch.
         let lean = &outputs[..layout.q_out() + p];
-        let (mut step, _) =
-            lower_law(&g, law.inputs, tape.registers_used(), lean).map_err(too_large)?;
-        let resident = !(tape.register_count() == 256 && step.register_count() > 256);
-        if !resident {
-            step = lower_law(&g, law.inputs, law.inputs, lean)
-                .map_err(too_large)?
-                .0;
-        }
+        let mut resident = true;
+        let step = if rewritten {
+            let (mut step, ..) =
+                lower_law(&g, law.inputs, tape.registers_used(), lean).map_err(too_large)?;
+            if tape.register_count() == 256 && step.register_count() > 256 {
+                resident = false;
+                step = lower_law(&g, law.inputs, law.inputs, lean)
+                    .map_err(too_large)?
+                    .0;
+            }
+            Some(step)
+        } else {
+            None
+        };
         let mut stats = law.stats(&g, live, &clock);
         drop(g);
         stats.seconds = clock.seconds();
-        let mut regs = vec![0.0; tape.register_count().max(step.register_count())];
+        let step_regs = step.as_ref().map_or(0, Tape::register_count);
+        let mut regs = vec![0.0; tape.register_count().max(step_regs)];
         tape.load_constants(&mut regs);
-        if resident {
+        if let Some(step) = step.as_ref().filter(|_| resident) {
             step.load_constants(&mut regs);
         }
         Ok(Self {
@@ -260,11 +273,13 @@ impl Law {
     }
 
     /// The sampled step's tape ([`crate::Controller::step_u`]): the same
-    /// inputs, the outputs `[u, z (ρ), α (ρ), τ (dim θ), q (p)]` only (the
-    /// full tape's first ones), scheduled and optimised without the others,
-    /// as the code generators emit the law.
+    /// inputs, the outputs `[u, z (ρ), α (ρ), τ (dim θ), q (p)]` (the full
+    /// tape's first ones) scheduled and optimised without the others, as
+    /// the code generators emit the law; the full tape itself when the
+    /// passes did not rewrite the law (larger than [`OPTIMISE_MAX`], or
+    /// without feature `std`).
     pub fn step_tape(&self) -> &Tape {
-        &self.fixed.step
+        self.fixed.step.as_ref().unwrap_or(&self.fixed.tape)
     }
 
     /// Sizes and timing of the trace (`seconds` covers trace, schedule and
@@ -317,7 +332,7 @@ impl Law {
     #[inline]
     fn tape_of(&self, which: Loaded) -> &Tape {
         match which {
-            Loaded::Step => &self.fixed.step,
+            Loaded::Step => self.step_tape(),
             Loaded::Full | Loaded::Both => &self.fixed.tape,
         }
     }
@@ -366,7 +381,7 @@ impl Law {
         q: &mut [f64; MAX_P],
     ) {
         match <&[f64; 256]>::try_from(regs) {
-            Ok(file) if self.fixed.step.register_count() == 256 => {
+            Ok(file) if self.step_tape().register_count() == 256 => {
                 self.read_update_with(|r| file[usize::from(r as u8)], u, tau, q)
             }
             _ => self.read_update_with(|r| regs[r as usize], u, tau, q),
@@ -383,7 +398,7 @@ impl Law {
         q: &mut [f64; MAX_P],
     ) {
         let (dim, p) = (self.layout.dim, self.layout.p);
-        let outs = self.fixed.step.output_registers();
+        let outs = self.step_tape().output_registers();
         *u = get(outs[0]);
         for (v, &r) in tau[..dim].iter_mut().zip(&outs[self.layout.tau()..]) {
             *v = get(r);
