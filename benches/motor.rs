@@ -14,6 +14,7 @@
 //! | `runtime/step_u` | `Controller::step_u`: the same sample returning only the control, like the specialised and C steps, on the law's step tape (the outputs the generated code computes, optimised alone) |
 //! | `specialised/step`, `specialised/law` | `arc::derive::from_spec!`: the traced law as straight-line Rust |
 //! | `c/step`, `c/law` | the same spec through `arc gen --lang c` (build.rs), compiled with `cc -O3`, called through FFI |
+//! | `specialised/loop`, `runtime/loop_u` | one controller (specialised; runtime with `step_u`) stepped sample after sample through a recorded motion, as a control loop steps it: the warm-loop counterpart of the `*/step` rows |
 //! | `closed_form/law` | the hand-derived, hand-optimised law of `docs/design/motor-closed-form.md` (`tests/it/motor_closed_form.rs`): the flops the law needs |
 //! | `closed_form/step` | that law inside a hand-written sampled loop (this file): the generated loop's checks, saturation, clamp and 2×2 ZOH advance written out with the library's Φ, Γ_en, Γ_d |
 //!
@@ -209,7 +210,25 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-7 * (1.0 + a.abs().max(b.abs()))
 }
 
-const ROWS: [&str; 10] = [
+/// The `*/loop` rows' motion: 4096 samples (1.6 s at 2.5 kHz) of y and
+/// `[y_r, ẏ_r, ÿ_r]` for y_r = 0.05 sin(2π t) and y = y_r + 2 µm sin(2π 7 t)
+/// (a tracking error of the size the flagship's loop leaves).
+fn loop_samples(ts: f64) -> Vec<(f64, [f64; 3])> {
+    let w = std::f64::consts::TAU;
+    (0..4096)
+        .map(|k| {
+            let t = k as f64 * ts;
+            let yr = [
+                0.05 * (w * t).sin(),
+                0.05 * w * (w * t).cos(),
+                -0.05 * w * w * (w * t).sin(),
+            ];
+            (yr[0] + 2e-6 * (7.0 * w * t).sin(), yr)
+        })
+        .collect()
+}
+
+const ROWS: [&str; 12] = [
     "closed_form/law",
     "specialised/law",
     "runtime/law",
@@ -220,6 +239,8 @@ const ROWS: [&str; 10] = [
     "runtime/step_ret",
     "runtime/step_u",
     "c/step",
+    "specialised/loop",
+    "runtime/loop_u",
 ];
 
 /// Batches of fresh seeded controllers for the `*/step` rows.
@@ -447,6 +468,32 @@ fn motor(c: &mut Criterion) {
             )
         });
     }
+    // One controller stepped sample after sample, as a control loop steps
+    // it: the samples of a recorded motion (y following a 1 Hz reference
+    // with a small tracking error), replayed in a ring with the time still
+    // increasing, so the state, the cache and the branch history are those
+    // of a running loop rather than of a fresh seeded copy.
+    let ring = loop_samples(ts);
+    let mut k = 0usize;
+    let mut ctl = specialised[0];
+    ctl.t_last = f64::NEG_INFINITY;
+    group.bench_function("specialised/loop", |b| {
+        b.iter(|| {
+            k += 1;
+            let (y, yr) = &ring[k % ring.len()];
+            black_box(ctl.step(black_box(k as f64 * ts), black_box(*y), black_box(yr)))
+        })
+    });
+    let mut k = 0usize;
+    let mut ctl = runtime[0].clone();
+    ctl.reset_time();
+    group.bench_function("runtime/loop_u", |b| {
+        b.iter(|| {
+            k += 1;
+            let (y, yr) = &ring[k % ring.len()];
+            black_box(ctl.step_u(black_box(k as f64 * ts), black_box(*y), black_box(yr)))
+        })
+    });
     #[cfg(arc_bench_c)]
     {
         let mut i = 0;
@@ -485,6 +532,7 @@ fn motor(c: &mut Criterion) {
             ("runtime/step", "specialised/step", Some(4.0)),
             ("runtime/step_ret", "specialised/step", None),
             ("runtime/step_u", "specialised/step", Some(4.0)),
+            ("runtime/loop_u", "specialised/loop", None),
             ("c/law", "specialised/law", Some(1.2)),
             ("c/step", "specialised/step", Some(1.2)),
         ],
