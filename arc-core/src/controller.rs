@@ -382,7 +382,8 @@ impl<B: Basis> Controller<B> {
     /// and filled on every call. A loop that reads the law's outputs every
     /// sample should keep one [`Sample`] and call [`Controller::step_into`]
     /// (the same sample, bit for bit, without the zeroing and the copy);
-    /// one that needs only the control, [`Controller::step_u`].
+    /// one that needs only the control, [`Controller::step_u`] (the same
+    /// law on a leaner tape, equal to rounding).
     ///
     /// # Errors
     /// [`StateError::NonFinite`] for a non-finite `t`, `y` or `yr` entry,
