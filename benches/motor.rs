@@ -481,7 +481,9 @@ fn motor(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             let (y, yr) = &ring[k % ring.len()];
-            black_box(ctl.step(black_box(k as f64 * ts), black_box(*y), black_box(yr)))
+            // Every sample accepted: the row times the sample, not a refusal.
+            let u = ctl.step(black_box(k as f64 * ts), black_box(*y), black_box(yr));
+            black_box(u.expect("a loop sample"))
         })
     });
     let mut k = 0usize;
@@ -491,7 +493,8 @@ fn motor(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             let (y, yr) = &ring[k % ring.len()];
-            black_box(ctl.step_u(black_box(k as f64 * ts), black_box(*y), black_box(yr)))
+            let u = ctl.step_u(black_box(k as f64 * ts), black_box(*y), black_box(yr));
+            black_box(u.expect("a loop sample").u)
         })
     });
     #[cfg(arc_bench_c)]

@@ -430,8 +430,8 @@ impl<B: Basis> Controller<B> {
     }
 
     /// [`Controller::step`] for a loop that needs only the control: the same
-    /// sample with the same checks in the same order (so the same errors and
-    /// the same refusals), without the law's other outputs (φ, k_s and the
+    /// sample with the same checks in the same order, without the law's
+    /// other outputs (φ, k_s and the
     /// stages' derivatives: a kilobyte that `step` fills and returns, and that
     /// `step_into` fills in part).
     ///
@@ -440,7 +440,9 @@ impl<B: Basis> Controller<B> {
     /// generated code computes (the motor: 91 operations against the full
     /// tape's 113). Its `u` and the state it leaves therefore agree with
     /// `step`'s to rounding (a relative 1e-14 on the motor, the factored sums
-    /// being grouped differently), not bit for bit; one controller should be
+    /// being grouped differently), not bit for bit, and an outcome that
+    /// depends on a value at a boundary (a `u` within an ulp of `u_max`, a
+    /// value at the edge of overflow) can differ; one controller should be
     /// stepped by one of the two.
     ///
     /// # Errors

@@ -32,6 +32,7 @@ mod saturation;
 mod simulation;
 mod soak;
 mod stage_derivatives;
+mod step_tape;
 mod synthesis;
 mod theorem_bound;
 mod theorem_bound_bounded;

@@ -52,8 +52,9 @@ pub struct Law {
     layout: Layout,
     fixed: Arc<Fixed>,
     /// The register file, behind a `RefCell` so that the evaluation methods
-    /// take `&self`. It holds the constants of one tape at a time:
-    /// [`Law::loaded`] says which.
+    /// take `&self`. It holds both tapes' constants, or, when the step tape
+    /// shares the full one's registers, one tape's at a time: `loaded` says
+    /// which.
     regs: RefCell<Vec<f64>>,
     /// Whose constants the register file holds: the two tapes read their
     /// inputs from the same registers; the step's tape normally sits above
@@ -100,9 +101,10 @@ impl core::fmt::Debug for Law {
 /// passes before lowering (feature `std`). Trace and passes together took
 /// 19 ms for a law of 14.7 k instructions and 0.22 s for 125 k (release,
 /// `examples/scaling.rs`: ρ = 4 and 5 with every parameter uncertain, where
-/// the passes shrink the tape 3.7× and 3.3×); a larger law (ρ = 6 with every
-/// parameter uncertain: 1.2 M) is lowered as traced, so that construction
-/// stays under a second.
+/// the passes shrink the tape 3.7× and 3.3×), before the step tape ran the
+/// passes a second time (0.56 s for the 125 k law, on a machine about 1.4×
+/// slower); a larger law (ρ = 6 with every parameter uncertain: 1.2 M) is
+/// lowered as traced, once, so that construction stays under a second.
 #[cfg(feature = "std")]
 pub const OPTIMISE_MAX: usize = 200_000;
 
@@ -231,10 +233,12 @@ impl Law {
             let (mut step, ..) =
                 lower_law(&g, law.inputs, tape.registers_used(), lean).map_err(too_large)?;
             if tape.register_count() == 256 && step.register_count() > 256 {
-                resident = false;
-                step = lower_law(&g, law.inputs, law.inputs, lean)
-                    .map_err(too_large)?
-                    .0;
+                let (shared, ..) =
+                    lower_law(&g, law.inputs, law.inputs, lean).map_err(too_large)?;
+                // Sharing pays only if it keeps the step tape byte-sized.
+                if shared.register_count() == 256 {
+                    (step, resident) = (shared, false);
+                }
             }
             Some(step)
         } else {

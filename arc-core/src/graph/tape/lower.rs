@@ -224,7 +224,9 @@ fn schedule(ops: &[Op]) -> Vec<u32> {
         }
         .and_then(|other| {
             let same = |j: &u32| same_src(ops[*j as usize].src[0], ops[k as usize].src[0]);
-            let at = ready[other as usize].iter().position(same)?;
+            // A bounded look (the pair is usually at the front), so that a
+            // law with many unpaired functions schedules in linear time.
+            let at = ready[other as usize].iter().take(16).position(same)?;
             ready[other as usize].remove(at)
         });
         for k in core::iter::once(k).chain(partner) {
@@ -424,7 +426,10 @@ impl Graph {
 
 #[cfg(test)]
 mod tests {
-    use crate::graph::Graph;
+    use alloc::vec;
+    use alloc::vec::Vec;
+
+    use crate::graph::{Graph, Sym};
     use crate::Scalar;
 
     /// The schedule puts the sine right after the cosine of the same operand
@@ -451,6 +456,62 @@ mod tests {
             for (g, w) in got.iter().zip(want) {
                 assert_eq!(g.to_bits(), w.to_bits());
             }
+        }
+    }
+
+    /// Two tapes over the same inputs in one register file: one placed
+    /// above the other (both constants loaded once), or both from the
+    /// inputs on (the constants reloaded at each switch, as a law whose
+    /// step tape shares the full one's registers does). Evaluated in turns,
+    /// each gives what it gives on a file of its own, bit for bit.
+    #[test]
+    fn two_tapes_share_one_register_file() {
+        let g = Graph::new();
+        let (x, y) = (g.input(0), g.input(1));
+        let c = Sym::Const;
+        let a = (x * c(3.5) + y).sin() * (y - c(0.25));
+        let b = (x * y + c(7.0)) / (y * y + c(1.5));
+        let first = g.lower(2, &[a, b, a * b], true).expect("first");
+        let above = g
+            .lower_above(2, first.registers_used(), &[b - a, a * c(0.5)], true)
+            .expect("above");
+        let shared = g.lower(2, &[b - a, a * c(0.5)], true).expect("shared");
+        assert!(above.registers_used() > first.registers_used());
+        let alone = |tape: &super::Tape, inp: [f64; 2]| {
+            let mut regs = tape.registers();
+            let mut out = vec![0.0; tape.output_count()];
+            tape.eval(&inp, &mut regs, &mut out);
+            out.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        };
+        let mut file = vec![0.0; 256];
+        first.load_constants(&mut file);
+        above.load_constants(&mut file);
+        let mut reloaded = vec![0.0; 256];
+        for (k, inp) in [[0.3, 1.7], [-2.0, 4.5], [10.0, -0.5], [0.0, 1.0]]
+            .into_iter()
+            .enumerate()
+        {
+            let run = |tape: &super::Tape, regs: &mut [f64]| {
+                let mut out = vec![0.0; tape.output_count()];
+                tape.eval(&inp, regs, &mut out);
+                out.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            };
+            // Stacked: no reload, either order.
+            let (p, q) = if k % 2 == 0 {
+                (run(&first, &mut file), run(&above, &mut file))
+            } else {
+                let q = run(&above, &mut file);
+                (run(&first, &mut file), q)
+            };
+            assert_eq!(p, alone(&first, inp), "first, stacked, sample {k}");
+            assert_eq!(q, alone(&above, inp), "above, stacked, sample {k}");
+            // Shared: each tape's constants loaded before it runs.
+            first.load_constants(&mut reloaded);
+            let p = run(&first, &mut reloaded);
+            shared.load_constants(&mut reloaded);
+            let q = run(&shared, &mut reloaded);
+            assert_eq!(p, alone(&first, inp), "first, shared, sample {k}");
+            assert_eq!(q, alone(&shared, inp), "shared, sample {k}");
         }
     }
 }

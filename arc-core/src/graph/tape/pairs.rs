@@ -244,8 +244,10 @@ fn span<const C: u8, const N: usize>(regs: &mut [f64; SMALL], w: &Operands) {
 }
 
 /// A `sincos` word: `libm::sincos`, whose sine and cosine are `libm::sin`'s
-/// and `libm::cos`'s bit for bit (the same reduction and kernels; the
-/// `each_handler_computes_its_codes` test checks it here), out of line.
+/// and `libm::cos`'s bit for bit (the same reduction and kernels; where
+/// their small-argument cut-offs differ, `sin` returns `x` and `sincos`'s
+/// kernel rounds to `x`; the `a_sine_and_cosine_of_one_operand_are_one_sincos`
+/// test checks both ranges), out of line.
 #[inline(never)]
 fn sin_cos(regs: &mut [f64; SMALL], w: &Operands) {
     let (s, c) = libm::sincos(regs[usize::from(w[0])]);
@@ -317,9 +319,11 @@ mod tests {
         let apart = words([(Code::Sin, [0, 0, 0, 1]), (Code::Cos, [3, 3, 3, 2])]);
         let clobbered = words([(Code::Sin, [0, 0, 0, 0]), (Code::Cos, [0, 0, 0, 2])]);
         assert_eq!((apart.len(), clobbered.len()), (2, 2));
-        for x in [
-            0.3, -0.7, 1.0, 2.5, -3.9, 5.5, 1e-9, 123.456, -1e6, 3.0e9, 1e300,
-        ] {
+        // ±1.2e-8: between sincos's cut-off 2⁻²⁷√2 and sin's 2⁻²⁶.
+        let args = [
+            0.3, -0.7, 1.0, 2.5, -3.9, 5.5, 1e-9, 1.2e-8, -1.2e-8, 123.456, -1e6, 3.0e9, 1e300,
+        ];
+        for x in args {
             let mut regs = [0.0; SMALL];
             regs[0] = x;
             run(&both, &mut regs);
