@@ -357,8 +357,8 @@ impl<B: Basis> Controller<B> {
     /// The law's tape at `(t, y, yr)` on the current states (no check):
     /// its outputs before the projection into `out`, `q(y, t)` into `q`.
     fn run_law(&self, t: f64, y: f64, yr: &[f64], out: &mut LawOutput, q: &mut [f64; MAX_P]) {
-        let fill = |r: &mut [f64]| self.fill(t, y, yr, r);
-        self.law.run(|_, r| fill(r), |s, r| s.read_law(r, out, q));
+        self.law
+            .run(|_, r| self.fill(t, y, yr, r), |s, r| s.read_law(r, out, q));
     }
 
     /// The law's inputs at `(t, y, yr)` on the current states into the

@@ -63,11 +63,18 @@ pub struct Law {
     loaded: Cell<Loaded>,
 }
 
-/// Which tape's constants a [`Law`]'s register file holds.
+/// One of a [`Law`]'s two tapes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Loaded {
+enum Which {
     Full,
     Step,
+}
+
+/// Which tapes' constants a [`Law`]'s register file holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Loaded {
+    /// One tape's: the step tape shares the full one's registers.
+    One(Which),
     /// Both, for good: the step's tape sits above the full one's registers.
     Both,
 }
@@ -262,7 +269,11 @@ impl Law {
                 stats,
             }),
             regs: RefCell::new(regs),
-            loaded: Cell::new(if resident { Loaded::Both } else { Loaded::Full }),
+            loaded: Cell::new(if resident {
+                Loaded::Both
+            } else {
+                Loaded::One(Which::Full)
+            }),
         })
     }
 
@@ -300,7 +311,7 @@ impl Law {
         fill: impl FnOnce(&Layout, &mut [f64]),
         read: impl FnOnce(&Self, &[f64]) -> R,
     ) -> R {
-        self.run_tape(Loaded::Full, fill, read)
+        self.run_tape(Which::Full, fill, read)
     }
 
     /// [`Law::run`] on the step's tape ([`Law::step_tape`]); `read` then
@@ -311,22 +322,23 @@ impl Law {
         fill: impl FnOnce(&Layout, &mut [f64]),
         read: impl FnOnce(&Self, &[f64]) -> R,
     ) -> R {
-        self.run_tape(Loaded::Step, fill, read)
+        self.run_tape(Which::Step, fill, read)
     }
 
     #[inline]
     fn run_tape<R>(
         &self,
-        which: Loaded,
+        which: Which,
         fill: impl FnOnce(&Layout, &mut [f64]),
         read: impl FnOnce(&Self, &[f64]) -> R,
     ) -> R {
         let tape = self.tape_of(which);
         let mut regs = self.regs.borrow_mut();
-        let loaded = self.loaded.get();
-        if loaded != which && loaded != Loaded::Both {
-            tape.load_constants(&mut regs);
-            self.loaded.set(which);
+        if let Loaded::One(other) = self.loaded.get() {
+            if other != which {
+                tape.load_constants(&mut regs);
+                self.loaded.set(Loaded::One(which));
+            }
         }
         fill(&self.layout, &mut regs);
         tape.run(&mut regs);
@@ -334,10 +346,10 @@ impl Law {
     }
 
     #[inline]
-    fn tape_of(&self, which: Loaded) -> &Tape {
+    fn tape_of(&self, which: Which) -> &Tape {
         match which {
-            Loaded::Step => self.step_tape(),
-            Loaded::Full | Loaded::Both => &self.fixed.tape,
+            Which::Step => self.step_tape(),
+            Which::Full => &self.fixed.tape,
         }
     }
 

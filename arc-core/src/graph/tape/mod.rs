@@ -4,8 +4,9 @@
 //! constants (preloaded once per register file, never overwritten) and the
 //! temporaries (a tape built [`Tape::above`] another starts its constants
 //! above the other's registers, so that two tapes over the same inputs share
-//! one register file with both sets of constants loaded). Every operation reads registers and writes one, so the
-//! interpreter never branches on operand kinds. A product whose only reader
+//! one register file with both sets of constants loaded). Every operation
+//! reads registers and writes one, so the interpreter never branches on
+//! operand kinds. A product whose only reader
 //! is a sum or difference is fused into it (`a·b + c`, `c − a·b`, …: three
 //! operand registers, the product still rounded before the sum), which
 //! takes about a third of the motor law's operations off the tape (157 →
