@@ -161,8 +161,9 @@ fn series(label: &str, t: &[f64], v: impl Iterator<Item = f64>) -> Series {
 fn run(spec: &Spec, reference: &dyn Reference, duration: f64) -> Result<Trace, String> {
     let d = &spec.design;
     let ts = spec.sample_time.ok_or("the spec has no sample_time")?;
-    let mut ctl =
-        Controller::new(*d, spec.basis.clone(), ts, spec.u_max).map_err(|e| e.to_string())?;
+    let mut ctl = Controller::new(*d, spec.basis.clone(), ts, spec.u_max)
+        .map_err(|e| e.to_string())?
+        .with_output_hold(spec.output_hold);
     let mut joint = Joint::new();
     let cfg = SimConfig {
         duration,

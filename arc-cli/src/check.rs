@@ -178,6 +178,12 @@ pub fn report(spec: &Spec) -> CheckReport {
         )),
         spec.u_max.map_or("none".into(), fmt_num)
     );
+    if spec.output_hold == arc_core::OutputHold::Ramp {
+        let _ = writeln!(
+            s,
+            "  output hold: ramp (the K-filters see y along the straight line between consecutive samples, not each sample held)"
+        );
+    }
     if let Some(k) = spec.input_scale {
         let _ = writeln!(
             s,

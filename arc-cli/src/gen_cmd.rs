@@ -100,6 +100,7 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, GenCm
         &origin,
         opts.tuning,
     )
+    .map(|m| m.with_output_hold(spec.output_hold))
     .and_then(|m| match spec.governor {
         Some(bandwidth) => m.with_governor(bandwidth),
         None => Ok(m),

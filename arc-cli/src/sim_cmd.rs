@@ -441,7 +441,8 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, SimCmdError> {
     } else {
         spec.u_max
     };
-    let ctl = Controller::new(*d, spec.basis.clone(), ts, ctl_limit)?;
+    let ctl =
+        Controller::new(*d, spec.basis.clone(), ts, ctl_limit)?.with_output_hold(spec.output_hold);
     let ctl = match &spec.estimator {
         Some(e) if opts.estimator => ctl.with_estimator(&e.spec())?,
         _ => ctl,

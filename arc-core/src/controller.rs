@@ -2,12 +2,16 @@
 //!
 //! Per sample `k`, given `y_k` and `y_r..y_r^(ρ)` at `t_k`:
 //! 1. compute `u_k` from the filter states and θ̂ (the design's [`Law`],
-//!    traced and lowered to a tape at construction);
+//!    traced and lowered to a tape at construction); with
+//!    [`OutputHold::Ramp`] ([`Controller::with_output_hold`]) η first gains
+//!    `Γ_r (y_k − y_(k−1))`, the exact filter of `y` along the straight line
+//!    from `y_(k−1)` to `y_k` over the last sample instead of `y_(k−1)` held;
 //! 2. saturate it to `±u_max` if a limit is set;
 //! 3. `θ̂ ← clamp(θ̂ + T_s Proj(Γτ))`;
 //! 4. advance η (input `y_k`), λ (input the *applied* `u_k`) and ψ_j (input
 //!    `q_j(y_k, t_k)`, with the sample's `y_r, ẏ_r, ÿ_r` if the basis reads
-//!    the reference) exactly over `[t_k, t_k + T_s]` ([`Zoh`]).
+//!    the reference) exactly over `[t_k, t_k + T_s]` ([`Zoh`]), η from the
+//!    state the law read.
 //!
 //! The caller applies the returned `u` through a zero-order hold. Nothing is
 //! allocated after construction (which traces the law: feature `alloc`).
@@ -37,7 +41,7 @@ use alloc::sync::Arc;
 
 use crate::error::{DesignError, Field, StateError};
 use crate::estimator::{Estimator, EstimatorSpec};
-use crate::filter::Zoh;
+use crate::filter::{OutputHold, Zoh};
 use crate::law::{
     check_finite, check_theta_bounds, project_and_check, project_rates, Law, LawOutput,
 };
@@ -131,6 +135,12 @@ pub struct Controller<B> {
     state: [f64; MAX_STATE],
     /// Time of the last accepted sample (`None` before the first).
     last_t: Option<f64>,
+    /// How η sees `y` between samples.
+    hold: OutputHold,
+    /// `y` of the last accepted sample, for [`OutputHold::Ramp`] (`None`
+    /// before the first, and after [`Controller::set_state`] or
+    /// [`Controller::reset_time`]: the next sample then adds no ramp term).
+    y_last: Option<f64>,
     /// The law, traced and lowered once.
     law: Law,
     /// The indirect estimate beside the direct adaptation, if one is set
@@ -187,6 +197,8 @@ impl<B: Basis> Controller<B> {
             slots,
             state,
             last_t: None,
+            hold: OutputHold::Step,
+            y_last: None,
             estimator: None,
         })
     }
@@ -200,9 +212,29 @@ impl<B: Basis> Controller<B> {
     /// # Errors
     /// As [`Estimator::new`].
     pub fn with_estimator(mut self, spec: &EstimatorSpec<'_>) -> Result<Self, DesignError> {
-        let e = Estimator::new(self.law.design(), self.zoh.sample_time(), spec)?;
+        let mut e = Estimator::new(self.law.design(), self.zoh.sample_time(), spec)?;
+        e.set_output_hold(self.hold);
         self.estimator = Some(Box::new(e));
         Ok(self)
+    }
+
+    /// The same controller with η fed `y` under `hold` ([`OutputHold`]; a
+    /// new controller holds `y_k`, [`OutputHold::Step`]). With
+    /// [`OutputHold::Ramp`] an estimator fits `y_k` itself rather than the
+    /// half-sample output: η is then no longer half a sample behind
+    /// ([`crate::estimator`]).
+    pub fn with_output_hold(mut self, hold: OutputHold) -> Self {
+        self.hold = hold;
+        self.y_last = None;
+        if let Some(e) = self.estimator.as_deref_mut() {
+            e.set_output_hold(hold);
+        }
+        self
+    }
+
+    /// How η sees `y` between samples.
+    pub fn output_hold(&self) -> OutputHold {
+        self.hold
     }
 
     /// The estimator, if one is set.
@@ -233,7 +265,9 @@ impl<B: Basis> Controller<B> {
     pub fn theta_hat(&self) -> &[f64] {
         &self.state[self.slots.theta()..self.slots.len()]
     }
-    /// η.
+    /// η, advanced over the last sample with its `y` held (under
+    /// [`OutputHold::Ramp`] the next sample's law reads it plus `Γ_r (y −
+    /// y_(k−1))`: [`Controller::stage_input`]).
     pub fn eta(&self) -> &[f64] {
         &self.state[..self.slots.n]
     }
@@ -256,14 +290,17 @@ impl<B: Basis> Controller<B> {
     /// have any finite `t` (for example to restart a run from `t = 0`).
     pub fn reset_time(&mut self) {
         self.last_t = None;
+        self.y_last = None;
     }
 
     /// Set the filter states and θ̂ (for example to resume from a saved state).
     /// Lengths must be `n`, `n`, `p·n` and `dim θ`; θ̂ must lie in its bounds and
     /// every value must be finite. On error nothing changes. The last sample
-    /// time is kept (see [`Controller::reset_time`]). An estimator keeps its
-    /// estimate and covariance but forgets the previous output, so that the
-    /// next half-sample output does not average across the jump.
+    /// time is kept (see [`Controller::reset_time`]). The previous output is
+    /// forgotten: with [`OutputHold::Ramp`] the next sample adds no ramp
+    /// term rather than draw a line across the jump, and an estimator (which keeps
+    /// its estimate and covariance) does not average its half-sample output
+    /// across it.
     pub fn set_state(
         &mut self,
         eta: &[f64],
@@ -293,13 +330,38 @@ impl<B: Basis> Controller<B> {
         self.state[n..2 * n].copy_from_slice(lambda);
         self.state[2 * n..th].copy_from_slice(psi);
         self.state[th..th + dim].copy_from_slice(theta_hat);
+        self.y_last = None;
         if let Some(e) = self.estimator.as_deref_mut() {
             e.forget_previous_output();
         }
         Ok(())
     }
 
-    /// The stage input at `(t, y, yr)` from the current states.
+    /// `y` of the last accepted sample as the ramp hold remembers it
+    /// (`None` before the first sample and after [`Controller::set_state`] or
+    /// [`Controller::reset_time`]; kept under either hold).
+    pub fn previous_output(&self) -> Option<f64> {
+        self.y_last
+    }
+
+    /// Set the remembered `y` of the last sample (after [`Controller::set_state`],
+    /// to resume a ramp-hold loop exactly where it was saved: the next
+    /// sample's ramp term is `Γ_r (y − previous)`); `None` forgets it.
+    ///
+    /// # Errors
+    /// [`StateError::NonFinite`] (`"previous_output"`) for a non-finite value;
+    /// nothing changes then.
+    pub fn set_previous_output(&mut self, previous: Option<f64>) -> Result<(), StateError> {
+        if let Some(v) = previous {
+            check_finite("previous_output", &[v])?;
+        }
+        self.y_last = previous;
+        Ok(())
+    }
+
+    /// The stage input at `(t, y, yr)` from the current states: what the
+    /// law reads at a sample with this `y` (under [`OutputHold::Ramp`], η
+    /// with this sample's ramp term added, see [`Controller::eta`]).
     pub fn stage_input(&self, t: f64, y: f64, yr: &[f64]) -> Result<StageInput<f64>, StateError> {
         let rho = self.design().rho();
         if yr.len() != rho + 1 {
@@ -322,6 +384,9 @@ impl<B: Basis> Controller<B> {
         x.y = y;
         let n = self.slots.n;
         x.eta[..n].copy_from_slice(self.eta());
+        if let Some(dy) = self.ramp_dy(y) {
+            self.zoh.add_ramp(&mut x.eta, dy);
+        }
         x.lambda[..n].copy_from_slice(self.lambda());
         x.psi[..self.psi().len()].copy_from_slice(self.psi());
         x.theta[..self.slots.dim].copy_from_slice(self.theta_hat());
@@ -371,7 +436,17 @@ impl<B: Basis> Controller<B> {
         ty.copy_from_slice(&[t, y]);
         let (s, rest) = rest.split_at_mut(state.len());
         s.copy_from_slice(state);
+        if let Some(dy) = self.ramp_dy(y) {
+            self.zoh.add_ramp(s, dy);
+        }
         rest[..yr.len()].copy_from_slice(yr);
+    }
+
+    /// Under [`OutputHold::Ramp`], `y_k − y_(k−1)` (zero at the first sample,
+    /// whose `y` is then held); `None` under [`OutputHold::Step`].
+    #[inline]
+    fn ramp_dy(&self, y: f64) -> Option<f64> {
+        (self.hold == OutputHold::Ramp).then(|| y - self.y_last.unwrap_or(y))
     }
 
     /// One sample of the loop (see the module docs). On error nothing changes;
@@ -546,10 +621,16 @@ impl<B: Basis> Controller<B> {
                 e.advance(self.law.design(), &x, y)?;
             }
         }
+        // The ramp hold: η through the line from y_(k−1) to y_k (what the law
+        // read), then advanced with y_k held; the next sample adds its ramp.
+        if let Some(dy) = self.ramp_dy(y) {
+            self.zoh.add_ramp(&mut self.state[..self.slots.n], dy);
+        }
         let h = self.zoh.sample_time();
         let (filters, theta) = self.state[..self.slots.len()].split_at_mut(self.slots.theta());
         crate::limits::with_dim!(dim, advance_theta(d, theta, theta_hat_dot, h));
         self.zoh.advance_filters(filters, y, u, &q[..p]);
+        self.y_last = Some(y);
         if let Some(e) = self.estimator.as_deref() {
             e.pull(d, theta);
         }

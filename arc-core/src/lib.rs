@@ -64,6 +64,7 @@ pub use controller::{Applied, Controller, Sample};
 pub use design::{Design, DesignSpec, ObserverSpec, RobustSpec, StepGains, StepSpec};
 pub use dual::Dual;
 pub use error::{DesignError, Field, StateError};
+pub use filter::OutputHold;
 pub use law::LawOutput;
 pub use poly::Complex;
 pub use scalar::{powi_by_squaring, Scalar};

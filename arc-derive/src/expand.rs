@@ -31,7 +31,8 @@ pub(crate) const DEFAULT_ARC_CORE: &str = "::arc::core";
 
 /// The specialised controller module for `design` and `basis` at sample time
 /// `sample_time` (s) with the optional limit `u_max` and reference governor
-/// bandwidth `governor` (rad/s, saturation recovery). `origin` says where the
+/// bandwidth `governor` (rad/s, saturation recovery), its filters fed `y`
+/// under `hold` (`output_hold`). `origin` says where the
 /// plant came from; `extra` is appended inside the module; `design_error`
 /// locates a rejected sample time or limit.
 pub(crate) fn expand_model<B: Basis>(
@@ -41,6 +42,7 @@ pub(crate) fn expand_model<B: Basis>(
     sample_time: f64,
     u_max: Option<f64>,
     governor: Option<f64>,
+    hold: arc_core::OutputHold,
     bake: bool,
     origin: &str,
     extra: TokenStream,
@@ -61,6 +63,7 @@ pub(crate) fn expand_model<B: Basis>(
         origin,
         tuning,
     )
+    .map(|m| m.with_output_hold(hold))
     .and_then(|m| match governor {
         Some(bandwidth) => m.with_governor(bandwidth),
         None => Ok(m),

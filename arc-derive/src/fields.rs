@@ -71,6 +71,8 @@ pub(crate) struct Fields {
     pub delta_bar: Option<At<f64>>,
     /// `controller { governor = …; }`: the reference governor's bandwidth (rad/s).
     pub governor: Option<At<f64>>,
+    /// `controller { output_hold = "ramp"; }` (`"step"` when absent).
+    pub output_hold: arc_core::OutputHold,
 }
 
 /// Evaluation of numbers and lists, with the declared constants.

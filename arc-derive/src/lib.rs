@@ -95,7 +95,7 @@
 //! | `observer { … }` | `poles` (numbers or `(re, im)` pairs) or `k` | `[observer]` |
 //! | `adaptation { … }` | `theta_min`, `theta_max`, `theta_init`, `gamma`, `rate_max` (bounded robust terms) | `[adaptation]` |
 //! | `step { … }`, once per step i = 1..ρ | `g`, `eps1`, `eps2`, `c_phi`, `c_theta` (steps ≥ 2; canonical robust terms only) | `[[step]]` |
-//! | `controller { … }` | `sample_time` (required here), `u_max` (optional), `robust = "canonical"` / `"bounded"` and `delta_bar` (optional), `governor` (optional, rad/s), `bake` (optional, `true` or `false`) | `[controller]` (`bake` has no TOML twin) |
+//! | `controller { … }` | `sample_time` (required here), `u_max` (optional), `robust = "canonical"` / `"bounded"` and `delta_bar` (optional), `governor` (optional, rad/s), `output_hold = "step"` / `"ramp"` (optional), `bake` (optional, `true` or `false`) | `[controller]` (`bake` has no TOML twin) |
 //!
 //! Sections may come in any order (the steps in step order); doc comments
 //! may annotate any item; outer attributes and the visibility of the module
@@ -196,6 +196,7 @@ fn plant_expand(input: &ast::PlantInput) -> syn::Result<proc_macro2::TokenStream
         declared.sample_time,
         declared.u_max,
         declared.governor,
+        declared.output_hold,
         declared.bake,
         &format!(
             "Declared with plant! at sample time {:e} s.",

@@ -79,6 +79,10 @@ const SECTIONS: &[(&str, &[(&str, &str)])] = &[
                 "governor",
                 "`governor = RAD_PER_S;` (optional: the reference governor's bandwidth, saturation recovery)",
             ),
+            (
+                "output_hold",
+                "`output_hold = \"step\";` or `\"ramp\"` (optional: how the filters see y between samples)",
+            ),
         ],
     ),
 ];
@@ -383,6 +387,29 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
                 None
             }
         });
+    let output_hold = controller_keys
+        .as_ref()
+        .and_then(|k| k.get("output_hold"))
+        .map(|e| match &e.value {
+            syn::Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Str(name),
+                ..
+            }) => match name.value().as_str() {
+                "step" => Some(arc_core::OutputHold::Step),
+                "ramp" => Some(arc_core::OutputHold::Ramp),
+                other => {
+                    errors.at(name, format!("output_hold = {other:?}: expected \"step\" (y_k held between samples, the default) or \"ramp\" (y along the straight line between consecutive samples)"));
+                    None
+                }
+            },
+            other => {
+                errors.at(
+                    other,
+                    "`output_hold` takes a string: \"step\" (the default) or \"ramp\"",
+                );
+                None
+            }
+        });
     let delta_bar = controller_keys
         .as_ref()
         .and_then(|k| k.get("delta_bar"))
@@ -413,6 +440,7 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
     let robust = robust.map(|u| u.ok_or_else(missing)).transpose()?;
     let delta_bar = delta_bar.map(|u| u.ok_or_else(missing)).transpose()?;
     let governor = governor.map(|u| u.ok_or_else(missing)).transpose()?;
+    let output_hold = output_hold.map(|u| u.ok_or_else(missing)).transpose()?;
     let (n, m, d) = (
         n.ok_or_else(missing)?,
         m.ok_or_else(missing)?,
@@ -439,5 +467,6 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
         robust,
         delta_bar,
         governor,
+        output_hold: output_hold.unwrap_or_default(),
     })
 }

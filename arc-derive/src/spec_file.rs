@@ -152,6 +152,7 @@ pub(crate) fn expand(args: &Args) -> syn::Result<TokenStream> {
         ts,
         spec.u_max,
         spec.governor,
+        spec.output_hold,
         args.bake.unwrap_or(false),
         &format!("From {rel} at sample time {ts:e} s."),
         track,

@@ -33,6 +33,8 @@ pub(crate) struct Declared {
     pub u_max: Option<f64>,
     /// `controller { governor }` (rad/s), if given.
     pub governor: Option<f64>,
+    /// `controller { output_hold }` (`Step` when absent).
+    pub output_hold: arc_core::OutputHold,
     /// `controller { bake }`: the tuning folded into the code.
     pub bake: bool,
     fields: Fields,
@@ -53,6 +55,7 @@ impl Declared {
             sample_time: fields.sample_time.value,
             u_max: fields.u_max.as_ref().map(|u| u.value),
             governor: fields.governor.as_ref().map(|g| g.value),
+            output_hold: fields.output_hold,
             bake: fields.bake,
             fields,
         })

@@ -79,14 +79,17 @@ pub fn with_estimator<B: Basis>(
         .expect("the spec's estimator is valid at 2.5 kHz")
 }
 
-/// An ARC controller at the motor's 2.5 kHz with the ±10 V limit.
-pub fn controller(design: Design, basis: BasisExprs) -> Controller<BasisExprs> {
-    Controller::new(design, basis, 4e-4, Some(10.0)).expect("valid controller")
+/// An ARC controller at the motor's 2.5 kHz with the ±10 V limit, its
+/// filters fed `y` under `spec`'s `[controller] output_hold`.
+pub fn controller(spec: &Spec, design: Design, basis: BasisExprs) -> Controller<BasisExprs> {
+    Controller::new(design, basis, 4e-4, Some(10.0))
+        .expect("valid controller")
+        .with_output_hold(spec.output_hold)
 }
 
 /// [`controller`], boxed.
-fn arc(design: Design, basis: BasisExprs) -> Box<dyn SampledController> {
-    Box::new(controller(design, basis))
+fn arc(spec: &Spec, design: Design, basis: BasisExprs) -> Box<dyn SampledController> {
+    Box::new(controller(spec, design, basis))
 }
 
 /// The controller `kind` (the PID with `pid` gains).
@@ -97,29 +100,37 @@ pub fn build(kind: Kind, arc1: &Spec, paper: &Spec, pid: PidGains) -> Box<dyn Sa
     match kind {
         Kind::Arc1 => Box::new(with_estimator(
             arc1,
-            controller(*d, arc1.basis.clone()),
+            controller(arc1, *d, arc1.basis.clone()),
             |_| true,
         )),
-        Kind::Arc1Direct => arc(*d, arc1.basis.clone()),
+        Kind::Arc1Direct => arc(arc1, *d, arc1.basis.clone()),
         Kind::Arc1Cogging => {
             let (design, basis) = cogging_only(arc1);
-            Box::new(with_estimator(arc1, controller(design, basis), |_| true))
+            Box::new(with_estimator(
+                arc1,
+                controller(arc1, design, basis),
+                |_| true,
+            ))
         }
         Kind::Arc2 => {
             gamma[first_c..].fill(0.0);
             let design = d.with_gamma(&gamma).expect("ARC2 rates");
             Box::new(with_estimator(
                 arc1,
-                controller(design, arc1.basis.clone()),
+                controller(arc1, design, arc1.basis.clone()),
                 |j| j < first_c,
             ))
         }
         Kind::Drc => {
             gamma.fill(0.0);
-            arc(d.with_gamma(&gamma).expect("DRC rates"), arc1.basis.clone())
+            arc(
+                arc1,
+                d.with_gamma(&gamma).expect("DRC rates"),
+                arc1.basis.clone(),
+            )
         }
         Kind::Pid => Box::new(Pid::new(pid, 4e-4, Some(10.0))),
-        Kind::Arc1Paper => arc(paper.design, paper.basis.clone()),
+        Kind::Arc1Paper => arc(paper, paper.design, paper.basis.clone()),
     }
 }
 

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use arc::codegen::spec::Spec;
-use arc::core::{Controller, NoBasis, StateError};
+use arc::core::{Controller, NoBasis, OutputHold, StateError};
 use arc::sim::reference::{FadedSine, Reference};
 use arc::sim::{simulate, ClassPlant, ControlSample, Plant, SampledController, SimConfig};
 use arc_cli::assist::bounds::Theorem1Bounds;
@@ -84,9 +84,12 @@ fn paper_gains_fail_practical_gains_pass() {
 /// The one-sample map of the sampled loop, computed from its parts as the
 /// simulator runs them: the runtime controller's step (its own recursion on
 /// nested duals and its exact filter advance) and the class plant integrated
-/// by RK4 in 400 sub-steps, from the stacked state `X = [x, η, λ, ψ]`.
+/// by RK4 in 400 sub-steps, from the stacked state `X = [x, η, λ, ψ]` (and
+/// `y_(k−1)` last under the ramp hold).
+#[allow(clippy::too_many_arguments)]
 fn one_sample(
     spec: &Spec,
+    hold: OutputHold,
     theta: &[f64],
     theta_hat: &[f64],
     t: f64,
@@ -98,7 +101,9 @@ fn one_sample(
     let (n, p) = (d.n(), d.p());
     let mut plant = ClassPlant::new(d, theta, spec.basis.clone());
     plant.set_state(&x[..n]);
-    let mut ctl = Controller::new(*d, spec.basis.clone(), ts, None).unwrap();
+    let mut ctl = Controller::new(*d, spec.basis.clone(), ts, None)
+        .unwrap()
+        .with_output_hold(hold);
     ctl.set_state(
         &x[n..2 * n],
         &x[2 * n..3 * n],
@@ -106,6 +111,9 @@ fn one_sample(
         theta_hat,
     )
     .unwrap();
+    if hold == OutputHold::Ramp {
+        ctl.set_previous_output(Some(x[3 * n + p * n])).unwrap();
+    }
     let y = plant.output(t);
     let s = ctl.step(t, y, yr).unwrap();
     plant.advance(t, ts, s.u, 400);
@@ -113,32 +121,43 @@ fn one_sample(
     out.extend_from_slice(ctl.eta());
     out.extend_from_slice(ctl.lambda());
     out.extend_from_slice(ctl.psi());
+    out.extend(ctl.previous_output().filter(|_| hold == OutputHold::Ramp));
     out
 }
 
 /// The Jacobian of [`LoopModel`] (exact derivatives of the traced law,
 /// `e^(A_p T_s)` for the plant) against central differences of the sampled
 /// loop itself ([`one_sample`]), at a state of a closed-loop run of the motor
-/// (ρ = 2, cogging basis in `y`) and of the ρ = 3 servo (ripple basis). The
+/// (ρ = 2, cogging basis in `y`) and of the ρ = 3 servo (ripple basis), each
+/// with `y_k` held and with the ramp hold (whose state gains `y_(k−1)`). The
 /// plant part linearises `q(y)` at the sample, so the tolerance allows for
 /// `q` moving within the sample (relative 10⁻⁵ of the column).
 #[test]
 fn the_one_sample_jacobian_is_the_sampled_loops_own() {
     let servo = Spec::parse(SERVO3).unwrap();
-    for (spec, theta, ts) in [
+    let cases = [
         (
             spec("motor.toml"),
             vec![-12.5, 0.0, 50.0, 1.0, 1.5, 0.25, 0.5],
             4e-4,
         ),
         (servo.clone(), servo.theta_true.clone().unwrap(), 1e-4),
-    ] {
+    ];
+    for ((spec, theta, ts), hold) in cases
+        .iter()
+        .flat_map(|c| [OutputHold::Step, OutputHold::Ramp].map(move |h| (c, h)))
+    {
+        let ts = *ts;
         let d = &spec.design;
         let (n, p, rho) = (d.n(), d.p(), d.rho());
-        let model = LoopModel::new(d, &spec.basis, ts, None).unwrap();
+        let model = LoopModel::new(d, &spec.basis, ts, None)
+            .unwrap()
+            .with_output_hold(hold);
         // A state off the envelope: a closed-loop run with θ̂ adapting, 0.3 s in.
-        let mut ctl = Controller::new(*d, spec.basis.clone(), ts, None).unwrap();
-        let mut plant = ClassPlant::new(d, &theta, spec.basis.clone());
+        let mut ctl = Controller::new(*d, spec.basis.clone(), ts, None)
+            .unwrap()
+            .with_output_hold(hold);
+        let mut plant = ClassPlant::new(d, theta, spec.basis.clone());
         let reference = FadedSine::new(0.05, 2.0, 0.1, rho).unwrap();
         let mut yr = vec![0.0; rho + 1];
         let steps = (0.3 / ts) as usize;
@@ -155,14 +174,20 @@ fn the_one_sample_jacobian_is_the_sampled_loops_own() {
         x.extend_from_slice(ctl.eta());
         x.extend_from_slice(ctl.lambda());
         x.extend_from_slice(ctl.psi());
+        if hold == OutputHold::Ramp {
+            x.push(ctl.previous_output().expect("a ramp loop remembers y"));
+        }
         let big = x.len();
-        assert_eq!(big, 3 * n + p * n);
+        assert_eq!(big, 3 * n + p * n + usize::from(hold == OutputHold::Ramp));
         let stage = ctl.stage_input(t, plant.output(t), &yr).unwrap();
         let jet = model.jet(&stage).unwrap();
-        let j = model.jacobian(&jet, &theta);
+        let j = model.jacobian(&jet, theta);
         // Steps relative to the size of each block (x, η, λ, ψ_j), so that a
         // tiny entry is not perturbed below the rounding of the others.
         let block = |c: usize| {
+            if c >= 3 * n + p * n {
+                return x[c].abs();
+            }
             let b = if c < 3 * n {
                 c / n
             } else {
@@ -179,8 +204,8 @@ fn the_one_sample_jacobian_is_the_sampled_loops_own() {
             let (mut xp, mut xm) = (x.clone(), x.clone());
             xp[c] += h;
             xm[c] -= h;
-            let fp = one_sample(&spec, &theta, &theta_hat, t, &yr, ts, &xp);
-            let fm = one_sample(&spec, &theta, &theta_hat, t, &yr, ts, &xm);
+            let fp = one_sample(spec, hold, theta, &theta_hat, t, &yr, ts, &xp);
+            let fm = one_sample(spec, hold, theta, &theta_hat, t, &yr, ts, &xm);
             (0..big).map(|r| (fp[r] - fm[r]) / (2.0 * h)).collect()
         };
         for c in 0..big {
@@ -207,7 +232,7 @@ fn the_one_sample_jacobian_is_the_sampled_loops_own() {
                 assert!(
                     err <= 1e-5 * scale + 1e-12
                         && (got - fd[r]).abs() <= 1e-5 * scale + 4.0 * err + 1e-12,
-                    "n = {n}: ∂X⁺[{r}]/∂X[{c}]: J = {got:e}, central difference {:e} (± {err:e})",
+                    "n = {n}, {hold:?}: ∂X⁺[{r}]/∂X[{c}]: J = {got:e}, central difference {:e} (± {err:e})",
                     fd[r]
                 );
             }

@@ -9,12 +9,12 @@
 //! every disturbance amplitude) and the paper's basis alone on all four
 //! experiments; meets the sine targets (max ≤ 8 µm, RMS ≤ 2 µm) and rests
 //! within 2 µm on both point-to-point runs; is below the PID tuned for that
-//! experiment in max and RMS error on the unloaded sine and both
-//! point-to-point runs, and rests 3× closer on the latter; brings b̂0 within
-//! 10 % by t = 5 s, which the direct law alone does not; and stays stable with
-//! a 1.25× longer sample time and a 1.6× larger plant gain (b0 at its bound).
-//! What does not hold — ARC1 below the tuned PID on the loaded sine — is the
-//! subject of the flagship's docs and is not asserted.
+//! experiment in max and RMS error on all four, and rests 3× closer on the
+//! point-to-point runs; brings b̂0 within 10 % by t = 5 s, which the direct law
+//! alone does not; and stays stable with a 1.25× longer sample time and a 1.6×
+//! larger plant gain (b0 at its bound). Every ARC controller here feeds its
+//! filters `y` under the spec's `output_hold = "ramp"`; with `y_k` held the
+//! loaded sine loses to the PID (`ramp_hold_is_what_wins_the_loaded_sine`).
 
 use std::path::Path;
 
@@ -72,6 +72,12 @@ fn run(
 ) -> Result<Run, String> {
     let d = &spec.design;
     let first_c = d.n() + d.m() + 1;
+    // The spec's sampled loop: T_s = `ts`, ±10 V, `y` fed under its hold.
+    let controller = |d: arc::core::Design, basis: BasisExprs| {
+        Controller::new(d, basis, ts, Some(10.0))
+            .unwrap()
+            .with_output_hold(spec.output_hold)
+    };
     let estimator = spec
         .estimator
         .as_ref()
@@ -82,28 +88,20 @@ fn run(
         Box::new(c.with_estimator(&s.spec()).unwrap())
     };
     let mut ctl: Box<dyn SampledController> = match which {
-        Which::Arc1 => estimated(
-            Controller::new(*d, spec.basis.clone(), ts, Some(10.0)).unwrap(),
-            &|_| true,
-        ),
-        Which::Direct => Box::new(Controller::new(*d, spec.basis.clone(), ts, Some(10.0)).unwrap()),
+        Which::Arc1 => estimated(controller(*d, spec.basis.clone()), &|_| true),
+        Which::Direct => Box::new(controller(*d, spec.basis.clone())),
         Which::Arc2 => {
             let mut gamma = d.gamma().to_vec();
             gamma[first_c..].fill(0.0);
             let d2 = d.with_gamma(&gamma).unwrap();
-            estimated(
-                Controller::new(d2, spec.basis.clone(), ts, Some(10.0)).unwrap(),
-                &|j| j < first_c,
-            )
+            estimated(controller(d2, spec.basis.clone()), &|j| j < first_c)
         }
         Which::Cogging => {
             let basis = BasisExprs {
                 exprs: spec.basis.exprs[..4].to_vec(),
             };
             let d4 = d.first_disturbances(4).unwrap();
-            estimated(Controller::new(d4, basis, ts, Some(10.0)).unwrap(), &|_| {
-                true
-            })
+            estimated(controller(d4, basis), &|_| true)
         }
         Which::Pid(w, wi) => {
             let init = d.theta_init();
@@ -259,10 +257,9 @@ fn arc1_beats_arc2_and_the_paper_basis_and_meets_its_targets() {
 }
 
 #[test]
-fn arc1_beats_the_tuned_pid_on_three_experiments_and_rests_closer() {
+fn arc1_beats_the_tuned_pid_on_all_four_experiments_and_rests_closer() {
     // The PID's bandwidth ω and integral corner ω_i by a small sweep around
     // the main job's choices (best RMS on that experiment, this run length).
-    // Loaded sine: not asserted (the flagship's docs say why ARC1 loses it).
     let spec = arc1();
     let grid = [
         (450.0, 360.0),
@@ -271,11 +268,7 @@ fn arc1_beats_the_tuned_pid_on_three_experiments_and_rests_closer() {
         (600.0, 480.0),
         (800.0, 400.0),
     ];
-    for e in [
-        MotorExperiment::Sine,
-        MotorExperiment::P2pFast,
-        MotorExperiment::P2pSlow,
-    ] {
+    for e in MotorExperiment::ALL {
         let pids = run_parallel(&grid, |&(w, wi)| {
             run(&spec, Which::Pid(w, wi), e, 4e-4, e.plant()).ok()
         });
@@ -303,6 +296,37 @@ fn arc1_beats_the_tuned_pid_on_three_experiments_and_rests_closer() {
             );
         }
     }
+}
+
+#[test]
+fn ramp_hold_is_what_wins_the_loaded_sine() {
+    // With y_k held the K-filters see a staircase half a sample behind y, and
+    // ARC1's loaded-sine error is a 1 Hz sinusoid in phase with ẏ_r (measured
+    // 3.68 / 1.98 µm over the main job's run, against the tuned PID's
+    // 2.40 / 0.32); with y along the straight line between samples it is 1.12 / 0.26.
+    // Asserted: the ramp hold at least halves both, and with y_k held ARC1
+    // loses the loaded sine to the PID (its win there is the hold's).
+    let ramp = arc1();
+    assert_eq!(ramp.output_hold, arc::core::OutputHold::Ramp);
+    let mut step = arc1();
+    step.output_hold = arc::core::OutputHold::Step;
+    let e = MotorExperiment::SineLoad;
+    let runs = run_parallel(&[&ramp, &step], |s| run(s, Which::Arc1, e, 4e-4, e.plant()));
+    let um = |r: &Result<Run, String>| {
+        let r = r.as_ref().unwrap_or_else(|err| panic!("{err}"));
+        (r.metrics.max_error * 1e6, r.metrics.rms_error * 1e6)
+    };
+    let ((mr, rr), (ms, rs)) = (um(&runs[0]), um(&runs[1]));
+    eprintln!("loaded sine, ARC1: ramp hold {mr:.2}/{rr:.2} µm, step hold {ms:.2}/{rs:.2} µm");
+    assert!(
+        2.0 * mr < ms && 2.0 * rr < rs,
+        "the ramp hold does not halve the error"
+    );
+    let pid = run(&ramp, Which::Pid(800.0, 400.0), e, 4e-4, e.plant()).unwrap();
+    assert!(
+        rs > pid.metrics.rms_error * 1e6,
+        "the step hold already beats the PID"
+    );
 }
 
 #[test]

@@ -22,6 +22,7 @@ mod nested;
 mod nonfinite_basis;
 mod optimised;
 mod projection;
+mod ramp_hold;
 mod reference;
 mod reference_basis;
 mod refused_samples;

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use arc::codegen::emit::Model;
 use arc::codegen::spec::Spec;
-use arc::core::{Basis, Controller};
+use arc::core::{Basis, Controller, OutputHold};
 use arc::sim::{LinearMotor, MotorExperiment, Plant};
 
 use crate::common::{random_input, rel_close, Rng};
@@ -105,6 +105,10 @@ fn generated_steps_follow_the_runtime_with_a_reference_basis() {
     let ts = friction_gen::SAMPLE_TIME;
     let e = MotorExperiment::P2pFast;
     let reference = e.reference();
+    // The flagship's filters see y along the line between samples
+    // (`output_hold = "ramp"`): the three steps all carry `y_last` and add
+    // η's ramp term before the law.
+    assert_eq!(spec.output_hold, OutputHold::Ramp);
     let model = Model::new(
         "friction_step",
         &spec.design,
@@ -113,10 +117,12 @@ fn generated_steps_follow_the_runtime_with_a_reference_basis() {
         spec.u_max,
         "test",
     )
-    .expect("model");
+    .expect("model")
+    .with_output_hold(spec.output_hold);
     let exe = build(&model);
-    let mut runtime =
-        Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max).expect("ctl");
+    let mut runtime = Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max)
+        .expect("ctl")
+        .with_output_hold(spec.output_hold);
     let mut gen = friction_gen::Controller::new();
     let mut plant = LinearMotor::new(e.plant());
     let (mut input, mut rows) = (String::new(), Vec::new());

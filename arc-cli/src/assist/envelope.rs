@@ -149,7 +149,9 @@ pub fn ideal_states(
     let d = &spec.design;
     let rho = d.rho();
     let safe = safe_design(d, ts)?;
-    let mut ctl = Controller::new(safe, spec.basis.clone(), ts, None).map_err(|e| e.to_string())?;
+    let mut ctl = Controller::new(safe, spec.basis.clone(), ts, None)
+        .map_err(|e| e.to_string())?
+        .with_output_hold(spec.output_hold);
     let theta: Vec<f64> = (0..d.dim_theta())
         .map(|j| theta_hat[j].clamp(d.theta_min()[j], d.theta_max()[j]))
         .collect();

@@ -26,7 +26,14 @@
 //!        ⎣ Γ_d q_y e_1ᵀ         0             0                I_p ⊗ Φ ⎦
 //! ```
 //!
-//! with `u_y = ∂u/∂y` etc. as row vectors. At a state where the law asks for
+//! with `u_y = ∂u/∂y` etc. as row vectors. Under the ramp hold of `y`
+//! (`output_hold = "ramp"`, `arc_core::OutputHold`) the state gains `y_(k−1)`
+//! last, and η is the stored `η⁻`: the law reads `η = η⁻ + Γ_r (y − y_(k−1))`,
+//! then `η⁻⁺ = Φ η + Γ_en y` and `y_(k−1)⁺ = y`. So `u`'s row becomes
+//! `[u_y + u_η Γ_r, u_η, u_λ, u_ψ, −u_η Γ_r]`, the η rows gain `Φ Γ_r` in
+//! the `y` column and `−Φ Γ_r` in the last, whose own row is `e_1ᵀ`.
+//!
+//! At a state where the law asks for
 //! more than the actuator limit the map is still the one *with* the law's
 //! feedback: a loop that is unstable there lives in a limit cycle at the
 //! limit, while a stable one only waits for the demand to come back inside it.
@@ -42,7 +49,7 @@
 //! controller: the traced program is the law the runtime executes.
 
 use arc_core::filter::expm::{expm, Mat as AugMat, MAX_AUG};
-use arc_core::filter::Zoh;
+use arc_core::filter::{OutputHold, Zoh};
 use arc_core::limits::{MAX_N, MAX_P, MAX_PSI, MAX_RHO};
 use arc_core::stage::StageInput;
 use arc_core::{Design, Dual};
@@ -123,6 +130,7 @@ pub struct LoopModel {
     zoh: Zoh,
     design: Design,
     u_max: Option<f64>,
+    hold: OutputHold,
 }
 
 impl LoopModel {
@@ -148,7 +156,21 @@ impl LoopModel {
             zoh,
             design: *design,
             u_max,
+            hold: OutputHold::Step,
         })
+    }
+
+    /// The same loop with the filters fed `y` under `hold` (module docs).
+    pub fn with_output_hold(mut self, hold: OutputHold) -> Self {
+        self.hold = hold;
+        self
+    }
+
+    /// The dimension of the one-sample map: `x, η, λ` (n each), the ψ_j (n
+    /// each), and `y_(k−1)` under the ramp hold.
+    fn states(&self) -> usize {
+        let d = &self.design;
+        3 * d.n() + d.p() * d.n() + usize::from(self.hold == OutputHold::Ramp)
     }
 
     /// The same structure with `design`'s gains (it must share the structure
@@ -251,13 +273,14 @@ impl LoopModel {
         self.u_max.is_some_and(|m| u.abs() > m)
     }
 
-    /// The one-sample Jacobian `J` (row-major, `N × N`, `N = 3n + p n`) at a
+    /// The one-sample Jacobian `J` (row-major, `N × N`, `N = 3n + p n`, one
+    /// more under the ramp hold) at a
     /// state where the law gave `jet`, for the plant with parameters `theta`
     /// (with the law's feedback, saturated or not: see the module docs).
     pub fn jacobian(&self, jet: &LawJet, theta: &[f64]) -> Vec<f64> {
         let d = &self.design;
         let (n, m, p) = (d.n(), d.m(), d.p());
-        let big = 3 * n + p * n;
+        let big = self.states();
         let mut j = vec![0.0; big * big];
         let mut row_u = vec![0.0; big];
         row_u[0] = jet.du[0];
@@ -267,6 +290,18 @@ impl LoopModel {
         }
         for k in 0..p * n {
             row_u[3 * n + k] = jet.du[1 + 2 * n + k];
+        }
+        let ramp = self.hold == OutputHold::Ramp;
+        // Φ Γ_r, and the law's sensitivity to the ramp term u_η Γ_r.
+        let mut phi_ramp = [0.0; MAX_N];
+        if ramp {
+            let gr = self.zoh.gamma_ramp();
+            let u_ramp: f64 = (0..n).map(|i| jet.du[1 + i] * gr[i]).sum();
+            row_u[0] += u_ramp;
+            row_u[big - 1] = -u_ramp;
+            for (r, v) in phi_ramp.iter_mut().enumerate().take(n) {
+                *v = (0..n).map(|c| self.zoh.phi_row(r)[c] * gr[c]).sum();
+            }
         }
         // Plant: companion column θ_0..θ_(n−1) plus d·σ, σ = Σ c_j ∂q_j/∂y.
         let dv = d.d_vector();
@@ -298,6 +333,14 @@ impl LoopModel {
                 set(2 * n + r, c, gen[r] * uc);
             }
         }
+        if ramp {
+            let last = big - 1;
+            for (r, &g) in phi_ramp.iter().enumerate().take(n) {
+                set(n + r, 0, g);
+                set(n + r, last, -g);
+            }
+            set(last, 0, 1.0);
+        }
         j
     }
 
@@ -307,7 +350,7 @@ impl LoopModel {
         if !jet.u.is_finite() || jet.du.iter().any(|v| !v.is_finite()) {
             return Err("the law or its derivatives are not finite at this state".into());
         }
-        let big = 3 * self.design.n() + self.design.p() * self.design.n();
+        let big = self.states();
         let spec = spectrum_of(&self.jacobian(jet, theta), big, self.sample_time())?;
         Ok(Spectrum {
             saturated: self.saturates(jet.u),

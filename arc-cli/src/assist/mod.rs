@@ -181,7 +181,8 @@ impl<'a> Assistant<'a> {
         finite_figures(&spec.design, options.delta_bar).map_err(AssistError::Options)?;
         bounded_runs(&options.plan, spec.design.rho()).map_err(AssistError::Options)?;
         let model = LoopModel::new(&spec.design, &spec.basis, ts, spec.u_max)
-            .map_err(|e| AssistError::Model(e.to_string()))?;
+            .map_err(|e| AssistError::Model(e.to_string()))?
+            .with_output_hold(spec.output_hold);
         Ok(Self {
             env: envelope_states(spec, &options.plan, &model)
                 .map_err(|e| AssistError::Run(e.to_string()))?,

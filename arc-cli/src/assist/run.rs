@@ -150,7 +150,8 @@ pub fn closed_loop(
         settings.sample_time,
         spec.u_max,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| e.to_string())?
+    .with_output_hold(spec.output_hold);
     let mut rec = Recording {
         ctl,
         basis: &spec.basis,

@@ -63,6 +63,7 @@ pub const INTERNAL_SYMBOLS: &[&str] = &[
     "arc_phi",
     "arc_gamma_en",
     "arc_gamma_d",
+    "arc_gamma_ramp",
     "arc_theta_min",
     "arc_theta_max",
     "arc_theta_start",
@@ -198,7 +199,7 @@ pub fn emit(model: &Model) -> CSource {
          #define {up}_TIME_NOT_INCREASING 4 /* t is not after the last accepted sample's t_last */\n\n\
          /* The filter states, the estimate (psi row by row) and the time of the last accepted\n \
          * sample (-HUGE_VAL before the first). */\n\
-         typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n    double t_last;\n{gov_fields}}} {name}_state;\n\n\
+         typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n    double t_last;\n{ramp_field}{gov_fields}}} {name}_state;\n\n\
          /* The algebraic law at one instant (no state is advanced). */\n\
          void {name}_eval(const double *in, double *out);\n\
          /* Filters at zero, theta_hat at theta_init, t_last = -HUGE_VAL. */\n\
@@ -209,6 +210,11 @@ pub fn emit(model: &Model) -> CSource {
          int {name}_step({name}_state *s, double t, double y, const double *yr, double *u);\n\n\
          #endif\n",
         origin = super::comment_text(&model.origin, true),
+        ramp_field = if model.ramp_hold() {
+            "    double y_last; /* y of the last accepted sample (NAN before the first): output_hold = \"ramp\" */\n"
+        } else {
+            ""
+        },
         gov_fields = if model.governor.is_some() {
             format!("    double gov[{}]; /* the reference governor's deviation (e, ..., e^(rho)) */\n    int gov_started;\n", rho + 1)
         } else {
@@ -229,6 +235,9 @@ pub fn emit(model: &Model) -> CSource {
     c += &table("arc_phi", &flat_phi);
     c += &table("arc_gamma_en", &model.gamma_en);
     c += &table("arc_gamma_d", &model.gamma_d);
+    if model.ramp_hold() {
+        c += &table("arc_gamma_ramp", &model.gamma_ramp);
+    }
     c += &table("arc_theta_min", &model.theta_min);
     c += &table("arc_theta_max", &model.theta_max);
     c += &table("arc_theta_start", &model.theta_init);
@@ -302,7 +311,8 @@ pub fn emit(model: &Model) -> CSource {
          for (i = 0; i < {n}; ++i) {{\n        s->eta[i] = 0.0;\n        s->lambda[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {psi_len}; ++i) {{\n        s->psi[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {dim}; ++i) {{\n        s->theta_hat[i] = arc_theta_start[i];\n    }}\n    \
-         s->t_last = -HUGE_VAL;\n{gov_init}}}\n\n",
+         s->t_last = -HUGE_VAL;\n{ramp_init}{gov_init}}}\n\n",
+        ramp_init = if model.ramp_hold() { "    s->y_last = NAN;\n" } else { "" },
         gov_init = if model.governor.is_some() {
             format!("    for (i = 0; i < {}; ++i) {{\n        s->gov[i] = 0.0;\n    }}\n    s->gov_started = 0;\n", rho + 1)
         } else {
@@ -332,9 +342,9 @@ pub fn emit(model: &Model) -> CSource {
          for (j = 0; j < {n}; ++j) {{\n            acc += arc_phi[i * {n} + j] * x[j];\n        }}\n        next[i] = acc;\n    }}\n    \
          for (i = 0; i < {n}; ++i) {{\n        x[i] = next[i];\n    }}\n}}\n\n\
          int {name}_step({name}_state *s, double t, double y, const double *yr, double *u)\n{{\n    \
-         double in[{inl}];\n    double out[{outl}];\n    double q[{qlen}];\n    double ua;\n    int saturated = 0;\n    int i, j;\n{gov_decl}    \
-         in[0] = t;\n    in[1] = y;\n    \
-         for (i = 0; i < {n}; ++i) {{\n        in[{eta} + i] = s->eta[i];\n        in[{lam} + i] = s->lambda[i];\n    }}\n    \
+         double in[{inl}];\n    double out[{outl}];\n    double q[{qlen}];\n    double ua;\n    int saturated = 0;\n    int i, j;\n{ramp_decl}{gov_decl}    \
+         in[0] = t;\n    in[1] = y;\n    {ramp_dy}\
+         for (i = 0; i < {n}; ++i) {{\n        in[{eta} + i] = s->eta[i]{ramp_input};\n        in[{lam} + i] = s->lambda[i];\n    }}\n    \
          for (i = 0; i < {pn}; ++i) {{\n        in[{psi} + i] = s->psi[i];\n    }}\n    \
          for (i = 0; i < {dim}; ++i) {{\n        in[{th} + i] = s->theta_hat[i];\n    }}\n    \
          for (i = 0; i <= {rho}; ++i) {{\n        in[{yr} + i] = yr[i];\n    }}\n{gov_pre}    \
@@ -348,13 +358,21 @@ pub fn emit(model: &Model) -> CSource {
          for (j = 0; j < {dim}; ++j) {{\n        \
          double next = s->theta_hat[j] + {ts} * out[{td} + j];\n        \
          {hold}\
-         s->theta_hat[j] = next > arc_theta_max[j] ? arc_theta_max[j] : (next < arc_theta_min[j] ? arc_theta_min[j] : next);\n    }}\n    \
+         s->theta_hat[j] = next > arc_theta_max[j] ? arc_theta_max[j] : (next < arc_theta_min[j] ? arc_theta_min[j] : next);\n    }}\n    {ramp_commit}\
          arc_advance(s->eta, y, arc_gamma_en);\n    arc_advance(s->lambda, ua, arc_gamma_en);\n    \
          for (j = 0; j < {p}; ++j) {{\n        arc_advance(s->psi + j * {n}, q[j], arc_gamma_d);\n    }}\n    \
          s->t_last = t;\n{gov_post}    (void)saturated;\n    *u = ua;\n    return {up}_OK;\n}}\n",
         inl = l.in_len(),
         outl = l.out_len(),
         qlen = p.max(1),
+        ramp_decl = if model.ramp_hold() { "    double dy;\n" } else { "" },
+        ramp_dy = if model.ramp_hold() { "dy = isfinite(s->y_last) ? y - s->y_last : 0.0;\n    " } else { "" },
+        ramp_input = if model.ramp_hold() { " + arc_gamma_ramp[i] * dy" } else { "" },
+        ramp_commit = if model.ramp_hold() {
+            format!("for (i = 0; i < {n}; ++i) {{\n        s->eta[i] += arc_gamma_ramp[i] * dy;\n    }}\n    s->y_last = y;\n    ")
+        } else {
+            String::new()
+        },
         eta = l.eta(),
         lam = l.lambda(),
         psi = l.psi(),

@@ -64,6 +64,12 @@ pub struct Model {
     pub gamma_en: Vec<f64>,
     /// `Γ_d`.
     pub gamma_d: Vec<f64>,
+    /// How η sees `y` between samples ([`Model::with_output_hold`]; `Step`
+    /// unless the spec says `output_hold = "ramp"`).
+    pub output_hold: arc_core::OutputHold,
+    /// `Γ_r`, η's ramp term under [`arc_core::OutputHold::Ramp`]
+    /// (`arc_core::filter::Zoh::gamma_ramp`).
+    pub gamma_ramp: Vec<f64>,
     /// θ_min.
     pub theta_min: Vec<f64>,
     /// θ_max.
@@ -351,6 +357,8 @@ impl Model {
             phi: (0..n).map(|i| zoh.phi_row(i).to_vec()).collect(),
             gamma_en: zoh.gamma_en().to_vec(),
             gamma_d: zoh.gamma_d().to_vec(),
+            output_hold: arc_core::OutputHold::Step,
+            gamma_ramp: zoh.gamma_ramp().to_vec(),
             theta_min: design.theta_min().to_vec(),
             theta_max: design.theta_max().to_vec(),
             theta_init: design.theta_init().to_vec(),
@@ -383,7 +391,7 @@ impl Model {
     pub fn check_finite(&self) -> Result<(), GenError> {
         let phi: Vec<f64> = self.phi.iter().flatten().copied().collect();
         let u_max: Vec<f64> = self.u_max.into_iter().collect();
-        let lists: [(&str, &[f64]); 10] = [
+        let lists: [(&str, &[f64]); 11] = [
             ("the sample time", std::slice::from_ref(&self.sample_time)),
             ("adaptation.theta_min", &self.theta_min),
             ("adaptation.theta_max", &self.theta_max),
@@ -393,6 +401,7 @@ impl Model {
             ("the ZOH matrix Φ = e^(A0·T_s) (row by row)", &phi),
             ("the ZOH vector Γ_en", &self.gamma_en),
             ("the ZOH vector Γ_d", &self.gamma_d),
+            ("the ramp-hold vector Γ_r", &self.gamma_ramp),
             ("controller.u_max", &u_max),
         ];
         for (what, values) in lists {
@@ -404,6 +413,19 @@ impl Model {
             }
         }
         Ok(())
+    }
+
+    /// The same model with η fed `y` under `hold` (`arc_core::OutputHold`):
+    /// under `Ramp` the generated state keeps `y_last` and the step adds
+    /// `Γ_r (y_k − y_(k−1))` to η's advance, as `arc_core::Controller` does.
+    pub fn with_output_hold(mut self, hold: arc_core::OutputHold) -> Self {
+        self.output_hold = hold;
+        self
+    }
+
+    /// Whether the generated step uses the ramp hold of `y`.
+    pub fn ramp_hold(&self) -> bool {
+        self.output_hold == arc_core::OutputHold::Ramp
     }
 
     /// The same model with a reference governor of bandwidth `bandwidth`

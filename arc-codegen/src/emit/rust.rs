@@ -167,6 +167,7 @@ pub fn items_in(model: &Model, libm: &str) -> String {
         law.push_str("let _ = q;\n");
     }
     let t = Tunable::new(model, runtime, &prefix);
+    let ramp = Ramp::new(model);
     format!(
         r#"
 /// Order n (deg A).
@@ -185,7 +186,7 @@ pub const OUT_LEN: usize = {outl};
 pub const SAMPLE_TIME: f64 = {ts};
 const PHI: [[f64; N]; N] = [{phi}];
 const GAMMA_EN: [f64; N] = {gen};
-const GAMMA_D: [f64; N] = {gd};
+const GAMMA_D: [f64; N] = {gd};{ramp_items}
 const THETA_MIN: [f64; DIM_THETA] = {tmin};
 const THETA_MAX: [f64; DIM_THETA] = {tmax};
 const THETA_INIT: [f64; DIM_THETA] = {tinit};
@@ -239,7 +240,7 @@ pub struct Controller {{
     pub theta_hat: [f64; DIM_THETA],
     /// Time of the last accepted sample (−∞ before the first); `step` refuses
     /// a `t` that is not greater.
-    pub t_last: f64,{ctl_fields}{gov_fields}
+    pub t_last: f64,{ramp_fields}{ctl_fields}{gov_fields}
 }}
 
 impl Default for Controller {{
@@ -251,7 +252,7 @@ impl Default for Controller {{
 impl Controller {{
     /// Filters at zero, θ̂ at θ_init.
     pub const fn new() -> Self {{
-        Self {{ eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: THETA_INIT, t_last: f64::NEG_INFINITY{ctl_init}{gov_init} }}
+        Self {{ eta: [0.0; N], lambda: [0.0; N], psi: [[0.0; N]; P], theta_hat: THETA_INIT, t_last: f64::NEG_INFINITY{ramp_init}{ctl_init}{gov_init} }}
     }}
 {ctl_methods}
 
@@ -259,9 +260,9 @@ impl Controller {{
     pub fn input(&self, t: f64, y: f64, yr: &[f64; RHO + 1]) -> [f64; IN_LEN] {{
         let mut inp = [0.0; IN_LEN];
         inp[0] = t;
-        inp[1] = y;
+        inp[1] = y;{ramp_dy}
         for i in 0..N {{
-            inp[{eta} + i] = self.eta[i];
+            inp[{eta} + i] = self.eta[i]{ramp_input};
             inp[{lam} + i] = self.lambda[i];
         }}
         for j in 0..P {{
@@ -307,7 +308,7 @@ impl Controller {{
             let (lo, hi) = ({lo_j}, {hi_j});
             self.theta_hat[j] = if next > hi {{ hi }} else if next < lo {{ lo }} else {{ next }};
         }}
-        advance(&mut self.eta, y, &GAMMA_EN);
+        {ramp_commit}advance(&mut self.eta, y, &GAMMA_EN);
         advance(&mut self.lambda, u, &GAMMA_EN);
         for j in 0..P {{
             advance(&mut self.psi[j], q[j], &GAMMA_D);
@@ -333,6 +334,12 @@ impl Controller {{
         eval = t.eval(&law, l.theta_dot(), l.theta(), l.tau()),
         parts = parts,
         tuning_items = t.items,
+        ramp_items = ramp.items,
+        ramp_fields = ramp.fields,
+        ramp_init = ramp.init,
+        ramp_dy = ramp.dy,
+        ramp_input = ramp.input,
+        ramp_commit = ramp.commit,
         ctl_fields = t.ctl_fields,
         ctl_init = t.ctl_init,
         ctl_methods = t.ctl_methods,
@@ -352,6 +359,46 @@ impl Controller {{
         psi = l.psi(),
         yr = l.yr(),
     )
+}
+
+/// The pieces of the ramp hold of `y` (`output_hold = "ramp"`): `Γ_r`, the
+/// state's `y_last` (NaN before the first sample, whose ramp term is zero),
+/// η's ramp term `Γ_r (y − y_last)` added to the law's input and committed
+/// before η's advance, as `arc_core::Controller` (`Zoh::add_ramp`); all
+/// empty under the step hold.
+struct Ramp {
+    items: String,
+    fields: &'static str,
+    init: &'static str,
+    dy: &'static str,
+    input: &'static str,
+    commit: &'static str,
+}
+
+impl Ramp {
+    fn new(model: &Model) -> Self {
+        if !model.ramp_hold() {
+            return Self {
+                items: String::new(),
+                fields: "",
+                init: "",
+                dy: "",
+                input: "",
+                commit: "",
+            };
+        }
+        Self {
+            items: format!(
+                "\n/// `Γ_r`: η's ramp term, fed `y_k − y_(k−1)` (`output_hold = \"ramp\"`).\nconst GAMMA_RAMP: [f64; N] = {};",
+                list(&model.gamma_ramp)
+            ),
+            fields: "\n    /// `y` of the last accepted sample (NaN before the first): the law reads\n    /// η plus `Γ_r (y − y_last)`, η's filter of `y` along the line between them.\n    pub y_last: f64,",
+            init: ", y_last: f64::NAN",
+            dy: "\n        let dy = if self.y_last.is_finite() { y - self.y_last } else { 0.0 };",
+            input: " + GAMMA_RAMP[i] * dy",
+            commit: "let dy = if self.y_last.is_finite() { y - self.y_last } else { 0.0 };\n        for i in 0..N {\n            self.eta[i] += GAMMA_RAMP[i] * dy;\n        }\n        self.y_last = y;\n        ",
+        }
+    }
 }
 
 /// The emitted module did not parse (an internal error: the emitter printed

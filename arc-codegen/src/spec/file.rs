@@ -120,4 +120,6 @@ pub(crate) struct ControllerTable {
     pub governor: Option<Spanned<f64>>,
     /// `k` of the spec's input unit `u' = k u` (informational).
     pub input_scale: Option<Spanned<f64>>,
+    /// How the filters see `y` between samples: `"step"` (default) or `"ramp"`.
+    pub output_hold: Option<Spanned<String>>,
 }

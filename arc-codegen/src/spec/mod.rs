@@ -85,6 +85,10 @@ pub struct Spec {
     pub sample_time: Option<f64>,
     /// `[controller] u_max`, if given.
     pub u_max: Option<f64>,
+    /// `[controller] output_hold`: how the K-filters see `y` between samples
+    /// (`"step"`, the default: `y_k` held; `"ramp"`: along the straight line
+    /// between consecutive samples; `arc_core::OutputHold`).
+    pub output_hold: arc_core::OutputHold,
     /// `[controller] governor`: the reference governor's bandwidth (rad/s),
     /// if given (saturation recovery, `arc_core::governor`).
     pub governor: Option<f64>,
@@ -411,6 +415,21 @@ impl Spec {
         let u_max = controller.and_then(|c| c.u_max.as_ref());
         let governor = controller.and_then(|c| c.governor.as_ref());
         let input_scale = controller.and_then(|c| c.input_scale.as_ref());
+        let output_hold = match controller.and_then(|c| c.output_hold.as_ref()) {
+            None => arc_core::OutputHold::Step,
+            Some(h) => match h.get_ref().as_str() {
+                "step" => arc_core::OutputHold::Step,
+                "ramp" => arc_core::OutputHold::Ramp,
+                other => {
+                    return Err(errs(vec![at(
+                        src,
+                        h.span(),
+                        "controller.output_hold",
+                        format!("controller.output_hold = \"{other}\": expected \"step\" (y_k held between samples, the default) or \"ramp\" (y along the straight line between consecutive samples)"),
+                    )]));
+                }
+            },
+        };
         if let Some(k) = input_scale {
             let v = *k.get_ref();
             if !(v.is_finite() && v > 0.0) {
@@ -513,6 +532,7 @@ impl Spec {
             observer: observer_given,
             sample_time: sample_time.map(|s| *s.get_ref()),
             u_max: u_max.map(|s| *s.get_ref()),
+            output_hold,
             governor: governor.map(|s| *s.get_ref()),
             input_scale: input_scale.map(|s| *s.get_ref()),
         })

@@ -3,6 +3,7 @@
 
 use super::EstimatorSpec;
 use crate::error::{DesignError, Field, StateError};
+use crate::filter::OutputHold;
 use crate::limits::MAX_THETA;
 use crate::stage::{output_regressor, StageInput};
 use crate::{Design, RobustForm};
@@ -28,6 +29,10 @@ pub struct Estimator {
     p: [[f64; MAX_THETA]; MAX_THETA],
     /// `y_(k−1)`, `None` before the first sample.
     y_prev: Option<f64>,
+    /// How the controller's η sees `y`: the half-sample output `ȳ` is
+    /// fitted under [`OutputHold::Step`], `y_k` itself under
+    /// [`OutputHold::Ramp`] (module docs).
+    hold: OutputHold,
 }
 
 impl Estimator {
@@ -120,6 +125,7 @@ impl Estimator {
             theta: [0.0; MAX_THETA],
             p: [[0.0; MAX_THETA]; MAX_THETA],
             y_prev: None,
+            hold: OutputHold::Step,
         };
         e.theta[..dim].copy_from_slice(design.theta_init());
         for &r in design.uncertain().iter().filter(|&&r| spec.rate[r] > 0.0) {
@@ -172,7 +178,10 @@ impl Estimator {
         let dim = design.dim_theta();
         let mut w = [0.0; MAX_THETA];
         let xi = output_regressor(design, x, &mut w);
-        let y_mid = self.y_prev.map_or(y, |prev| 0.5 * (y + prev));
+        let y_mid = match (self.hold, self.y_prev) {
+            (OutputHold::Step, Some(prev)) => 0.5 * (y + prev),
+            _ => y,
+        };
         let mut e = y_mid - xi;
         for (theta, w) in self.theta[..dim].iter().zip(&w[..dim]) {
             e -= theta * w;
@@ -240,6 +249,13 @@ impl Estimator {
             let moved = theta_hat[r] + self.pull_step[r] * (self.theta[r] - theta_hat[r]);
             theta_hat[r] = moved.clamp(design.theta_min()[r], design.theta_max()[r]);
         }
+    }
+
+    /// Fit the output the filters see under `hold` (set by the controller,
+    /// [`crate::Controller::with_output_hold`]).
+    #[cfg(feature = "alloc")]
+    pub(crate) fn set_output_hold(&mut self, hold: OutputHold) {
+        self.hold = hold;
     }
 
     /// Forget `y_(k−1)`: the next sample's half-sample output is its own

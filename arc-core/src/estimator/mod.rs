@@ -23,7 +23,7 @@
 //! `θ_M,r = θ_max,r − θ_min,r`):
 //!
 //! ```text
-//! ȳ    = (y_k + y_(k−1))/2   (y_k at the first sample)
+//! ȳ    = (y_k + y_(k−1))/2   (y_k at the first sample; y_k under OutputHold::Ramp)
 //! w    = ω⁽¹⁾(x),   e = ȳ − ξ_n,1(x) − θ_lsᵀw          prediction error
 //! den  = λ + wᵀPw,  λ = 1 − h/T_f                      forgetting
 //! θ_ls,r ← clamp(θ_ls,r + sat_(h·rate_r)((Pw)_r e/den), θ_min,r, θ_max,r)
@@ -42,6 +42,9 @@
 //!   `k_n T_s/2` at low frequency (5.1 of 12.5 on the motor, with
 //!   `k_2 = 25600` and `T_s = 4e-4`). ȳ is the output half a sample earlier,
 //!   to second order in `T_s` (`tests/it/estimator.rs` measures both).
+//!   With [`crate::OutputHold::Ramp`] η sees `y` along the straight line
+//!   between samples instead, with no such lag, and the fit compares `y_k`
+//!   itself.
 //! - **The covariance cap.** With forgetting, `P` grows in every direction
 //!   the regressor does not excite — at a constant velocity `b_0` and the
 //!   friction are indistinguishable — and the estimate then wanders there.

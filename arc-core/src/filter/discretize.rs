@@ -6,6 +6,15 @@
 //! `M = [[A0, e_n, d], [0, 0, 0], [0, 0, 0]]`: `e^(M h) = [[Φ, Γ_en, Γ_d], [0, I]]`,
 //! computed in balanced coordinates (see [`Zoh::new`]).
 //! η and λ use `Γ_en`, the ψ_j use `Γ_d`. Computed once per sample time.
+//!
+//! **The ramp hold of `y`** ([`OutputHold::Ramp`](super::OutputHold)): with
+//! `y` over `[t_(k−1), t_k]` on the straight line from `y_(k−1)` to `y_k`,
+//! `y(t_(k−1) + s) = y_(k−1) + (y_k − y_(k−1)) s/h`, the exact η advance is
+//! the held one plus `Γ_r (y_k − y_(k−1))`, `Γ_r = ∫_0^h e^(A0 (h−s)) e_n
+//! (s/h) ds`. It is the
+//! `e_n` column of the exponential of the chain `M_r = [[A0, e_n, 0], [0, 0,
+//! 1/h], [0, 0, 0]]` (an input `w₁` with `w₁' = w₂/h`, `w₂ = 1`: `w₁(s) =
+//! s/h`), taken in the same balanced coordinates.
 
 use super::expm::{expm, MAX_AUG};
 use crate::limits::MAX_N;
@@ -19,6 +28,7 @@ pub struct Zoh {
     phi: [[f64; MAX_N]; MAX_N],
     gamma_en: [f64; MAX_N],
     gamma_d: [f64; MAX_N],
+    gamma_ramp: [f64; MAX_N],
 }
 
 impl Zoh {
@@ -46,12 +56,20 @@ impl Zoh {
         }
         m[n - 1][n] = pow(-(n as i32 - 1));
         let e = expm(&m, h, n + 2);
+        // The ramp chain: A0 and e_n as in `m`, then w₁' = w₂/h into e_n.
+        let mut ramp = m;
+        for row in ramp.iter_mut().take(n) {
+            row[n + 1] = 0.0;
+        }
+        ramp[n][n + 1] = 1.0 / h;
+        let e_ramp = expm(&ramp, h, n + 2);
         let mut zoh = Zoh {
             n,
             h,
             phi: [[0.0; MAX_N]; MAX_N],
             gamma_en: [0.0; MAX_N],
             gamma_d: [0.0; MAX_N],
+            gamma_ramp: [0.0; MAX_N],
         };
         for i in 0..n {
             for j in 0..n {
@@ -59,6 +77,7 @@ impl Zoh {
             }
             zoh.gamma_en[i] = e[i][n] * pow(i as i32);
             zoh.gamma_d[i] = e[i][n + 1] * pow(i as i32);
+            zoh.gamma_ramp[i] = e_ramp[i][n + 1] * pow(i as i32);
         }
         // e^(A0 h) of a Hurwitz A0 is bounded, but in f64 the scaling and
         // squaring breaks down when ω·h is astronomically large (a sample time
@@ -67,6 +86,7 @@ impl Zoh {
             zoh.phi[i][..n].iter().all(|v| v.is_finite())
                 && zoh.gamma_en[i].is_finite()
                 && zoh.gamma_d[i].is_finite()
+                && zoh.gamma_ramp[i].is_finite()
         });
         if !finite {
             return Err(DesignError::Discretisation {
@@ -95,6 +115,25 @@ impl Zoh {
     /// `Γ_d = ∫_0^h e^(A0 s) ds d`.
     pub fn gamma_d(&self) -> &[f64] {
         &self.gamma_d[..self.n]
+    }
+
+    /// `Γ_r = ∫_0^h e^(A0 (h−s)) e_n (s/h) ds`: the η advance's ramp term,
+    /// fed `y_k − y_(k−1)` ([`Zoh::add_ramp`]).
+    pub fn gamma_ramp(&self) -> &[f64] {
+        &self.gamma_ramp[..self.n]
+    }
+
+    /// `η ← η + Γ_r dy` with `dy = y_k − y_(k−1)`: after
+    /// [`Zoh::advance_en`] with `y_(k−1)`, the exact advance of η for `y` on
+    /// the straight line from `y_(k−1)` to `y_k` ([`super::OutputHold::Ramp`]).
+    ///
+    /// # Panics
+    /// If `eta` has fewer than `n` entries.
+    #[inline]
+    pub fn add_ramp(&self, eta: &mut [f64], dy: f64) {
+        for (x, g) in eta[..self.n].iter_mut().zip(&self.gamma_ramp) {
+            *x += g * dy;
+        }
     }
 
     fn advance(&self, x: &mut [f64], input: f64, g: &[f64; MAX_N]) {
@@ -258,5 +297,57 @@ mod tests {
         ];
         let e = Zoh::new(&design(&fast), 4e-4).unwrap_err();
         assert!(e.to_string().contains("ω = k_n^(1/n) = 1e100 rad/s"), "{e}");
+    }
+
+    /// `η' = A0 η + e_n y(t)` integrated by classical RK4 with `steps`
+    /// sub-steps over `[0, h]` (A0 from `k`: first column `−k`, ones above
+    /// the diagonal) — the independent reference of the ramp tests.
+    fn rk4(k: &[f64; 2], eta: [f64; 2], y: impl Fn(f64) -> f64, h: f64, steps: usize) -> [f64; 2] {
+        let f = |t: f64, x: [f64; 2]| [-k[0] * x[0] + x[1], -k[1] * x[0] + y(t)];
+        let dt = h / steps as f64;
+        let mut x = eta;
+        for i in 0..steps {
+            let t = i as f64 * dt;
+            let add = |x: [f64; 2], d: [f64; 2], s: f64| [x[0] + s * d[0], x[1] + s * d[1]];
+            let k1 = f(t, x);
+            let k2 = f(t + dt / 2.0, add(x, k1, dt / 2.0));
+            let k3 = f(t + dt / 2.0, add(x, k2, dt / 2.0));
+            let k4 = f(t + dt, add(x, k3, dt));
+            for j in 0..2 {
+                x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+        }
+        x
+    }
+
+    #[test]
+    fn the_ramp_term_makes_the_eta_advance_exact_for_a_ramp() {
+        // The motor's observer (double pole at −160: k = [320, 25600]) at
+        // 2.5 kHz; y on the straight line from y(0) = a to y(h) = a + b h.
+        let d = design(&[Complex::real(-160.0); 2]);
+        let h = 4e-4;
+        let zoh = Zoh::new(&d, h).unwrap();
+        let k = [320.0, 25600.0];
+        let (a, b) = (0.03, 0.25); // y = a + b t (m, m/s)
+        let eta0 = [1.5e-4, -2.0e-3];
+        let exact = rk4(&k, eta0, |t| a + b * t, h, 4000);
+        let mut held = eta0;
+        zoh.advance_en(&mut held, a);
+        let mut ramp = held;
+        zoh.add_ramp(&mut ramp, a - (a - b * h));
+        for j in 0..2 {
+            let (err_ramp, err_held) = ((ramp[j] - exact[j]).abs(), (held[j] - exact[j]).abs());
+            assert!(
+                err_ramp <= 1e-12 * exact[j].abs(),
+                "{j}: {} vs {}",
+                ramp[j],
+                exact[j]
+            );
+            // The held y alone misses the ramp by far more (the test can fail).
+            assert!(
+                err_held > 1e3 * err_ramp.max(1e-15 * exact[j].abs()),
+                "{j}: {err_held:e} vs {err_ramp:e}"
+            );
+        }
     }
 }

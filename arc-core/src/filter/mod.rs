@@ -13,11 +13,37 @@
 //! `(A0 x)_j = −k_j x_1 + x_(j+1)` (1-based, `x_(n+1) = 0`).
 //!
 //! [`Zoh`] advances the filters exactly over one sample with their inputs held.
+//!
+//! **How `y` is held** ([`OutputHold`]). `u` *is* held between samples (the
+//! actuator's zero-order hold), so λ's advance is exact. `y` is not: the plant
+//! moves on while the controller knows only its samples. Holding `y_(k−1)`
+//! over `[t_(k−1), t_k]` (the paper's sampled form, [`OutputHold::Step`])
+//! feeds η a staircase that lags `y` by half a sample, so that for `y` moving
+//! at speed `ẏ` the filters see an output `ẏ T_s/2` behind.
+//! [`OutputHold::Ramp`] draws `y` over that sample along the straight line
+//! from `y_(k−1)` to `y_k` instead — both known at `t_k`, so nothing is
+//! extrapolated — exact for a ramp and `O(T_s² ÿ)` off otherwise. The basis
+//! inputs `q_j(y_k, t_k)` stay held either way.
 
 mod discretize;
 pub mod expm;
 
 pub use discretize::Zoh;
+
+/// How the K-filters see `y` between two samples (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum OutputHold {
+    /// `y_k` held over `[t_k, t_(k+1)]`: the zero-order hold of every filter
+    /// input (the default, and the sampled form of the paper's filters).
+    #[default]
+    Step,
+    /// `y` along the straight line from `y_(k−1)` to `y_k` over `[t_(k−1),
+    /// t_k]` (an interpolating first-order hold): at sample `k`, before the
+    /// law, η gains `Γ_r (y_k − y_(k−1))` ([`Zoh::gamma_ramp`]; nothing at the
+    /// first sample), which turns its held-`y_(k−1)` advance into the exact
+    /// one along the line; it then advances with `y_k` held as under `Step`.
+    Ramp,
+}
 
 use crate::Scalar;
 
