@@ -163,14 +163,16 @@ fn runtime_step_does_not_allocate() {
 
 #[test]
 fn runtime_step_with_the_estimator_does_not_allocate() {
-    // The flagship's ARC1: the least-squares estimator runs in every sample.
+    // The flagship's ARC1: the least-squares estimator runs in every sample,
+    // under the spec's ramp hold of y.
     let spec = spec("examples/specs/motor-friction.toml");
+    let hold = spec.output_hold;
     let est = spec
         .estimator
         .clone()
         .expect("ARC1's spec has an estimator");
     let mut ctl = Controller::new(spec.design, spec.basis, 4e-4, spec.u_max)
-        .and_then(|c| c.with_estimator(&est.spec()))
+        .and_then(|c| c.with_output_hold(hold).with_estimator(&est.spec()))
         .expect("controller");
     let (n, u_sum) = samples_allocations(|t, y, yr| {
         ctl.step_u(black_box(t), black_box(y), black_box(yr))

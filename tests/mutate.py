@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Mutation check of the test suite: apply one deliberate break at a time to
 the tree (projection, saturation, clamp, filters, robust terms, θ layout, the
-λ filter's input, the emitted steps, Theorem 1's bound, the governor), run
+λ filter's input, the emitted steps, Theorem 1's bound, the governor, the
+estimator, the ramp hold), run
 the test filters that should catch it, print which tests failed, and restore
 the file. A break no test catches is a hole in the suite.
 
@@ -55,15 +56,21 @@ M=[
  ("sampled-loop check: the one-sample map not balanced before its eigenvalues", "arc-cli/src/assist/linear.rs",
   "    balance(&mut balanced, big);",
   "    let _ = &mut balanced;", ["synthesis::a_fast_observer","sampled_check"], ["-p","arc-cli","--lib","linear"]),
- ("estimator: the regression fitted to y_k instead of the half-sample output", "arc-core/src/estimator/least_squares.rs",
-  "        let y_mid = self.y_prev.map_or(y, |prev| 0.5 * (y + prev));",
-  "        let y_mid = y;", ["estimator","flagship::the_estimator"], ["-p","arc-core","--lib","estimator"]),
+ ("estimator: the regression fitted to y_k instead of the half-sample output (step hold)", "arc-core/src/estimator/least_squares.rs",
+  "            (OutputHold::Step, Some(prev)) => 0.5 * (y + prev),",
+  "            (OutputHold::Step, Some(_prev)) => y,", ["estimator","flagship::the_estimator"], ["-p","arc-core","--lib","estimator"]),
  ("estimator: the covariance cap never acts", "arc-core/src/estimator/least_squares.rs",
   "            if p[r][r] > limit {",
   "            if false && p[r][r] > limit {", ["estimator","flagship"], ["-p","arc-core","--lib","estimator"]),
  ("estimator: θ̂ not pulled toward the fit", "arc-core/src/estimator/least_squares.rs",
   "            theta_hat[r] = moved.clamp(design.theta_min()[r], design.theta_max()[r]);",
   "            let _ = moved;", ["estimator","flagship::the_estimator"], ["-p","arc-core","--lib","estimator"]),
+ ("ramp hold: the law reads η without its ramp term (runtime)", "arc-core/src/controller.rs",
+  "        if let Some(dy) = self.ramp_dy(y) {\n            self.zoh.add_ramp(s, dy);\n        }",
+  "        let _ = self.ramp_dy(y);", ["ramp_hold","reference_basis","flagship::ramp_hold","assist::the_one_sample"], None),
+ ("ramp hold: the emitted C commits the ramp term with the wrong sign", "arc-codegen/src/emit/c.rs",
+  "s->eta[i] += arc_gamma_ramp[i] * dy;",
+  "s->eta[i] -= arc_gamma_ramp[i] * dy;", ["reference_basis"], None),
 ]
 only = sys.argv[1:] 
 out=[]

@@ -155,7 +155,10 @@ impl<B: Basis + Send> SampledController for Excited<B> {
             self.ctl.psi().to_vec(),
             self.ctl.theta_hat().to_vec(),
         );
+        // set_state forgets the previous output: keep the ramp hold's.
+        let previous = self.ctl.previous_output();
         self.ctl.set_state(&eta, &lambda, &psi, &th)?;
+        self.ctl.set_previous_output(previous)?;
         self.rows.push([t, u, y]);
         Ok(ControlSample { u, saturated })
     }

@@ -23,8 +23,8 @@
 //! must be strictly greater than the time of the last accepted sample. It then
 //! evaluates the law and the basis and refuses the sample if `u`, `θ̂'` or
 //! `q(y, t)` is not finite (an overflowing basis function, say). A refused
-//! sample returns a [`StateError`] and leaves η, λ, ψ, θ̂ and the last time
-//! bit-identical to what they were.
+//! sample returns a [`StateError`] and leaves η, λ, ψ, θ̂, the last time and
+//! the ramp hold's previous output bit-identical to what they were.
 //!
 //! What to apply then: the controller has not advanced, so the safe choices are
 //! to hold the last applied control for this sample (what the ZOH does anyway)
@@ -335,6 +335,16 @@ impl<B: Basis> Controller<B> {
             e.forget_previous_output();
         }
         Ok(())
+    }
+
+    /// Put θ̂ back to `theta` (dim θ entries, the value θ̂ held before this
+    /// sample, so inside its bounds), leaving the filters, the remembered
+    /// output and an estimator as they are: the governor's hold of θ̂ on a
+    /// saturated sample ([`crate::governor::GovernedController`]).
+    pub(crate) fn restore_theta_hat(&mut self, theta: &[f64]) {
+        let th = self.slots.theta();
+        self.state[th..th + self.slots.dim].copy_from_slice(theta);
+        debug_assert!(check_theta_bounds(self.law.design(), self.theta_hat()).is_ok());
     }
 
     /// `y` of the last accepted sample as the ramp hold remembers it

@@ -40,7 +40,7 @@
 
 use crate::error::{DesignError, StateError};
 use crate::filter::expm::{expm, MAX_AUG};
-use crate::limits::{MAX_N, MAX_PSI, MAX_RHO, MAX_THETA};
+use crate::limits::{MAX_RHO, MAX_THETA};
 use crate::{Basis, Controller, Sample};
 
 /// Capacity of the governor state `(e, …, e^(ρ))`.
@@ -260,16 +260,10 @@ impl<B: Basis> GovernedController<B> {
         let sample = self.controller.step(t, y, &governed[..=rho])?;
         if sample.saturated {
             // Hold θ̂: restore the estimate the sample started from (the
-            // filters keep their advance; the restored θ̂ lay in its bounds).
-            let c = &self.controller;
-            let (mut eta, mut lambda) = ([0.0; MAX_N], [0.0; MAX_N]);
-            let mut psi = [0.0; MAX_PSI];
-            let (n, np) = (c.eta().len(), c.psi().len());
-            eta[..n].copy_from_slice(c.eta());
-            lambda[..n].copy_from_slice(c.lambda());
-            psi[..np].copy_from_slice(c.psi());
-            self.controller
-                .set_state(&eta[..n], &lambda[..n], &psi[..np], &theta[..dim])?;
+            // filters keep their advance, the ramp hold its previous output
+            // and an estimator its own, as in the generated steps; the
+            // restored θ̂ lay in its bounds).
+            self.controller.restore_theta_hat(&theta[..dim]);
         }
         governor.advance(sample.saturated, y, yr[0]);
         self.governor = governor;

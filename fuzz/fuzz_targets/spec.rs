@@ -35,9 +35,10 @@ fuzz_target!(|data: &[u8]| {
     }
     let d = spec.design;
     let ts = spec.sample_time.unwrap_or(1e-3);
-    let Ok(mut ctl) = Controller::new(d, spec.basis.clone(), ts, spec.u_max) else {
+    let Ok(ctl) = Controller::new(d, spec.basis.clone(), ts, spec.u_max) else {
         return;
     };
+    let mut ctl = ctl.with_output_hold(spec.output_hold);
     let yr = vec![0.0; d.rho() + 1];
     for k in 0..4 {
         let t = k as f64 * ts;

@@ -16,7 +16,7 @@ use std::path::Path;
 
 use arc::codegen::spec::Spec;
 use arc::core::stage::{output_regressor, StageInput};
-use arc::core::{Controller, StateError};
+use arc::core::{Controller, OutputHold, StateError};
 use arc::sim::{ClassPlant, MotorExperiment, Plant};
 
 fn arc1() -> Spec {
@@ -51,6 +51,16 @@ fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
 
 #[test]
 fn the_half_sample_output_removes_the_lag_bias_of_the_velocity_parameter() {
+    // With each sample held, the fit to y_k is biased by k_2 T_s/2 and the
+    // fit to ȳ_k is not; with the ramp hold (the law's η is the filter of y
+    // drawn straight between samples, no lag) it is the other way round, which
+    // is why the estimator fits y_k under that hold.
+    for hold in [OutputHold::Step, OutputHold::Ramp] {
+        lag_fit(hold);
+    }
+}
+
+fn lag_fit(hold: OutputHold) {
     let spec = arc1();
     let d = spec.design;
     let theta = spec.theta_true.clone().expect("[simulation] theta_true");
@@ -61,6 +71,7 @@ fn the_half_sample_output_removes_the_lag_bias_of_the_velocity_parameter() {
     let reference = e.reference();
     let mut ctl = Controller::new(d, spec.basis.clone(), ts, Some(10.0))
         .unwrap()
+        .with_output_hold(hold)
         .with_estimator(&est.spec())
         .unwrap();
     let dim = d.dim_theta();
@@ -105,24 +116,40 @@ fn the_half_sample_output_removes_the_lag_bias_of_the_velocity_parameter() {
     let bias_y = fit_y[0] - theta[0];
     let bias_mid = fit_mid[0] - theta[0];
     eprintln!(
-        "−a1: truth {}, fit to y_k {:.3} (bias {bias_y:+.3}, predicted {predicted:+.3}), fit to ȳ_k {:.3} (bias {bias_mid:+.3})",
+        "{hold:?}: −a1: truth {}, fit to y_k {:.3} (bias {bias_y:+.3}, predicted {predicted:+.3}), fit to ȳ_k {:.3} (bias {bias_mid:+.3})",
         theta[0], fit_y[0], fit_mid[0]
     );
     // Within 20 %: the fit also lets the friction regressor tanh(ẏ_r/V_S),
     // which correlates with ẏ, take part of the (T_s/2) ẏ error (measured:
     // 87 % of it lands on −a1).
+    let (lagged, level) = match hold {
+        OutputHold::Step => (bias_y, bias_mid),
+        // The law's η is a half sample ahead of the held one: ȳ now lags.
+        OutputHold::Ramp => (-bias_mid, bias_y),
+    };
     assert!(
-        (bias_y / predicted - 1.0).abs() < 0.2,
-        "the lag bias {bias_y} is not k_2 T_s/2 = {predicted}"
+        (lagged / predicted - 1.0).abs() < 0.2,
+        "{hold:?}: the lag bias {lagged} is not k_2 T_s/2 = {predicted}"
     );
-    assert!(bias_mid.abs() < 0.05 * predicted, "ȳ leaves {bias_mid}");
+    assert!(
+        level.abs() < 0.05 * predicted,
+        "{hold:?}: the unbiased fit leaves {level}"
+    );
     // The online estimate (forgetting over 2 s, rate limit and cap
     // included): within 5 %.
     let online = ctl.estimator().unwrap().estimate(&d);
     for (j, name) in [(0, "−a1"), (2, "b0")] {
         let rel = (online[j] - theta[j]).abs() / theta[j].abs();
-        eprintln!("online {name}: {:.3} (truth {})", online[j], theta[j]);
-        assert!(rel < 0.05, "{name}: {} vs {}", online[j], theta[j]);
+        eprintln!(
+            "{hold:?}: online {name}: {:.3} (truth {})",
+            online[j], theta[j]
+        );
+        assert!(
+            rel < 0.05,
+            "{hold:?}: {name}: {} vs {}",
+            online[j],
+            theta[j]
+        );
     }
 }
 

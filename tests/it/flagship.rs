@@ -305,7 +305,8 @@ fn ramp_hold_is_what_wins_the_loaded_sine() {
     // 3.68 / 1.98 µm over the main job's run, against the tuned PID's
     // 2.40 / 0.32); with y along the straight line between samples it is 1.12 / 0.26.
     // Asserted: the ramp hold at least halves both, and with y_k held ARC1
-    // loses the loaded sine to the PID (its win there is the hold's).
+    // loses the loaded sine to the main job's tuned PID there (ω = 800,
+    // ω_i = 400): its win on that experiment is the hold's.
     let ramp = arc1();
     assert_eq!(ramp.output_hold, arc::core::OutputHold::Ramp);
     let mut step = arc1();

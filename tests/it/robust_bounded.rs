@@ -486,23 +486,13 @@ fn generated_bounded_steps_follow_the_runtime_with_a_governor() {
             want.iter().any(|w| w[0].abs() == umax),
             "the run should saturate"
         );
-        let scale: Vec<f64> = (0..want[0].len())
-            .map(|j| want.iter().fold(0.0f64, |m, r| m.max(r[j].abs())))
-            .collect();
         let mut gen = bounded_rho3::Controller::new();
-        for (row, w) in inputs.iter().zip(&want) {
+        crate::saturation::follows(&inputs, &want, |row| {
             let u = gen
                 .step(row[0], row[1], &[row[2], row[3], row[4], row[5]])
                 .expect("generated step");
-            let got: Vec<f64> = std::iter::once(u).chain(gen.theta_hat).collect();
-            for (j, (a, b)) in got.iter().zip(w).enumerate() {
-                assert!(
-                    crate::common::rel_close(*a, *b, 1e-12, scale[j]),
-                    "t = {}: field {j}: generated {a} vs runtime {b}",
-                    row[0]
-                );
-            }
-        }
+            std::iter::once(u).chain(gen.theta_hat).collect()
+        });
         crate::saturation::check_c(&spec, "bounded_rho3_c", &inputs, &want);
     });
 }

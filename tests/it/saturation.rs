@@ -395,7 +395,9 @@ pub(crate) fn governed_run(
 ) -> (Vec<[f64; 8]>, Vec<Vec<f64>>) {
     let ts = spec.sample_time.expect("sample time");
     let rho = spec.design.rho();
-    let ctl = Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max).expect("ctl");
+    let ctl = Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max)
+        .expect("ctl")
+        .with_output_hold(spec.output_hold);
     let mut g = GovernedController::new(ctl, spec.governor.expect("governor")).expect("gov");
     let mut plant = ClassPlant::new(&spec.design, theta, spec.basis.clone());
     let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
@@ -418,26 +420,23 @@ pub(crate) fn governed_run(
     (inputs, outputs)
 }
 
-#[test]
-fn generated_rust_and_c_governors_follow_the_runtime() {
-    // The saturating fade-in: the generated steps (from_spec!, runtime
-    // tuning; arc gen --lang c) against GovernedController sample by sample.
-    let s = spec();
-    let r = FadedSine::new(0.05, 1.0, 0.01, 2).expect("reference");
-    let (inputs, want) = governed_run(&s, &THETA, &r, 2500);
-    assert!(
-        want.iter().any(|w| w[0].abs() == 1.0),
-        "the run should saturate"
-    );
-    let mut gen = motor_governed::Controller::new();
+arc::derive::from_spec!(
+    "tests/specs/motor_governed_ramp.toml",
+    name = motor_governed_ramp
+);
+
+/// `step(row)` (`u` then θ̂) on every row of `inputs` within 1e-12 of each
+/// field's scale over the run of `want`, the runtime's rows.
+pub(crate) fn follows(
+    inputs: &[[f64; 8]],
+    want: &[Vec<f64>],
+    mut step: impl FnMut(&[f64; 8]) -> Vec<f64>,
+) {
     let scale: Vec<f64> = (0..want[0].len())
         .map(|j| want.iter().fold(0.0f64, |m, r| m.max(r[j].abs())))
         .collect();
-    for (row, w) in inputs.iter().zip(&want) {
-        let u = gen
-            .step(row[0], row[1], &[row[2], row[3], row[4]])
-            .expect("generated step");
-        let got: Vec<f64> = std::iter::once(u).chain(gen.theta_hat).collect();
+    for (row, w) in inputs.iter().zip(want) {
+        let got = step(row);
         for (j, (a, b)) in got.iter().zip(w).enumerate() {
             assert!(
                 crate::common::rel_close(*a, *b, 1e-12, scale[j]),
@@ -446,7 +445,50 @@ fn generated_rust_and_c_governors_follow_the_runtime() {
             );
         }
     }
-    check_c(&s, "motor_governed_c", &inputs, &want);
+}
+
+/// The saturating fade-in on `$file`: the generated steps (`$module`, from
+/// from_spec!, runtime tuning; arc gen --lang c) against GovernedController
+/// sample by sample.
+macro_rules! governors_follow_the_runtime {
+    ($module:ident, $file:literal, $c_name:literal) => {{
+        let s = Spec::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join($file)).expect($file);
+        let r = FadedSine::new(0.05, 1.0, 0.01, 2).expect("reference");
+        let (inputs, want) = governed_run(&s, &THETA, &r, 2500);
+        assert!(
+            want.iter().any(|w| w[0].abs() == 1.0),
+            "the run should saturate"
+        );
+        let mut gen = $module::Controller::new();
+        follows(&inputs, &want, |row| {
+            let u = gen
+                .step(row[0], row[1], &[row[2], row[3], row[4]])
+                .expect("generated step");
+            std::iter::once(u).chain(gen.theta_hat).collect()
+        });
+        check_c(&s, $c_name, &inputs, &want);
+    }};
+}
+
+#[test]
+fn generated_rust_and_c_governors_follow_the_runtime() {
+    governors_follow_the_runtime!(
+        motor_governed,
+        "tests/specs/motor_governed.toml",
+        "motor_governed_c"
+    );
+}
+
+#[test]
+fn generated_governors_follow_the_runtime_with_the_ramp_hold() {
+    // The governor holds θ̂ on saturated samples; the ramp hold's previous
+    // output must survive that hold in every path (the runtime restores θ̂
+    // alone, as the generated steps do).
+    governors_follow_the_runtime!(
+        motor_governed_ramp,
+        "tests/specs/motor_governed_ramp.toml",
+        "motor_governed_ramp_c"
+    );
 }
 
 /// `NAME_step` of the spec's C (with its governor) on `inputs` against `want`.
@@ -454,6 +496,7 @@ pub(crate) fn check_c(spec: &Spec, name: &str, inputs: &[[f64; 8]], want: &[Vec<
     use arc::codegen::emit::Model;
     let ts = spec.sample_time.expect("ts");
     let model = Model::new(name, &spec.design, &spec.basis, ts, spec.u_max, "test")
+        .map(|m| m.with_output_hold(spec.output_hold))
         .and_then(|m| m.with_governor(spec.governor.expect("governor")))
         .expect("model");
     let Some(exe) = crate::generated_c::build(&model) else {

@@ -202,7 +202,7 @@ pub fn emit(model: &Model) -> CSource {
          typedef struct {{\n    double eta[{n}];\n    double lambda[{n}];\n    double psi[{psi_len}];\n    double theta_hat[{dim}];\n    double t_last;\n{ramp_field}{gov_fields}}} {name}_state;\n\n\
          /* The algebraic law at one instant (no state is advanced). */\n\
          void {name}_eval(const double *in, double *out);\n\
-         /* Filters at zero, theta_hat at theta_init, t_last = -HUGE_VAL. */\n\
+         /* Filters at zero, theta_hat at theta_init, t_last{ramp_init_note} = -HUGE_VAL. */\n\
          void {name}_init({name}_state *s);\n\
          /* One sample: yr holds y_r and its first {rho} derivatives at t. On {up}_OK, *u is the\n \
          * control to hold until the next sample; otherwise nothing changed (hold the previous\n \
@@ -210,8 +210,9 @@ pub fn emit(model: &Model) -> CSource {
          int {name}_step({name}_state *s, double t, double y, const double *yr, double *u);\n\n\
          #endif\n",
         origin = super::comment_text(&model.origin, true),
+        ramp_init_note = if model.ramp_hold() { " and y_last" } else { "" },
         ramp_field = if model.ramp_hold() {
-            "    double y_last; /* y of the last accepted sample (NAN before the first): output_hold = \"ramp\" */\n"
+            "    double y_last; /* y of the last accepted sample (-HUGE_VAL before the first, or to restart): output_hold = \"ramp\" */\n"
         } else {
             ""
         },
@@ -312,7 +313,7 @@ pub fn emit(model: &Model) -> CSource {
          for (i = 0; i < {psi_len}; ++i) {{\n        s->psi[i] = 0.0;\n    }}\n    \
          for (i = 0; i < {dim}; ++i) {{\n        s->theta_hat[i] = arc_theta_start[i];\n    }}\n    \
          s->t_last = -HUGE_VAL;\n{ramp_init}{gov_init}}}\n\n",
-        ramp_init = if model.ramp_hold() { "    s->y_last = NAN;\n" } else { "" },
+        ramp_init = if model.ramp_hold() { "    s->y_last = -HUGE_VAL;\n" } else { "" },
         gov_init = if model.governor.is_some() {
             format!("    for (i = 0; i < {}; ++i) {{\n        s->gov[i] = 0.0;\n    }}\n    s->gov_started = 0;\n", rho + 1)
         } else {

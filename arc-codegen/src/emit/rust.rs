@@ -362,7 +362,7 @@ impl Controller {{
 }
 
 /// The pieces of the ramp hold of `y` (`output_hold = "ramp"`): `Γ_r`, the
-/// state's `y_last` (NaN before the first sample, whose ramp term is zero),
+/// state's `y_last` (−∞ before the first sample, whose ramp term is zero),
 /// η's ramp term `Γ_r (y − y_last)` added to the law's input and committed
 /// before η's advance, as `arc_core::Controller` (`Zoh::add_ramp`); all
 /// empty under the step hold.
@@ -392,8 +392,8 @@ impl Ramp {
                 "\n/// `Γ_r`: η's ramp term, fed `y_k − y_(k−1)` (`output_hold = \"ramp\"`).\nconst GAMMA_RAMP: [f64; N] = {};",
                 list(&model.gamma_ramp)
             ),
-            fields: "\n    /// `y` of the last accepted sample (NaN before the first): the law reads\n    /// η plus `Γ_r (y − y_last)`, η's filter of `y` along the line between them.\n    pub y_last: f64,",
-            init: ", y_last: f64::NAN",
+            fields: "\n    /// `y` of the last accepted sample (−∞ before the first; set it to −∞ to\n    /// restart without one): the law reads η plus `Γ_r (y − y_last)`, η's\n    /// filter of `y` along the line between them.\n    pub y_last: f64,",
+            init: ", y_last: f64::NEG_INFINITY",
             dy: "\n        let dy = if self.y_last.is_finite() { y - self.y_last } else { 0.0 };",
             input: " + GAMMA_RAMP[i] * dy",
             commit: "let dy = if self.y_last.is_finite() { y - self.y_last } else { 0.0 };\n        for i in 0..N {\n            self.eta[i] += GAMMA_RAMP[i] * dy;\n        }\n        self.y_last = y;\n        ",

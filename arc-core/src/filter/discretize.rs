@@ -12,7 +12,7 @@
 //! `y(t_(k−1) + s) = y_(k−1) + (y_k − y_(k−1)) s/h`, the exact η advance is
 //! the held one plus `Γ_r (y_k − y_(k−1))`, `Γ_r = ∫_0^h e^(A0 (h−s)) e_n
 //! (s/h) ds`. It is the
-//! `e_n` column of the exponential of the chain `M_r = [[A0, e_n, 0], [0, 0,
+//! last column (the `w₂` input's) of the exponential of the chain `M_r = [[A0, e_n, 0], [0, 0,
 //! 1/h], [0, 0, 0]]` (an input `w₁` with `w₁' = w₂/h`, `w₂ = 1`: `w₁(s) =
 //! s/h`), taken in the same balanced coordinates.
 
@@ -334,7 +334,7 @@ mod tests {
         let mut held = eta0;
         zoh.advance_en(&mut held, a);
         let mut ramp = held;
-        zoh.add_ramp(&mut ramp, a - (a - b * h));
+        zoh.add_ramp(&mut ramp, b * h); // y_k − y_(k−1)
         for j in 0..2 {
             let (err_ramp, err_held) = ((ramp[j] - exact[j]).abs(), (held[j] - exact[j]).abs());
             assert!(
@@ -348,6 +348,69 @@ mod tests {
                 err_held > 1e3 * err_ramp.max(1e-15 * exact[j].abs()),
                 "{j}: {err_held:e} vs {err_ramp:e}"
             );
+        }
+    }
+
+    /// A design of order `n` (m = 0, p = 0, ρ = n steps) with the observer
+    /// poles `poles`: only its `A0` matters here.
+    fn design_n(n: usize, poles: &[Complex]) -> Design {
+        let ones = [1.0; 5];
+        let steps: alloc::vec::Vec<StepSpec<'_>> = (0..n)
+            .map(|i| StepSpec {
+                g: 1.0,
+                eps1: 1.0,
+                eps2: 1.0,
+                c_phi: &ones[..n + 1],
+                c_theta: if i == 0 { &[] } else { &ones[..n + 1] },
+            })
+            .collect();
+        let (lo, hi, init) = ([-1.0; 5], [1.0; 5], [0.0; 5]);
+        let (mut lo, mut hi, mut init) = (lo, hi, init);
+        (lo[n], hi[n], init[n]) = (0.5, 2.0, 1.0);
+        Design::new(&DesignSpec {
+            n,
+            m: 0,
+            d: &[1.0],
+            p: 0,
+            observer: ObserverSpec::Poles(poles),
+            theta_min: &lo[..n + 1],
+            theta_max: &hi[..n + 1],
+            theta_init: &init[..n + 1],
+            gamma: &ones[..n + 1],
+            steps: &steps,
+        })
+        .expect("valid design")
+    }
+
+    #[test]
+    fn the_ramp_vector_is_its_closed_form_at_orders_3_and_4() {
+        // Γ_r = (1/h) ∫_0^h e^(A0 σ) (h − σ) dσ e_n = A0⁻¹ (Γ_en − h e_n)/h
+        // (integrate σ e^(A0 σ) by parts, and ∫_0^h e^(A0 σ) dσ e_n = Γ_en);
+        // A0 x = r solved by the companion form's back substitution:
+        // −k_n x_1 = r_n, then x_(j+1) = r_j + k_j x_1.
+        for (n, pole, h) in [(3, -120.0, 4e-4), (4, -300.0, 1e-4), (4, -50.0, 2e-3)] {
+            let d = design_n(n, &[Complex::real(pole); 4][..n]);
+            let zoh = Zoh::new(&d, h).unwrap();
+            let k = d.k();
+            let mut r: alloc::vec::Vec<f64> = zoh.gamma_en().iter().map(|g| g / h).collect();
+            r[n - 1] -= 1.0;
+            // The closed form cancels (Γ_en,n/h is 1 − O(h)): each entry is
+            // judged against the size of the terms it is the difference of.
+            let (mut want, mut size) = (alloc::vec![0.0; n], alloc::vec![0.0; n]);
+            want[0] = -r[n - 1] / k[n - 1];
+            size[0] = (1.0 + r[n - 1].abs()) / k[n - 1].abs();
+            for j in 0..n - 1 {
+                want[j + 1] = r[j] + k[j] * want[0];
+                size[j + 1] = r[j].abs() + (k[j] * size[0]).abs();
+            }
+            for (i, &got) in zoh.gamma_ramp().iter().enumerate() {
+                assert!(
+                    (got - want[i]).abs() <= 1e-12 * size[i],
+                    "n = {n}, h = {h}: Γ_r[{i}] = {got:e}, closed form {:e} (± {:e})",
+                    want[i],
+                    1e-12 * size[i]
+                );
+            }
         }
     }
 }
