@@ -178,12 +178,14 @@ pub fn report(spec: &Spec) -> CheckReport {
         )),
         spec.u_max.map_or("none".into(), fmt_num)
     );
-    if spec.output_hold == arc_core::OutputHold::Ramp {
-        let _ = writeln!(
-            s,
-            "  output hold: ramp (the K-filters see y along the straight line between consecutive samples, not each sample held)"
-        );
-    }
+    let _ = writeln!(
+        s,
+        "  output hold: {}",
+        match spec.output_hold {
+            arc_core::OutputHold::Ramp => "ramp (the K-filters see y along the straight line between consecutive samples, not each sample held)",
+            arc_core::OutputHold::Step => "step (the K-filters see each y_k held until the next sample; output_hold = \"ramp\" draws y straight between samples)",
+        }
+    );
     if let Some(k) = spec.input_scale {
         let _ = writeln!(
             s,

@@ -91,6 +91,9 @@ pub fn model(spec: &Spec, path: &Path, opts: &GenOptions) -> Result<Model, GenCm
     if spec.estimator.is_some() {
         origin += " The spec's [estimator] is not part of this controller: it runs the direct adaptation only.";
     }
+    if let Some(k) = spec.input_scale {
+        origin += &format!(" Its input u is in the spec's unit, input_scale = {k:e} times the actuator's: drive the actuator with u / {k:e}.");
+    }
     Model::new_with(
         &name,
         &spec.design,

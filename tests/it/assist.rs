@@ -424,3 +424,62 @@ fn the_plant_inverse_holds_the_plant_on_the_reference() {
         assert_eq!(ideal_input(&other, &theta, 0.0, &yr), None);
     }
 }
+
+/// A new user's first spec (a direct-drive table behind a current loop, ρ =
+/// 3, the ramp hold): its gains are far too slow for its fast observer, so
+/// the perfect-tracking runs diverge (|u| ~ 1e50 before they stop).
+const TABLE3: &str = r#"
+[plant]
+n = 3
+m = 0
+d = [1.0, 500.0]
+basis = ["sin(NP*y)", "cos(NP*y)", "tanh(yr1/VS)"]
+[constants]
+NP = 12.0
+VS = 0.01
+[observer]
+poles = [-1500.0, -1500.0, -1500.0]
+[adaptation]
+theta_min  = [-700.0, -5000.0, 0.0,  8000.0, -20.0, -20.0, -20.0]
+theta_max  = [-300.0, -1000.0, 0.0, 25000.0,  20.0,  20.0,  20.0]
+theta_init = [-450.0, -3000.0, 0.0, 12000.0,   0.0,   0.0,   0.0]
+gamma      = [1e3,    1e4,     0.0,  1e5,      1e2,   1e2,   1e2]
+[[step]]
+g = 100.0
+eps1 = 1.0
+eps2 = 1.0
+c_phi = [1e-2, 1e-2, 0.0, 1e-2, 1e-2, 1e-2, 1e-2]
+[[step]]
+g = 200.0
+eps1 = 1.0
+eps2 = 1.0
+c_phi = [1e-2, 1e-2, 0.0, 1e-2, 1e-2, 1e-2, 1e-2]
+c_theta = [1e3, 1e3, 0.0, 1e3, 1e3, 1e3, 1e3]
+[[step]]
+g = 300.0
+eps1 = 1.0
+eps2 = 1.0
+c_phi = [1e-2, 1e-2, 0.0, 1e-2, 1e-2, 1e-2, 1e-2]
+c_theta = [1e3, 1e3, 0.0, 1e3, 1e3, 1e3, 1e3]
+[controller]
+sample_time = 1e-4
+u_max = 10.0
+output_hold = "ramp"
+[simulation]
+theta_true = [-505.0, -2500.0, 0.0, 15000.0, 2.0, 1.0, -8.0]
+"#;
+
+#[test]
+fn a_diverged_perfect_tracking_run_does_not_claim_the_reference_infeasible() {
+    // The reference needs about 0.5 A (the plant's inverse, independent of
+    // the gains); the diverged runs' 1e50 must not be reported as that need.
+    let spec = Spec::parse(TABLE3).unwrap();
+    let r = assist::report(&spec, &options(1e-4)).unwrap();
+    assert_eq!(r.verdict.level(), Level::Fail, "{}", r.text);
+    assert!(
+        r.text.contains("the perfect-tracking run did not finish"),
+        "{}",
+        r.text
+    );
+    assert!(!r.text.contains("no gain set can track it"), "{}", r.text);
+}

@@ -186,11 +186,20 @@ pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
     for (sc, max_u, stopped) in &v.envelope {
         scan(s, sc);
         let limit = u_max.map_or("no limit".to_string(), |m| format!("limit {m}"));
-        let _ = writeln!(
-            s,
-            "    the input that keeps the model on this reference: max |u| = {max_u:.4e} ({limit})"
-        );
-        if u_max.is_some_and(|m| *max_u > m) {
+        if stopped.is_some() {
+            // The run diverged: its |u| is the diverging loop's, not what the
+            // reference needs.
+            let _ = writeln!(
+                s,
+                "    the perfect-tracking run did not finish, so it does not say what input this reference needs (max |u| = {max_u:.4e} before it stopped, {limit})"
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "    the input that keeps the model on this reference: max |u| = {max_u:.4e} ({limit})"
+            );
+        }
+        if stopped.is_none() && u_max.is_some_and(|m| *max_u > m) {
             let _ = writeln!(
                 s,
                 "    {}",

@@ -94,6 +94,11 @@ pub fn gen(a: &GenArgs) -> ExitCode {
             "note: {spec_path}: the [estimator] table is not generated: the generated controller runs the direct adaptation only (the estimator runs with arc sim and arc_core::Controller::with_estimator)"
         );
     }
+    if let Some(k) = spec.input_scale {
+        report!(
+            "note: {spec_path}: input_scale = {k}: the generated controller's u is in the spec's unit, {k} times the actuator's; drive the actuator with u / {k} (the header comment says so too)"
+        );
+    }
     match gen_cmd::run(&spec, Path::new(spec_path), &o) {
         Ok(files) => {
             let text: String = files
