@@ -113,6 +113,12 @@ pub struct Spec {
 /// The TOML reader's type names in the spec's words (`usize` is "a whole
 /// number ≥ 0", `f64` "a number").
 fn plain_words(msg: &str) -> String {
+    // A dotted key (`name.sub = …`) makes `name` a table where a value
+    // belongs; serde says so in its own terms.
+    if msg.contains("expected a borrowed string") {
+        return "a dotted key makes this a table where a value belongs: write `name = value`"
+            .into();
+    }
     msg.replace(
         "expected usize",
         "expected a whole number ≥ 0 (no decimal point)",
@@ -610,7 +616,10 @@ fn key_at(src: &str, offset: usize) -> String {
         return String::new();
     };
     let key = key.trim();
-    if !is_identifier(key) {
+    // A bare key, or one a user wrote dashed, dotted or quoted
+    // (`output-hold`, `output_hold.x`, `"output hold"`): named as written.
+    let keyish = |c: char| c.is_ascii_alphanumeric() || "_-.\"' ".contains(c);
+    if key.is_empty() || key.starts_with('[') || !key.chars().all(keyish) {
         return String::new();
     }
     // A header without its comment: `[name]` or `[[name]]` (then numbered,
