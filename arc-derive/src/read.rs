@@ -394,14 +394,20 @@ pub(crate) fn read(input: &PlantInput) -> syn::Result<Fields> {
             syn::Expr::Lit(syn::ExprLit {
                 lit: syn::Lit::Str(name),
                 ..
-            }) => match name.value().as_str() {
-                "step" => Some(arc_core::OutputHold::Step),
-                "ramp" => Some(arc_core::OutputHold::Ramp),
-                other => {
-                    errors.at(name, format!("output_hold = {other:?}: expected \"step\" (y_k held between samples, the default) or \"ramp\" (y along the straight line between consecutive samples)"));
-                    None
+            }) => {
+                let hold = arc_core::OutputHold::from_name(&name.value());
+                if hold.is_none() {
+                    errors.at(
+                        name,
+                        format!(
+                            "output_hold = {:?}: {}",
+                            name.value(),
+                            arc_core::OutputHold::EXPECTED
+                        ),
+                    );
                 }
-            },
+                hold
+            }
             other => {
                 errors.at(
                     other,

@@ -416,8 +416,9 @@ impl Model {
     }
 
     /// The same model with η fed `y` under `hold` (`arc_core::OutputHold`):
-    /// under `Ramp` the generated state keeps `y_last` and the step adds
-    /// `Γ_r (y_k − y_(k−1))` to η's advance, as `arc_core::Controller` does.
+    /// under `Ramp` the generated state keeps `y_last`, and the step adds
+    /// `Γ_r (y_k − y_(k−1))` to the η the law reads and commits it before η's
+    /// advance, as `arc_core::Controller` does.
     pub fn with_output_hold(mut self, hold: arc_core::OutputHold) -> Self {
         self.output_hold = hold;
         self

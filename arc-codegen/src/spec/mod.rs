@@ -423,15 +423,18 @@ impl Spec {
         let input_scale = controller.and_then(|c| c.input_scale.as_ref());
         let output_hold = match controller.and_then(|c| c.output_hold.as_ref()) {
             None => arc_core::OutputHold::Step,
-            Some(h) => match h.get_ref().as_str() {
-                "step" => arc_core::OutputHold::Step,
-                "ramp" => arc_core::OutputHold::Ramp,
-                other => {
+            Some(h) => match arc_core::OutputHold::from_name(h.get_ref()) {
+                Some(hold) => hold,
+                None => {
                     return Err(errs(vec![at(
                         src,
                         h.span(),
                         "controller.output_hold",
-                        format!("controller.output_hold = \"{other}\": expected \"step\" (y_k held between samples, the default) or \"ramp\" (y along the straight line between consecutive samples)"),
+                        format!(
+                            "controller.output_hold = {:?}: {}",
+                            h.get_ref(),
+                            arc_core::OutputHold::EXPECTED
+                        ),
                     )]));
                 }
             },

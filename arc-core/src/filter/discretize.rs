@@ -11,10 +11,11 @@
 //! `y` over `[t_(k−1), t_k]` on the straight line from `y_(k−1)` to `y_k`,
 //! `y(t_(k−1) + s) = y_(k−1) + (y_k − y_(k−1)) s/h`, the exact η advance is
 //! the held one plus `Γ_r (y_k − y_(k−1))`, `Γ_r = ∫_0^h e^(A0 (h−s)) e_n
-//! (s/h) ds`. It is the
-//! last column (the `w₂` input's) of the exponential of the chain `M_r = [[A0, e_n, 0], [0, 0,
-//! 1/h], [0, 0, 0]]` (an input `w₁` with `w₁' = w₂/h`, `w₂ = 1`: `w₁(s) =
-//! s/h`), taken in the same balanced coordinates.
+//! (s/h) ds`. It is the last column (the `w₂` input's) of the exponential of
+//! the chain `M_r = [[A0, e_n, 0], [0, 0, 1/h], [0, 0, 0]]` (an input `w₁`
+//! with `w₁' = w₂/h`, `w₂ = 1`: `w₁(s) = s/h`), taken in the same balanced
+//! coordinates. (The closed form `A0⁻¹(Γ_en − h e_n)/h` cancels badly at
+//! small `h`: the tests use it as a check only.)
 
 use super::expm::{expm, MAX_AUG};
 use crate::limits::MAX_N;
@@ -364,8 +365,7 @@ mod tests {
                 c_theta: if i == 0 { &[] } else { &ones[..n + 1] },
             })
             .collect();
-        let (lo, hi, init) = ([-1.0; 5], [1.0; 5], [0.0; 5]);
-        let (mut lo, mut hi, mut init) = (lo, hi, init);
+        let (mut lo, mut hi, mut init) = ([-1.0; 5], [1.0; 5], [0.0; 5]);
         (lo[n], hi[n], init[n]) = (0.5, 2.0, 1.0);
         Design::new(&DesignSpec {
             n,

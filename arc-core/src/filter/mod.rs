@@ -45,6 +45,20 @@ pub enum OutputHold {
     Ramp,
 }
 
+impl OutputHold {
+    /// What a spec may write for `output_hold`, for error messages.
+    pub const EXPECTED: &'static str = "expected \"step\" (y_k held between samples, the default) or \"ramp\" (y along the straight line between consecutive samples)";
+
+    /// The hold spelled `name` in a spec (`"step"` or `"ramp"`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "step" => Some(OutputHold::Step),
+            "ramp" => Some(OutputHold::Ramp),
+            _ => None,
+        }
+    }
+}
+
 use crate::Scalar;
 
 /// `out = A0 x` for `A0 = [−k | I_(n−1); 0]` (first column `−k`, ones on the
