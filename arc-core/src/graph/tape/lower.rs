@@ -459,6 +459,35 @@ mod tests {
         }
     }
 
+    /// The depth counts operations along the longest dependency chain,
+    /// derived by hand for each program: k products in a chain are k deep,
+    /// k products of inputs alone 1; a product absorbed into its sum is one
+    /// operation (`x·y + z`: 1), and `((x·y + z)·w − x) / y` is `MulAdd`,
+    /// `MulSub` (the second product absorbed too), `Div`: 3.
+    #[test]
+    fn the_depth_is_the_longest_chain_of_operations() {
+        let g = Graph::new();
+        let xs: Vec<Sym> = (0..8).map(|k| g.input(k)).collect();
+        let mut acc = xs[0];
+        for x in &xs[1..] {
+            acc = acc * *x;
+        }
+        let chain = g.lower(8, &[acc], true).expect("chain");
+        assert_eq!((chain.len(), chain.depth()), (7, 7));
+        let flat: Vec<Sym> = (1..8).map(|k| xs[0] * xs[k]).collect();
+        let flat = g.lower(8, &flat, true).expect("flat");
+        assert_eq!((flat.len(), flat.depth()), (7, 1));
+        let (x, y, z, w) = (xs[0], xs[1], xs[2], xs[3]);
+        let fused = g.lower(8, &[x * y + z], true).expect("fused");
+        assert_eq!((fused.len(), fused.depth()), (1, 1));
+        let three = g
+            .lower(8, &[((x * y + z) * w - x) / y], true)
+            .expect("three");
+        assert_eq!((three.len(), three.depth()), (3, 3));
+        let empty = g.lower(8, &[x], true).expect("empty");
+        assert_eq!(empty.depth(), 0);
+    }
+
     /// Two tapes over the same inputs in one register file: one placed
     /// above the other (both constants loaded once), or both from the
     /// inputs on (the constants reloaded at each switch, as a law whose

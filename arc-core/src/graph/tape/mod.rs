@@ -239,6 +239,28 @@ impl Tape {
         }
     }
 
+    /// The critical path in operations: the longest sequence of operations
+    /// each of which reads the previous one's result (1 for operations on
+    /// inputs and constants alone, 0 for an empty tape). An operation that
+    /// waits for an earlier result reads it from the register file, so on a
+    /// current CPU each step of this path costs a store forwarded to a load
+    /// on top of the operation's own latency (`benches/tape.rs` measures it).
+    pub fn depth(&self) -> usize {
+        let mut depth = vec![0usize; self.registers];
+        let mut deepest = 0;
+        let mut step = |[a, b, c, d]: [usize; 4]| {
+            // A one- or two-operand operation repeats `a` in `b` and `c`.
+            let k = 1 + depth[a].max(depth[b]).max(depth[c]);
+            depth[d] = k;
+            deepest = deepest.max(k);
+        };
+        match &self.ops {
+            Ops::Small(o) => o.iter().for_each(|r| step(r.map(usize::from))),
+            Ops::Wide(o) => o.iter().for_each(|r| step(r.map(|x| x as usize))),
+        }
+        deepest
+    }
+
     /// Registers in use: inputs, constants and temporaries (and, for a tape
     /// placed [`Tape::above`] another, the other's registers below its base).
     pub fn registers_used(&self) -> usize {
