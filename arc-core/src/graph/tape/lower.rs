@@ -470,7 +470,7 @@ mod tests {
         let xs: Vec<Sym> = (0..8).map(|k| g.input(k)).collect();
         let mut acc = xs[0];
         for x in &xs[1..] {
-            acc = acc * *x;
+            acc *= *x;
         }
         let chain = g.lower(8, &[acc], true).expect("chain");
         assert_eq!((chain.len(), chain.depth()), (7, 7));
