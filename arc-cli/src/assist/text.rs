@@ -235,9 +235,21 @@ pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
             kappa(s, st);
         }
     }
+    let (computed, stopped) = v.computed_radius();
+    let mut radii = match computed {
+        Some(r) => format!("largest spectral radius {}", radius(r)),
+        None => "no spectral radius computed".to_string(),
+    };
+    if stopped > 0 {
+        let scans = if stopped == 1 { "scan" } else { "scans" };
+        let _ = write!(
+            radii,
+            "; {stopped} {scans} not computable to the end, above"
+        );
+    }
     let _ = writeln!(
         s,
-        "Sampled-loop check: {} (largest spectral radius {})",
+        "Sampled-loop check: {} ({radii})",
         match v.level() {
             Level::Pass => "pass",
             Level::Marginal => "MARGINAL: stable at the nominal plant, without the gain margin",
@@ -246,6 +258,5 @@ pub fn verdict(s: &mut String, v: &Verdict, u_max: Option<f64>) {
                 "FAIL: a closed-loop run does not track or is locked at the actuator limit",
             Level::Fail => "FAIL: the sampled loop is unstable",
         },
-        radius(v.worst_radius())
     );
 }

@@ -249,11 +249,17 @@ impl Verdict {
         self.level() == Level::Pass
     }
 
-    /// The largest spectral radius at the nominal plant over every scan.
-    pub fn worst_radius(&self) -> f64 {
+    /// Every scan: the initial state, the envelope runs, the closed-loop runs.
+    fn scans(&self) -> impl Iterator<Item = &Scan> {
         std::iter::once(&self.initial)
             .chain(self.envelope.iter().map(|(s, _, _)| s))
             .chain(self.closed.iter().map(|(s, _)| s))
+    }
+
+    /// The largest spectral radius at the nominal plant over every scan, ∞
+    /// when a scan could not be completed (the ranking of the synthesis).
+    pub fn worst_radius(&self) -> f64 {
+        self.scans()
             .map(|s| {
                 if s.failure.is_some() {
                     f64::INFINITY
@@ -262,6 +268,20 @@ impl Verdict {
                 }
             })
             .fold(0.0, f64::max)
+    }
+
+    /// What the summary reports: the largest spectral radius over the
+    /// states that were linearised (`None` if none was), and how many scans
+    /// stopped before their end (a run whose state left the finite numbers,
+    /// say). Unlike [`Verdict::worst_radius`], a scan that stopped does not
+    /// turn the radii the check did compute into ∞.
+    pub fn computed_radius(&self) -> (Option<f64>, usize) {
+        let worst = self
+            .scans()
+            .filter_map(|s| s.worst.as_ref().map(|(_, w)| w.radius))
+            .reduce(f64::max);
+        let stopped = self.scans().filter(|s| s.failure.is_some()).count();
+        (worst, stopped)
     }
 }
 
@@ -403,4 +423,70 @@ pub fn check(
         envelope,
         closed,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::linear::Mode;
+    use super::*;
+
+    /// A scan of one state whose one-sample map has radius `r`.
+    fn scan_with_radius(what: &str, r: f64) -> Scan {
+        let mode = Mode {
+            modulus: r,
+            mu: (-r, 0.0),
+            s: (r.ln() / 0.01, std::f64::consts::PI / 0.01),
+        };
+        let mut s = Scan::new(what.to_string(), 2);
+        s.points = 1;
+        s.worst = Some((
+            0.0,
+            Spectrum {
+                dominant: mode.clone(),
+                weakest: None,
+                radius: r,
+                saturated: false,
+            },
+        ));
+        s.worst_margin = r;
+        s
+    }
+
+    /// A check whose initial state linearises to a finite but huge radius
+    /// and whose perfect-tracking scan stopped at a state it could not
+    /// linearise (the shape of a design whose runs overflow): the summary
+    /// reports the radius it did compute and the stopped scan, not the ∞
+    /// the synthesis ranks such a verdict by.
+    #[test]
+    fn a_scan_that_stopped_does_not_turn_the_computed_radius_into_infinity() {
+        let mut stopped = scan_with_radius("sine: perfect tracking", 3.0);
+        stopped.failure = Some("at t = 0.5 s: the law is not finite".to_string());
+        let v = Verdict {
+            initial: scan_with_radius("initial state", 1e112),
+            envelope: vec![(stopped, 1.0, None)],
+            closed: Vec::new(),
+        };
+        assert_eq!(v.level(), Level::Fail);
+        assert_eq!(v.worst_radius(), f64::INFINITY);
+        assert_eq!(v.computed_radius(), (Some(1e112), 1));
+        let mut text = String::new();
+        super::super::text::verdict(&mut text, &v, None);
+        let summary = text.lines().last().unwrap_or_default();
+        assert_eq!(
+            summary,
+            "Sampled-loop check: FAIL: the sampled loop is unstable (largest spectral radius \
+             1.0000e112; 1 scan not computable to the end, above)",
+            "{text}"
+        );
+
+        // Nothing linearised at all: no radius to report.
+        let mut none = Scan::new("initial state".to_string(), 2);
+        none.failure = Some("at t = 0 s: the law is not finite".to_string());
+        let v = Verdict {
+            initial: none,
+            envelope: Vec::new(),
+            closed: Vec::new(),
+        };
+        assert_eq!(v.computed_radius(), (None, 1));
+    }
 }
