@@ -15,6 +15,11 @@ pub struct CheckReport {
     pub text: String,
     /// Whether every row of the Theorem 1 table passes.
     pub theorem1_holds: bool,
+    /// Whether the plant is minimum phase at θ_init and at `theta_true`
+    /// (when given): its `B(s)` Hurwitz, the paper's first assumption.
+    /// Bounds that admit a non-minimum-phase plant without either of these
+    /// being one are reported, not counted here.
+    pub minimum_phase_holds: bool,
 }
 
 /// Roots of `s^n + k_1 s^(n−1) + … + k_n` (Durand–Kerner), for display.
@@ -154,6 +159,8 @@ pub fn report(spec: &Spec) -> CheckReport {
         fmt_num(d.theta_m_sq())
     );
     let _ = writeln!(s);
+    let minimum_phase_holds = minimum_phase_text(&mut s, spec);
+    let _ = writeln!(s);
     let poles = match &spec.observer {
         ObserverGiven::Poles(p) => p.clone(),
         ObserverGiven::Gains(k) => observer_poles(k),
@@ -253,6 +260,7 @@ pub fn report(spec: &Spec) -> CheckReport {
         return CheckReport {
             text: s,
             theorem1_holds: true,
+            minimum_phase_holds,
         };
     }
     let _ = writeln!(
@@ -291,7 +299,118 @@ pub fn report(spec: &Spec) -> CheckReport {
     CheckReport {
         text: s,
         theorem1_holds: all,
+        minimum_phase_holds,
     }
+}
+
+/// `B(s)` with coefficients `b` (highest power first), as text.
+fn b_polynomial(b: &[f64]) -> String {
+    let m = b.len().saturating_sub(1);
+    let mut out = String::new();
+    for (j, &c) in b.iter().enumerate() {
+        let power = m - j;
+        let sign = if c < 0.0 { '−' } else { '+' };
+        if j == 0 {
+            if c < 0.0 {
+                out.push('−');
+            }
+        } else {
+            let _ = write!(out, " {sign} ");
+        }
+        let _ = match power {
+            0 => write!(out, "{}", fmt_num(c.abs())),
+            1 => write!(out, "{} s", fmt_num(c.abs())),
+            _ => write!(out, "{} s^{power}", fmt_num(c.abs())),
+        };
+    }
+    out
+}
+
+/// The zeros of `B(s)` (highest power first, `b[0] ≠ 0`), as text.
+fn b_zeros(b: &[f64]) -> String {
+    let Some((&lead, rest)) = b.split_first() else {
+        return String::new();
+    };
+    let monic: Vec<f64> = rest.iter().map(|c| c / lead).collect();
+    // Six significant digits: the iteration's last bits are noise.
+    let round = |v: f64| {
+        if v == 0.0 || !v.is_finite() {
+            return v;
+        }
+        let scale = 10f64.powi(5 - v.abs().log10().floor() as i32);
+        (v * scale).round() / scale
+    };
+    let zeros: Vec<String> = observer_poles(&monic)
+        .iter()
+        .map(|z| {
+            let im = if z.im.abs() <= 1e-9 * z.re.abs().max(1.0) {
+                0.0
+            } else {
+                round(z.im)
+            };
+            fmt_pole(&Complex {
+                re: round(z.re),
+                im,
+            })
+        })
+        .collect();
+    zeros.join(", ")
+}
+
+/// The paper's first assumption (the plant minimum phase: `B(s)` Hurwitz)
+/// at θ_init, at `theta_true` and over the bounds (Kharitonov's four
+/// polynomials, [`arc_core::minimum_phase`]). Returns whether it holds at
+/// θ_init and at `theta_true`.
+fn minimum_phase_text(s: &mut String, spec: &Spec) -> bool {
+    let d = &spec.design;
+    let _ = write!(
+        s,
+        "Minimum phase (B(s) Hurwitz, the plant's zeros in the left half plane): "
+    );
+    if d.m() == 0 {
+        let _ = writeln!(s, "holds (m = 0: B(s) = b_0 > 0 has no zeros)");
+        return true;
+    }
+    let mp = d.minimum_phase();
+    match mp.counterexample {
+        None => {
+            let _ = writeln!(
+                s,
+                "holds for every θ within the bounds (Kharitonov's four polynomials are Hurwitz)"
+            );
+        }
+        Some(b) => {
+            let b = &b[..mp.len];
+            let _ = writeln!(
+                s,
+                "NOT for every θ within the bounds: B(s) = {} is inside them, with zeros {}",
+                b_polynomial(b),
+                b_zeros(b)
+            );
+        }
+    }
+    let mut holds = true;
+    let mut at = |what: &str, theta: &[f64]| {
+        let b = d.b_coefficients(theta);
+        let ok = d.is_minimum_phase_at(theta);
+        holds &= ok;
+        let _ = writeln!(
+            s,
+            "  at {what}: B(s) = {}, zeros {}  {}",
+            b_polynomial(b),
+            b_zeros(b),
+            if ok {
+                "pass"
+            } else {
+                "FAIL: a zero in the closed right half plane; the design inverts the zero dynamics, so the filters and u grow without bound and Theorem 1 does not apply"
+            }
+        );
+    };
+    at("theta_init", d.theta_init());
+    if let Some(theta) = &spec.theta_true {
+        at("theta_true", theta);
+    }
+    holds
 }
 
 /// The robust terms: which form, and what the bounded one reads.

@@ -21,6 +21,8 @@ mod eval_stream;
 mod gen;
 #[path = "cli/messages.rs"]
 mod messages;
+#[path = "cli/minimum_phase.rs"]
+mod minimum_phase;
 #[path = "cli/spec_rule.rs"]
 mod spec_rule;
 #[path = "cli/support.rs"]

@@ -29,6 +29,8 @@
 //!   projection, filter advance) on the law's tape;
 //! - [`governor`]: saturation recovery (a reference governor around the loop);
 //! - [`theorem`]: Theorem 1's gain condition;
+//! - [`minimum_phase`]: the plant's zeros in the left half plane, at θ_init
+//!   and over the bounds (Kharitonov's theorem);
 //!
 //! Conventions (θ layout, filters, stages) are those of docs/design/conventions.md.
 #![cfg_attr(not(feature = "std"), no_std)]
@@ -51,6 +53,7 @@ pub mod governor;
 pub mod graph;
 pub mod law;
 pub mod limits;
+pub mod minimum_phase;
 mod poly;
 mod scalar;
 pub mod stage;

@@ -442,7 +442,7 @@ mod tests {
         s.worst = Some((
             0.0,
             Spectrum {
-                dominant: mode.clone(),
+                dominant: mode,
                 weakest: None,
                 radius: r,
                 saturated: false,

@@ -85,7 +85,8 @@ pub enum ReferenceKind {
 pub struct CheckArgs {
     /// The spec file.
     pub spec: String,
-    /// A failing Theorem 1 condition (and, with --sample-time, a failing
+    /// A failing Theorem 1 condition, a plant that is not minimum phase at
+    /// theta_init or theta_true (and, with --sample-time, a failing
     /// sampled-loop check) is an error, not a warning.
     #[arg(long)]
     pub strict: bool,
@@ -148,7 +149,8 @@ pub enum ExciteKind {
 pub struct SimArgs {
     /// The spec file.
     pub spec: String,
-    /// A failing Theorem 1 condition is an error, not a warning.
+    /// A failing Theorem 1 condition or a plant that is not minimum phase at
+    /// theta_init or theta_true is an error, not a warning.
     #[arg(long)]
     pub strict: bool,
     /// Duration (s).
@@ -260,7 +262,8 @@ pub struct GenArgs {
     /// Gains baked in, or a run-time `Tuning` (Rust).
     #[arg(long, value_enum, default_value_t = TuningKind::Baked)]
     pub tuning: TuningKind,
-    /// A failing Theorem 1 condition is an error, not a warning.
+    /// A failing Theorem 1 condition or a plant that is not minimum phase at
+    /// theta_init or theta_true is an error, not a warning.
     #[arg(long)]
     pub strict: bool,
 }

@@ -55,6 +55,13 @@ pub fn run(a: &CheckArgs) -> ExitCode {
             "warning: Theorem 1's gain condition fails: the guarantees of Theorem 1 do not apply"
         );
     }
+    if !report.minimum_phase_holds {
+        if strict {
+            report!("error: the plant is not minimum phase (--strict): B(s) has a zero in the closed right half plane (see the report above)");
+            return ExitCode::from(1);
+        }
+        report!("warning: the plant is not minimum phase (B(s) has a zero in the closed right half plane): the guarantees of Theorem 1 do not apply");
+    }
     let Some(sample_time) = ts else {
         return ExitCode::SUCCESS;
     };

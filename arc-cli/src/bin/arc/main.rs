@@ -60,7 +60,8 @@ fn load(path: &str) -> Result<Spec, ExitCode> {
 }
 
 /// `arc gen` and `arc sim`: with `--strict` a failing Theorem 1 condition is
-/// an error at the spec's `c_phi` entry; without it, a warning.
+/// an error at the spec's `c_phi` entry and a plant that is not minimum phase
+/// at θ_init or `theta_true` an error; without it, warnings.
 fn load_gated(path: &str, strict: bool) -> Result<Spec, ExitCode> {
     let options = ParseOptions {
         strict_theorem1: strict,
@@ -70,8 +71,16 @@ fn load_gated(path: &str, strict: bool) -> Result<Spec, ExitCode> {
         report!("error: {e}");
         ExitCode::from(1)
     })?;
-    if !spec_check::report(&spec).theorem1_holds {
+    let check = spec_check::report(&spec);
+    if !check.theorem1_holds {
         report!("warning: {path}: Theorem 1's gain condition fails (see `arc check`): the guarantees of Theorem 1 do not apply; --strict makes this an error");
+    }
+    if !check.minimum_phase_holds {
+        if strict {
+            report!("error: {path}: the plant is not minimum phase at theta_init or theta_true (--strict; see `arc check`): B(s) has a zero in the closed right half plane");
+            return Err(ExitCode::from(1));
+        }
+        report!("warning: {path}: the plant is not minimum phase at theta_init or theta_true (see `arc check`): B(s) has a zero in the closed right half plane and the guarantees of Theorem 1 do not apply; --strict makes this an error");
     }
     Ok(spec)
 }
