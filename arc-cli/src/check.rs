@@ -89,6 +89,26 @@ pub(crate) fn fmt_num(v: f64) -> String {
     }
 }
 
+/// `v` to six significant digits (the last bits of a computed value are
+/// noise to a reader), printed as [`fmt_num`].
+pub(crate) fn fmt_sig(v: f64) -> String {
+    fmt_num(round_sig(v))
+}
+
+/// `v` rounded to six significant digits.
+fn round_sig(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(5 - v.abs().log10().floor() as i32);
+    let r = (v * scale).round() / scale;
+    if r.is_finite() {
+        r
+    } else {
+        v
+    }
+}
+
 fn fmt_pole(p: &Complex) -> String {
     if !p.re.is_finite() || !p.im.is_finite() {
         "(not computable in f64)".into()
@@ -265,23 +285,37 @@ pub fn report(spec: &Spec) -> CheckReport {
     }
     let _ = writeln!(
         s,
-        "Theorem 1 condition c_φk,r² ≥ (ρ/4) Σ_(j=2..ρ) 1/c_θj,r² (adapted parameters):"
+        "Theorem 1 condition c_φk,r² ≥ (ρ/4) Σ_(j=2..ρ) 1/c_θj,r² (adapted parameters r; c_φk,r² for the steps k = 1..{rho}):"
     );
     let mut all = true;
-    let mut any = false;
-    for row in theorem1_condition(d) {
-        any = true;
-        let ok = row.holds();
-        all &= ok;
+    let rows: Vec<_> = theorem1_condition(d).collect();
+    let any = !rows.is_empty();
+    // Parameter-major: one line per adapted parameter, its steps side by side
+    // (the right-hand side depends on r only).
+    for group in rows.chunk_by(|a, b| a.param == b.param) {
+        let (r, rhs) = (group[0].param, group[0].rhs);
+        let lhs: Vec<String> = group.iter().map(|w| fmt_sig(w.lhs)).collect();
+        let failing: Vec<String> = group
+            .iter()
+            .filter(|w| !w.holds())
+            .map(|w| w.step.to_string())
+            .collect();
+        all &= failing.is_empty();
+        let verdict = if failing.is_empty() {
+            "pass".to_string()
+        } else {
+            format!(
+                "FAIL at step {}: needs c_φk,r ≥ {} there, or larger c_θj,r",
+                failing.join(", "),
+                fmt_sig(rhs.sqrt())
+            )
+        };
         let _ = writeln!(
             s,
-            "  step {} θ[{}] {:<5}: {:.6e} ≥ {:.6e}  {}",
-            row.step,
-            row.param,
-            param_name(n, m, row.param).to_string(),
-            row.lhs,
-            row.rhs,
-            if ok { "pass" } else { "FAIL" }
+            "  θ[{r}] {:<5}: [{}] ≥ {}  {verdict}",
+            param_name(n, m, r).to_string(),
+            lhs.join(", "),
+            fmt_sig(rhs),
         );
     }
     if !any {
@@ -332,24 +366,16 @@ fn b_zeros(b: &[f64]) -> String {
         return String::new();
     };
     let monic: Vec<f64> = rest.iter().map(|c| c / lead).collect();
-    // Six significant digits: the iteration's last bits are noise.
-    let round = |v: f64| {
-        if v == 0.0 || !v.is_finite() {
-            return v;
-        }
-        let scale = 10f64.powi(5 - v.abs().log10().floor() as i32);
-        (v * scale).round() / scale
-    };
     let zeros: Vec<String> = observer_poles(&monic)
         .iter()
         .map(|z| {
             let im = if z.im.abs() <= 1e-9 * z.re.abs().max(1.0) {
                 0.0
             } else {
-                round(z.im)
+                round_sig(z.im)
             };
             fmt_pole(&Complex {
-                re: round(z.re),
+                re: round_sig(z.re),
                 im,
             })
         })

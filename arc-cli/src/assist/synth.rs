@@ -45,7 +45,11 @@
 //! goes on down the grid. Every step either moves strictly down the finite
 //! grid or halves a bracket a fixed number of times, so the search ends after
 //! at most `GRID + 1` screens, `BISECTIONS` refinements and `GRID + 1`
-//! verifications. Among passing gains the largest `ω` is kept: the fastest
+//! verifications; a profile's descent also ends once the screens' radius
+//! has risen over [`RISES`] grid points in a row, every one failing (past
+//! its minimum the radius climbs as ω falls, towards the loop without
+//! feedback; a pass further down would need it to turn back below 1, which
+//! no design we have run shows). Among passing gains the largest `ω` is kept: the fastest
 //! loop the sample time supports with the margin, whose price — the bound
 //! (57) from the ε's and `λρ = 2 min g_i` — is printed with it. When no `ω`
 //! of a profile verifies (typically at ρ ≥ 4, where the closed-loop runs leave
@@ -121,6 +125,13 @@ pub const PROFILES: [Shares; 4] = [
 pub const GRID: usize = 20;
 /// Bisections in `log ω` refining the first passing grid point.
 pub const BISECTIONS: usize = 3;
+/// A profile's descent ends after this many grid points in a row whose screen
+/// failed with a score (the larger of the nominal and the margin radius)
+/// above 1 and above the previous point's: past its minimum the radius climbs
+/// as ω falls, towards the loop without feedback (the model compensation with
+/// θ̂ = θ_init, which no smaller gain stabilises), so the rest of the grid
+/// would only confirm the failure — at ρ = 5 at some ten seconds a screen.
+pub const RISES: usize = 4;
 
 /// One candidate the search looked at.
 #[derive(Clone, Debug, PartialEq)]
@@ -396,6 +407,34 @@ pub fn synthesise(
     Ok(syn)
 }
 
+/// The early end of a profile's descent ([`RISES`]): the failing screens'
+/// scores in grid order.
+#[derive(Debug)]
+struct Descent {
+    previous: f64,
+    rises: usize,
+}
+
+impl Default for Descent {
+    fn default() -> Self {
+        Self {
+            previous: f64::INFINITY,
+            rises: 0,
+        }
+    }
+}
+
+impl Descent {
+    /// A failing screen's score (the larger radius); whether the descent
+    /// ends here: the [`RISES`]-th finite score above 1 in a row that rose.
+    fn failed(&mut self, score: f64) -> bool {
+        let rose = score.is_finite() && score > 1.0 && score > self.previous;
+        self.rises = if rose { self.rises + 1 } else { 0 };
+        self.previous = score;
+        self.rises == RISES
+    }
+}
+
 /// What one profile's search found.
 enum Found {
     /// A verified gain set.
@@ -449,14 +488,31 @@ fn search(
         .map(|k| 0.5_f64.powf(k as f64 / 2.0) / ts)
         .collect();
     let mut first_failure = None;
+    let mut descent = Descent::default();
     for k in 0..grid.len() {
         let omega = grid[k];
         let Some(c) = candidate(omega, log) else {
             continue;
         };
         if !c.3 {
+            let score = log
+                .last()
+                .map_or(f64::INFINITY, |l| l.radius.max(l.radius_margin));
+            if descent.failed(score) {
+                log.push(Screened {
+                    omega,
+                    profile,
+                    radius: log.last().map_or(f64::NAN, |l| l.radius),
+                    radius_margin: f64::NAN,
+                    outcome: format!(
+                        "descent ended: the radius rose over the last {RISES} grid points, away from its minimum"
+                    ),
+                });
+                break;
+            }
             continue;
         }
+        descent = Descent::default();
         // Refine towards the failing neighbour above (if there is one).
         let mut chosen = (omega, c.0, c.1, c.2);
         if k > 0 {
@@ -508,4 +564,46 @@ fn search(
         }
     }
     Ok(first_failure.map_or(Found::Nothing, Found::Fail))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Descent, RISES};
+
+    /// The belt drive's first profile at T_s = 1 ms (a new user's ρ = 5 plant;
+    /// the larger radius of each screen, ω down the grid): past the minimum
+    /// 1.0748 the scores rise, and the descent ends at the fourth rise (1.370,
+    /// ω T_s = 0.0884), instead of screening the grid's thirteen further
+    /// points on the way to 1.56.
+    #[test]
+    fn a_descent_ends_after_rises_in_a_row_and_not_before() {
+        let belt = [
+            5.42, 2.54, 1.078, 1.0748, 1.0752, 1.143, 1.284, 1.370, 1.429,
+        ];
+        let mut d = Descent::default();
+        let ends: Vec<bool> = belt.iter().map(|&s| d.failed(s)).collect();
+        assert_eq!(RISES, 4);
+        assert_eq!(ends.iter().position(|&e| e), Some(7), "{ends:?}");
+
+        // A dip resets the count; so does a score not above 1 (a failure for
+        // another reason) and one that is not finite (not computable).
+        for interrupted in [
+            [1.1, 1.2, 1.3, 1.25, 1.3, 1.4, 1.5],
+            [1.1, 1.2, 1.3, 0.99, 1.3, 1.4, 1.5],
+            [1.1, 1.2, 1.3, f64::INFINITY, 1.3, 1.4, 1.5],
+        ] {
+            let mut d = Descent::default();
+            assert!(
+                interrupted.iter().all(|&s| !d.failed(s)),
+                "{interrupted:?} ended the descent"
+            );
+        }
+        // Rises from the first point count from its score, not from ∞.
+        let mut d = Descent::default();
+        let ends: Vec<bool> = [1.1, 1.2, 1.3, 1.4, 1.5]
+            .iter()
+            .map(|&s| d.failed(s))
+            .collect();
+        assert_eq!(ends, [false, false, false, false, true]);
+    }
 }
