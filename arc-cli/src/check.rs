@@ -95,18 +95,13 @@ pub(crate) fn fmt_sig(v: f64) -> String {
     fmt_num(round_sig(v))
 }
 
-/// `v` rounded to six significant digits.
+/// `v` rounded to six significant digits: the nearest `f64` to its
+/// six-digit decimal form (so that it prints as those digits).
 fn round_sig(v: f64) -> f64 {
-    if v == 0.0 || !v.is_finite() {
+    if !v.is_finite() {
         return v;
     }
-    let scale = 10f64.powi(5 - v.abs().log10().floor() as i32);
-    let r = (v * scale).round() / scale;
-    if r.is_finite() {
-        r
-    } else {
-        v
-    }
+    format!("{v:.5e}").parse().unwrap_or(v)
 }
 
 fn fmt_pole(p: &Complex) -> String {

@@ -495,6 +495,13 @@ pub fn run(spec: &Spec, opts: &SimOptions) -> Result<SimReport, SimCmdError> {
         to: opts.duration,
         sample_time: ts,
     })?;
+    if metrics.saturated_fraction > 0.5 {
+        warnings.push(format!(
+            "the actuator was at its limit in {:.1} % of the samples from t = {} s: the loop does not track within u_max at T_s = {ts} s; `arc check SPEC --sample-time {ts}` says why, and adding `--suggest OUT.toml` synthesises gains for it",
+            100.0 * metrics.saturated_fraction,
+            opts.eval_from
+        ));
+    }
     let trace = rec.trace.trace;
     let mut files = write_report(spec, opts, &trace, &metrics, &theta, ts)?;
     if let (Some(csv), Some(path)) = (rec.csv, &opts.record) {

@@ -253,6 +253,49 @@ fn sim_writes_metrics_trace_and_figures() {
             .contains("<svg"));
     }
     let _ = std::fs::remove_dir_all(&out);
+    assert!(!stdout.contains("at its limit"), "{stdout}");
+
+    // An actuator far too weak for the reference (the motor's 10 V cut to
+    // 0.01 V): the run completes, and says that it did not track within it.
+    let dir = std::env::temp_dir().join(format!("arc-sim-weak-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let weak = dir.join("weak.toml");
+    let text = std::fs::read_to_string(root().join("examples/specs/motor.toml")).expect("motor");
+    assert!(
+        text.contains("u_max = 10.0"),
+        "motor.toml's u_max line moved"
+    );
+    std::fs::write(&weak, text.replacen("u_max = 10.0", "u_max = 0.01", 1)).expect("write");
+    let (code, stdout, stderr) = arc(
+        &[
+            "sim",
+            &weak.to_string_lossy(),
+            "--theta-true",
+            "-12.5,0,50,1,1.5,0.25,0.5",
+            "--duration",
+            "1",
+            "--eval-from",
+            "0.5",
+            "--out",
+            &dir.join("out").to_string_lossy(),
+        ],
+        None,
+    );
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("warning: the actuator was at its limit in")
+            && stdout.contains("--sample-time 0.0004"),
+        "{stdout}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+
+    // A sample time that is not positive is a bad flag, as in check and gen.
+    let (code, _, stderr) = arc(
+        &["sim", "examples/specs/motor.toml", "--sample-time", "0"],
+        None,
+    );
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--sample-time"), "{stderr}");
 
     // Without a true θ it says what to give.
     let (code, _, stderr) = arc(

@@ -87,7 +87,8 @@ fn level(l: &Level) -> &'static str {
 }
 
 fn scan(s: &mut String, sc: &Scan) {
-    let _ = write!(s, "  {}: {} states", sc.what, sc.points);
+    let states = if sc.points == 1 { "state" } else { "states" };
+    let _ = write!(s, "  {}: {} {states}", sc.what, sc.points);
     if sc.saturated > 0 {
         let _ = write!(
             s,

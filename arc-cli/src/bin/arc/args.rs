@@ -160,7 +160,7 @@ pub struct SimArgs {
     #[arg(long, value_name = "S", default_value_t = 2.0, value_parser = finite, allow_hyphen_values = true)]
     pub eval_from: f64,
     /// Sample time (s; default [controller] sample_time).
-    #[arg(long, value_name = "TS", value_parser = finite, allow_hyphen_values = true)]
+    #[arg(long, value_name = "TS", value_parser = positive, allow_hyphen_values = true)]
     pub sample_time: Option<f64>,
     /// RK4 sub-steps per sample.
     #[arg(long, value_name = "N", default_value_t = 10, value_parser = count, allow_hyphen_values = true)]
