@@ -128,9 +128,10 @@ pub const BISECTIONS: usize = 3;
 /// A profile's descent ends after this many grid points in a row whose screen
 /// failed with a score (the larger of the nominal and the margin radius)
 /// above 1 and above the previous point's: past its minimum the radius climbs
-/// as ω falls, towards the loop without feedback (the model compensation with
-/// θ̂ = θ_init, which no smaller gain stabilises), so the rest of the grid
-/// would only confirm the failure — at ρ = 5 at some ten seconds a screen.
+/// as ω falls, towards the loop with vanishing gains (on the ρ = 5 belt drive
+/// of a user's trial to about 1.3, with θ̂ = θ_init and with θ̂ = θ_true
+/// alike), so the rest of the grid would only confirm the failure — at
+/// ρ = 5 at some seconds a screen.
 pub const RISES: usize = 4;
 
 /// One candidate the search looked at.
