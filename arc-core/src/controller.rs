@@ -615,11 +615,11 @@ impl<B: Basis> Controller<B> {
     ) -> Result<(f64, bool), StateError> {
         let d = self.law.design();
         let (p, dim) = (self.slots.p, self.slots.dim);
-        let (u, saturated) = match self.u_max {
-            Some(max) if u_law > max => (max, true),
-            Some(max) if u_law < -max => (-max, true),
-            _ => (u_law, false),
-        };
+        // Selects, not branches on the state (as `limit_rate`); no limit is
+        // an infinite one, which no finite `u_law` (checked) reaches.
+        let max = self.u_max.unwrap_or(f64::INFINITY);
+        let u = crate::theta::limit_rate(u_law, max);
+        let saturated = (u_law > max) | (u_law < -max);
         if !all_finite(&q[..p]) {
             return Err(StateError::NonFiniteLaw {
                 what: "basis q(y, t)",

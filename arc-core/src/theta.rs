@@ -74,12 +74,15 @@ pub fn project(theta_hat: f64, min: f64, max: f64, known: bool, gamma_tau: f64) 
 /// NaN, so the caller still sees it).
 #[inline]
 pub fn limit_rate(rate: f64, max: f64) -> f64 {
-    if rate > max {
-        max
-    } else if rate < -max {
+    // Two selects rather than an `else if` chain (the same value for every
+    // input, NaN included), so that the compiler emits no branch on the
+    // state: a branch taken one way in one sample and the other in the next
+    // also costs the tape interpreter's dispatches their prediction.
+    let below = if rate > max { max } else { rate };
+    if below < -max {
         -max
     } else {
-        rate
+        below
     }
 }
 
@@ -87,12 +90,13 @@ pub fn limit_rate(rate: f64, max: f64) -> f64 {
 #[inline]
 pub fn advance_clamped(theta_hat: f64, rate: f64, h: f64, min: f64, max: f64) -> f64 {
     let next = theta_hat + h * rate;
-    if next > max {
-        max
-    } else if next < min {
+    // Two selects, as in `limit_rate` (min ≤ max, so the order of the two
+    // is immaterial; a NaN stays NaN).
+    let below = if next > max { max } else { next };
+    if below < min {
         min
     } else {
-        next
+        below
     }
 }
 
@@ -267,5 +271,74 @@ mod tests {
         assert_eq!(advance_clamped(hi, -1.0, 0.5, lo, hi), hi - 0.5);
         assert_eq!(advance_clamped(0.0, f64::INFINITY, 1.0, lo, hi), hi);
         assert_eq!(advance_clamped(0.0, f64::NEG_INFINITY, 1.0, lo, hi), lo);
+    }
+
+    /// The clamp written case by case, the way the conventions state it:
+    /// above the upper bound the bound, else below the lower the lower,
+    /// else the value. `limit_rate` and `advance_clamped` are written as two
+    /// selects instead (no branch on the state); they must give these
+    /// values to the bit, on both sides of each bound, on the bounds, at
+    /// ±0, ±∞ and NaN.
+    fn clamp_by_cases(x: f64, lo: f64, hi: f64) -> f64 {
+        if x > hi {
+            hi
+        } else if x < lo {
+            lo
+        } else {
+            x
+        }
+    }
+
+    #[test]
+    fn the_selects_are_the_clamp_by_cases_to_the_bit() {
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.0,
+            -2.0,
+            1.0 + f64::EPSILON,
+            -1.0 - f64::EPSILON,
+            0.5,
+            1e-300,
+            -1e-300,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for &x in &special {
+            for &max in &[0.0, 1.0, 2.0, f64::INFINITY] {
+                let (got, want) = (limit_rate(x, max), clamp_by_cases(x, -max, max));
+                assert_eq!(got.to_bits(), want.to_bits(), "limit_rate({x}, {max})");
+            }
+            for &(lo, hi) in &[(-1.0, 1.0), (0.0, 0.0), (-0.0, 2.0), (1.0, 2.0)] {
+                let got = advance_clamped(x, 0.0, 1.0, lo, hi);
+                let want = clamp_by_cases(x + 0.0, lo, hi);
+                assert_eq!(got.to_bits(), want.to_bits(), "clamp({x}, {lo}, {hi})");
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(crate::test_cases(256)))]
+        #[test]
+        fn the_selects_are_the_clamp_by_cases(
+            x in -4.0f64..4.0,
+            rate in -50.0f64..50.0,
+            h in 0.0f64..0.1,
+            lo in -3.0f64..0.0,
+            width in 0.0f64..3.0,
+        ) {
+            let hi = lo + width;
+            let next = x + h * rate;
+            prop_assert_eq!(
+                advance_clamped(x, rate, h, lo, hi).to_bits(),
+                clamp_by_cases(next, lo, hi).to_bits()
+            );
+            prop_assert_eq!(limit_rate(next, width).to_bits(), clamp_by_cases(next, -width, width).to_bits());
+        }
     }
 }
