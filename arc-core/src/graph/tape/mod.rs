@@ -43,6 +43,7 @@
 mod lower;
 mod pairs;
 mod run;
+mod sincos;
 
 use alloc::vec;
 use alloc::vec::Vec;

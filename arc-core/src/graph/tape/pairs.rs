@@ -14,7 +14,8 @@
 //! - a *single* arithmetic operation (kind `81 + code`) or an elementary
 //!   function (kind `81 + code`, code ≥ 9);
 //! - a *sincos*: a sine and a cosine of one register, next to each other
-//!   (the schedule puts them so), as one `libm::sincos`.
+//!   (the schedule puts them so), as one `libm::sincos` (its values, without
+//!   its branches on the argument: module `sincos`).
 //!
 //! The cut is greedy: a stretch of at least three operations of one code
 //! becomes a run (the scheduler groups the ready operations by code, so
@@ -243,14 +244,16 @@ fn span<const C: u8, const N: usize>(regs: &mut [f64; SMALL], w: &Operands) {
     }
 }
 
-/// A `sincos` word: `libm::sincos`, whose sine and cosine are `libm::sin`'s
-/// and `libm::cos`'s bit for bit (the same reduction and kernels; where
-/// their small-argument cut-offs differ, `sin` returns `x` and `sincos`'s
-/// kernel rounds to `x`; the `a_sine_and_cosine_of_one_operand_are_one_sincos`
-/// test checks both ranges), out of line.
+/// A `sincos` word: `libm::sincos`'s values (computed by selections rather
+/// than branches on the argument, module `sincos`), whose sine and cosine
+/// are `libm::sin`'s and `libm::cos`'s bit for bit (the same reduction and
+/// kernels; where their small-argument cut-offs differ, `sin` returns `x`
+/// and `sincos`'s kernel rounds to `x`; the
+/// `a_sine_and_cosine_of_one_operand_are_one_sincos` test checks both
+/// ranges), out of line.
 #[inline(never)]
 fn sin_cos(regs: &mut [f64; SMALL], w: &Operands) {
-    let (s, c) = libm::sincos(regs[usize::from(w[0])]);
+    let (s, c) = super::sincos::sincos(regs[usize::from(w[0])]);
     regs[usize::from(w[3])] = s;
     regs[usize::from(w[7])] = c;
 }
