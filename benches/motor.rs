@@ -12,6 +12,7 @@
 //! | `runtime/step`, `runtime/law` | [`arc::core::Controller`] built from the spec at run time (the recursion traced at construction, its derivatives by tangents on the graph, lowered to a register tape); `step` is `Controller::step_into`, the whole sample with the law's outputs written into one reused `Sample` |
 //! | `runtime/step_ret` | `Controller::step`: the same sample returned by value (a `Sample` of a kilobyte zeroed and returned per call) |
 //! | `runtime/step_u` | `Controller::step_u`: the same sample returning only the control, like the specialised and C steps, on the law's step tape (the outputs the generated code computes, optimised alone) |
+//! | `runtime/step_u_own` | `step_u` again, on 64 controllers each built from the spec on its own, where the other runtime rows step clones of one built controller: 64 copies of the law's tapes and design pass through the cache instead of one |
 //! | `specialised/step`, `specialised/law` | `arc::derive::from_spec!`: the traced law as straight-line Rust |
 //! | `c/step`, `c/law` | the same spec through `arc gen --lang c` (build.rs), compiled with `cc -O3`, called through FFI |
 //! | `specialised/loop`, `runtime/loop_u` | one controller (specialised; runtime with `step_u`) stepped sample after sample through a recorded motion, as a control loop steps it: the warm-loop counterpart of the `*/step` rows |
@@ -27,17 +28,22 @@
 //! checked to give the same `u` before anything is timed. `*/law` rows cycle
 //! through the states; `*/step` rows step fresh copies of the seeded
 //! controllers in batches of 64 (the copies are made outside the timing), so
-//! every timed sample starts from a seeded state. Inputs and outputs go
-//! through `black_box`.
+//! every timed sample starts from a seeded state. The seeded runtime
+//! controllers are clones of one built controller (one shared law, as the
+//! specialised controllers share one compiled law), except
+//! `runtime/step_u_own`'s. Inputs and outputs go through `black_box`.
 //!
 //! Run: `cargo bench --bench motor`. After the group a table prints the
 //! medians and the ratios the benchmark issue sets targets for (specialised ≤
-//! 1.2× closed form for the law and 1.3× for the step, runtime ≤ 4× specialised, C ≤ 1.2× specialised).
+//! 1.2× closed form for the law and 1.3× for the step, runtime ≤ 4× specialised
+//! for the law and ≤ 3× for the step, C ≤ 1.2× specialised), then the seeded
+//! steps once more, interleaved ([`interleaved`]: the median of each round's
+//! ratio).
 #![allow(missing_docs)]
 
 use std::hint::black_box;
 use std::path::Path;
-use std::time::SystemTime;
+use std::time::{Instant, SystemTime};
 
 use arc::codegen::spec::{BasisExprs, Spec};
 use arc::core::{Controller, Sample};
@@ -228,7 +234,7 @@ fn loop_samples(ts: f64) -> Vec<(f64, [f64; 3])> {
         .collect()
 }
 
-const ROWS: [&str; 12] = [
+const ROWS: [&str; 13] = [
     "closed_form/law",
     "specialised/law",
     "runtime/law",
@@ -238,6 +244,7 @@ const ROWS: [&str; 12] = [
     "runtime/step",
     "runtime/step_ret",
     "runtime/step_u",
+    "runtime/step_u_own",
     "c/step",
     "specialised/loop",
     "runtime/loop_u",
@@ -263,15 +270,22 @@ fn motor(c: &mut Criterion) {
     };
 
     // One controller of each kind per seeded state, built outside the timing.
-    let runtime: Vec<_> = states
+    // The runtime ones are clones of one constructed controller, each seeded
+    // with its state: they share one law (its tapes and design), as the
+    // specialised controllers share one compiled law, and differ in their
+    // state alone. `runtime_own` builds each from the spec on its own (64
+    // copies of the law: the `runtime/step_u_own` row).
+    let seed = |mut ctl: Controller<BasisExprs>, s: &MotorState| {
+        ctl.set_state(&s.eta, &s.lambda, &flat_psi(s), &s.theta_hat)
+            .expect("state");
+        ctl
+    };
+    let build = || Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max);
+    let one = build().expect("controller");
+    let runtime: Vec<_> = states.iter().map(|s| seed(one.clone(), s)).collect();
+    let runtime_own: Vec<_> = states
         .iter()
-        .map(|s| {
-            let mut ctl = Controller::new(spec.design, spec.basis.clone(), ts, spec.u_max)
-                .expect("controller");
-            ctl.set_state(&s.eta, &s.lambda, &flat_psi(s), &s.theta_hat)
-                .expect("state");
-            ctl
-        })
+        .map(|s| seed(build().expect("controller"), s))
         .collect();
     let specialised: Vec<_> = states
         .iter()
@@ -454,14 +468,19 @@ fn motor(c: &mut Criterion) {
             c.step_u(s.t, s.y, &s.yr).ok().map(|o| o.u)
         }),
     ];
-    for (name, step) in steppers {
+    let own: [(&str, Stepper); 1] = [("runtime/step_u_own", steppers[2].1)];
+    for (name, step, seeded) in steppers
+        .into_iter()
+        .map(|(n, s)| (n, s, &runtime))
+        .chain(own.into_iter().map(|(n, s)| (n, s, &runtime_own)))
+    {
         let mut i = 0;
         let mut slot = Sample::zeros();
         group.bench_function(name, |b| {
             b.iter_batched_ref(
                 || {
                     i = (i + 1) % states.len();
-                    (runtime[i].clone(), states[i])
+                    (seeded[i].clone(), states[i])
                 },
                 |(ctl, s)| black_box(step(ctl, black_box(s), &mut slot)),
                 BATCH,
@@ -519,6 +538,7 @@ fn motor(c: &mut Criterion) {
         });
     }
     group.finish();
+    interleaved(&specialised, &runtime, &states);
 
     #[cfg(not(arc_bench_c))]
     println!(
@@ -532,14 +552,86 @@ fn motor(c: &mut Criterion) {
             ("specialised/law", "closed_form/law", Some(1.2)),
             ("specialised/step", "closed_form/step", Some(1.3)),
             ("runtime/law", "specialised/law", Some(4.0)),
-            ("runtime/step", "specialised/step", Some(4.0)),
+            ("runtime/step", "specialised/step", Some(3.0)),
             ("runtime/step_ret", "specialised/step", None),
-            ("runtime/step_u", "specialised/step", Some(4.0)),
+            ("runtime/step_u", "specialised/step", Some(3.0)),
+            ("runtime/step_u_own", "specialised/step", None),
             ("runtime/loop_u", "specialised/loop", None),
             ("c/law", "specialised/law", Some(1.2)),
             ("c/step", "specialised/step", Some(1.2)),
         ],
         since,
+    );
+}
+
+/// Rounds of [`interleaved`] (`ARC_BENCH_ROUNDS` overrides).
+const ROUNDS: usize = 4000;
+
+/// The seeded step rows again, interleaved: each round times a batch of the
+/// 64 seeded specialised controllers, then the same 64 states on fresh
+/// runtime copies with `step_u`, then with `step_into`, back to back (one
+/// `Instant` pair per batch of 64). A slow spell of this shared machine hits
+/// the three batches of a round alike, where criterion's rows, seconds
+/// apart, can each meet a different one; the median over the rounds of each
+/// round's ratio is the figure. Skipped in criterion's `--test` mode.
+fn interleaved(
+    specialised: &[motor_gen::Controller],
+    runtime: &[Controller<BasisExprs>],
+    states: &[MotorState],
+) {
+    if std::env::args().any(|a| a == "--test") {
+        return;
+    }
+    let rounds = std::env::var("ARC_BENCH_ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(ROUNDS);
+    let n = states.len() as f64;
+    let mut times: [Vec<f64>; 3] = Default::default();
+    let mut slot = Sample::zeros();
+    let mut sink = 0.0;
+    for _ in 0..rounds {
+        // Every batch of the round made before any is timed, so that each
+        // meets the same cache.
+        let mut spec: Vec<_> = specialised.iter().copied().zip(states).collect();
+        let mut lean: Vec<_> = runtime.iter().cloned().zip(states).collect();
+        let mut full: Vec<_> = runtime.iter().cloned().zip(states).collect();
+        let start = Instant::now();
+        for (ctl, s) in &mut spec {
+            sink += black_box(ctl.step(black_box(s.t), black_box(s.y), black_box(&s.yr)))
+                .unwrap_or(0.0);
+        }
+        times[0].push(start.elapsed().as_secs_f64() * 1e9 / n);
+        let start = Instant::now();
+        for (ctl, s) in &mut lean {
+            sink += black_box(ctl.step_u(black_box(s.t), black_box(s.y), black_box(&s.yr)))
+                .map_or(0.0, |o| o.u);
+        }
+        times[1].push(start.elapsed().as_secs_f64() * 1e9 / n);
+        let start = Instant::now();
+        for (ctl, s) in &mut full {
+            let stepped =
+                ctl.step_into(black_box(s.t), black_box(s.y), black_box(&s.yr), &mut slot);
+            sink += black_box(stepped).map_or(0.0, |()| slot.u);
+        }
+        times[2].push(start.elapsed().as_secs_f64() * 1e9 / n);
+    }
+    black_box(sink);
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let ratio = |k: usize| median(times[k].iter().zip(&times[0]).map(|(r, s)| r / s).collect());
+    let [spec, lean, full] = times.clone().map(median);
+    println!("motor: the seeded steps interleaved, {rounds} rounds of 64 samples each (medians)");
+    println!("  specialised/step {spec:>8.1} ns");
+    println!(
+        "  runtime/step_u   {lean:>8.1} ns   {:.2}× specialised (median of the rounds' ratios)",
+        ratio(1)
+    );
+    println!(
+        "  runtime/step     {full:>8.1} ns   {:.2}× specialised (median of the rounds' ratios)",
+        ratio(2)
     );
 }
 
