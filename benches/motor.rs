@@ -564,57 +564,100 @@ fn motor(c: &mut Criterion) {
     );
 }
 
-/// Rounds of [`interleaved`] (`ARC_BENCH_ROUNDS` overrides).
+/// Rounds of [`interleaved`] (`ARC_BENCH_ROUNDS` overrides; at least 1).
 const ROUNDS: usize = 4000;
 
+/// Whether this run is criterion's benchmark mode (`cargo bench` passes
+/// `--bench`; `cargo test --benches` does not, and criterion then runs each
+/// row once as a test) with no option that lists or profiles instead, and
+/// its name filters, if any, name a seeded step row or `interleaved`.
+fn interleaved_wanted() -> bool {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mode = args.iter().any(|a| a == "--bench")
+        && !args
+            .iter()
+            .any(|a| matches!(a.as_str(), "--test" | "--list" | "--profile-time"));
+    let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
+    let named = filters.is_empty()
+        || filters
+            .iter()
+            .any(|f| f.contains("step") || f.contains("interleaved"));
+    mode && named
+}
+
+/// One timed batch of [`interleaved`]: ns per sample of `step` over copies
+/// of `seeded` made just before the clock starts (as criterion's batches
+/// are), each with its state.
+fn batch<C: Clone>(
+    seeded: &[C],
+    states: &[MotorState],
+    mut step: impl FnMut(&mut C, &MotorState) -> f64,
+    sink: &mut f64,
+) -> f64 {
+    let mut copies: Vec<(C, MotorState)> =
+        seeded.iter().cloned().zip(states.iter().copied()).collect();
+    let start = Instant::now();
+    for (ctl, s) in &mut copies {
+        *sink += black_box(step(ctl, black_box(s)));
+    }
+    let ns = start.elapsed().as_secs_f64() * 1e9 / states.len() as f64;
+    drop(copies);
+    ns
+}
+
 /// The seeded step rows again, interleaved: each round times a batch of the
-/// 64 seeded specialised controllers, then the same 64 states on fresh
-/// runtime copies with `step_u`, then with `step_into`, back to back (one
-/// `Instant` pair per batch of 64). A slow spell of this shared machine hits
-/// the three batches of a round alike, where criterion's rows, seconds
-/// apart, can each meet a different one; the median over the rounds of each
-/// round's ratio is the figure. Skipped in criterion's `--test` mode.
+/// 64 seeded specialised controllers, one of fresh runtime copies stepped
+/// with `step_u` and one with `step_into`, back to back, in an order that
+/// rotates from round to round (each batch's copies made just before it is
+/// timed; one `Instant` pair per batch of 64). A slow spell of this shared
+/// machine hits the three batches of a round alike, where criterion's rows,
+/// seconds apart, can each meet a different one; the median over the
+/// rounds of each round's ratio is the figure. Run in benchmark mode only
+/// ([`interleaved_wanted`]).
 fn interleaved(
     specialised: &[motor_gen::Controller],
     runtime: &[Controller<BasisExprs>],
     states: &[MotorState],
 ) {
-    if std::env::args().any(|a| a == "--test") {
+    if !interleaved_wanted() {
         return;
     }
     let rounds = std::env::var("ARC_BENCH_ROUNDS")
         .ok()
         .and_then(|r| r.parse().ok())
-        .unwrap_or(ROUNDS);
-    let n = states.len() as f64;
+        .unwrap_or(ROUNDS)
+        .max(1);
     let mut times: [Vec<f64>; 3] = Default::default();
     let mut slot = Sample::zeros();
     let mut sink = 0.0;
-    for _ in 0..rounds {
-        // Every batch of the round made before any is timed, so that each
-        // meets the same cache.
-        let mut spec: Vec<_> = specialised.iter().copied().zip(states).collect();
-        let mut lean: Vec<_> = runtime.iter().cloned().zip(states).collect();
-        let mut full: Vec<_> = runtime.iter().cloned().zip(states).collect();
-        let start = Instant::now();
-        for (ctl, s) in &mut spec {
-            sink += black_box(ctl.step(black_box(s.t), black_box(s.y), black_box(&s.yr)))
-                .unwrap_or(0.0);
+    for round in 0..rounds {
+        for k in 0..3 {
+            let which = (round + k) % 3;
+            let ns = match which {
+                0 => batch(
+                    specialised,
+                    states,
+                    |c, s| c.step(s.t, s.y, &s.yr).unwrap_or(0.0),
+                    &mut sink,
+                ),
+                1 => batch(
+                    runtime,
+                    states,
+                    |c, s| c.step_u(s.t, s.y, &s.yr).map_or(0.0, |o| o.u),
+                    &mut sink,
+                ),
+                _ => batch(
+                    runtime,
+                    states,
+                    |c, s| {
+                        c.step_into(s.t, s.y, &s.yr, &mut slot)
+                            .map_or(0.0, |()| slot.u)
+                    },
+                    &mut sink,
+                ),
+            };
+            times[which].push(ns);
         }
-        times[0].push(start.elapsed().as_secs_f64() * 1e9 / n);
-        let start = Instant::now();
-        for (ctl, s) in &mut lean {
-            sink += black_box(ctl.step_u(black_box(s.t), black_box(s.y), black_box(&s.yr)))
-                .map_or(0.0, |o| o.u);
-        }
-        times[1].push(start.elapsed().as_secs_f64() * 1e9 / n);
-        let start = Instant::now();
-        for (ctl, s) in &mut full {
-            let stepped =
-                ctl.step_into(black_box(s.t), black_box(s.y), black_box(&s.yr), &mut slot);
-            sink += black_box(stepped).map_or(0.0, |()| slot.u);
-        }
-        times[2].push(start.elapsed().as_secs_f64() * 1e9 / n);
     }
     black_box(sink);
     let median = |mut v: Vec<f64>| {

@@ -71,13 +71,17 @@ pub fn project(theta_hat: f64, min: f64, max: f64, known: bool, gamma_tau: f64) 
 
 /// `clamp(rate, −max, max)`: the adaptation rate limit `|θ̂'_j| ≤ θ̇_M,j`
 /// the bounded robust terms rely on, applied after [`project`] (a NaN stays
-/// NaN, so the caller still sees it).
+/// NaN, so the caller still sees it). For `max ≥ 0`, as a validated design's
+/// limits are.
 #[inline]
 pub fn limit_rate(rate: f64, max: f64) -> f64 {
-    // Two selects rather than an `else if` chain (the same value for every
-    // input, NaN included), so that the compiler emits no branch on the
-    // state: a branch taken one way in one sample and the other in the next
-    // also costs the tape interpreter's dispatches their prediction.
+    // Two selects rather than an `else if` chain, so that the compiler
+    // emits no branch on the state (a branch taken one way in one sample and
+    // the other in the next also costs the tape interpreter's dispatches
+    // their prediction): a `minsd` and a `maxsd`. The same value as the
+    // chain for every `rate`, NaN included, when `max ≥ 0` or NaN (a
+    // design's rate limits are: validation refuses others); a negative
+    // `max` asks for an empty interval, where the two differ.
     let below = if rate > max { max } else { rate };
     if below < -max {
         -max
@@ -87,11 +91,13 @@ pub fn limit_rate(rate: f64, max: f64) -> f64 {
 }
 
 /// `θ̂ ← clamp(θ̂ + h·rate, θ_min, θ_max)`: the sampled update that keeps P1.
+/// For `min ≤ max`, as a validated design's bounds are.
 #[inline]
 pub fn advance_clamped(theta_hat: f64, rate: f64, h: f64, min: f64, max: f64) -> f64 {
     let next = theta_hat + h * rate;
-    // Two selects, as in `limit_rate` (min ≤ max, so the order of the two
-    // is immaterial; a NaN stays NaN).
+    // Two selects, as in `limit_rate`: the chain's value for every `next`,
+    // NaN included, when `min ≤ max` (a design's bounds are: validation
+    // refuses others; with inverted bounds the two differ).
     let below = if next > max { max } else { next };
     if below < min {
         min
@@ -278,7 +284,8 @@ mod tests {
     /// else the value. `limit_rate` and `advance_clamped` are written as two
     /// selects instead (no branch on the state); they must give these
     /// values to the bit, on both sides of each bound, on the bounds, at
-    /// ±0, ±∞ and NaN.
+    /// ±0, ±∞ and NaN, for every limit and bounds a design admits (`max ≥
+    /// 0`, `min ≤ max`).
     fn clamp_by_cases(x: f64, lo: f64, hi: f64) -> f64 {
         if x > hi {
             hi
@@ -310,7 +317,7 @@ mod tests {
             f64::NAN,
         ];
         for &x in &special {
-            for &max in &[0.0, 1.0, 2.0, f64::INFINITY] {
+            for &max in &[0.0, 1.0, 2.0, f64::INFINITY, f64::NAN] {
                 let (got, want) = (limit_rate(x, max), clamp_by_cases(x, -max, max));
                 assert_eq!(got.to_bits(), want.to_bits(), "limit_rate({x}, {max})");
             }
