@@ -254,6 +254,20 @@ mod tests {
                 x = f64::from_bits(x.to_bits().wrapping_sub(1));
             }
         }
+        // Strong cancellation within the small cases (near π/2 … 2π, where
+        // libm does *not* reduce again, unlike its medium case): offsets of
+        // ±2^j ulps from k·π/2, and one argument a review found a mutant
+        // (a second reduction in the small cases) to get wrong.
+        for k in 1..=4 {
+            let centre = (f64::from(k) * k_pi_2).to_bits();
+            for j in 0..40 {
+                for x in [centre + (1 << j), centre - (1 << j)].map(f64::from_bits) {
+                    same(x);
+                    same(-x);
+                }
+            }
+        }
+        same(f64::from_bits(0x3ff9_21fa_df90_30f3));
         for x in [
             0.0,
             -0.0,
