@@ -615,10 +615,10 @@ impl<B: Basis> Controller<B> {
     ) -> Result<(f64, bool), StateError> {
         let d = self.law.design();
         let (p, dim) = (self.slots.p, self.slots.dim);
-        // Selects, not branches on the state (as `limit_rate`); no limit is
+        // Selects, not branches on the state (`theta::clamp`); no limit is
         // an infinite one, which no finite `u_law` (checked) reaches.
         let max = self.u_max.unwrap_or(f64::INFINITY);
-        let u = crate::theta::limit_rate(u_law, max);
+        let u = crate::theta::clamp(u_law, -max, max);
         let saturated = (u_law > max) | (u_law < -max);
         if !all_finite(&q[..p]) {
             return Err(StateError::NonFiniteLaw {

@@ -37,9 +37,9 @@
 //!
 //! The arguments this does not cover go to `libm::sincos` itself, through
 //! the one branch left, which a law's arguments rarely take: `|x| ≥
-//! 2²⁰·π/2`, infinities and NaN; the three high words within `libm`'s small
-//! cases that it sends to its medium case (`|x|` nearest π/2 or π, 3π/2,
-//! 2π); and the medium arguments whose second reduction cancels more than
+//! 2²⁰·π/2`, infinities and NaN; the four high words within `libm`'s small
+//! cases that it sends to its medium case (those of π/2, π, 3π/2 and 2π);
+//! and the medium arguments whose second reduction cancels more than
 //! 49 bits, which `libm` reduces a third time.
 //! The `libm_bits_everywhere` test compares with `libm::sincos` bit for bit
 //! over every range and at every threshold.
@@ -102,8 +102,8 @@ pub(super) fn sincos(x: f64) -> (f64, f64) {
 fn selected(x: f64) -> Option<(f64, f64)> {
     let ix = ((x.to_bits() >> 32) as u32) & 0x7fff_ffff;
     let negative = x.is_sign_negative();
-    // libm's small reduction cases (π/4 < |x| ≤ 9π/4), less the three it
-    // sends to its medium case.
+    // libm's small reduction cases (π/4 < |x| ≤ 9π/4), less the high words
+    // it sends to its medium case (π/2 and π by one test, 3π/2, 2π).
     let small = (ix > 0x3fe9_21fb) & (ix <= 0x401c_463b);
     let small_to_medium = ((ix <= 0x400f_6a7a) & ((ix & 0xf_ffff) == 0x9_21fb))
         | (ix == 0x4012_d97c)
